@@ -1,0 +1,38 @@
+#pragma once
+
+#include <Eigen/Core>
+
+#include "core/rigid3.h"
+
+namespace uwsfm {
+
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+
+// A camera's prior pose from navigation, with its uncertainty.
+//
+// The error of a pose T = cam_from_world against its prior T' is DESIGN.md's 6-vector
+//   d(T, T') = [2 * vec(q_rel) ; t_rel]  of  T_rel = T' * inverse(T)  (prior-camera from camera),
+// i.e. the small rotation (radians, about the prior camera's axes) and the camera-centre
+// offset R' * (c - c') (metres, along the prior camera's axes). `covariance` is the 6x6
+// covariance of that vector.
+//
+// Position-only priors (navigation without attitude) hold an identity rotation and infinite
+// rotation variance: d's rotation part then carries no information, and with R' = I its
+// translation part is the centre offset c - c' along the world axes, so one residual serves both.
+struct PosePrior {
+  Rigid3d cam_from_world;
+  Matrix6d covariance = Matrix6d::Identity();
+
+  bool HasRotation() const { return std::isfinite(covariance(0, 0)); }
+  Eigen::Vector3d CentreInWorld() const { return cam_from_world.InverseTranslation(); }
+};
+
+// d(T, T') as defined above.
+Vector6d PosePriorError(const Rigid3d& cam_from_world, const Rigid3d& prior_cam_from_world);
+
+// Upper-triangular S with S^T S = inverse(covariance), so that ||S d||^2 is the Mahalanobis
+// cost. Rows and columns with infinite variance get zero weight.
+Matrix6d SqrtInformation(const Matrix6d& covariance);
+
+}  // namespace uwsfm

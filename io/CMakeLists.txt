@@ -1,0 +1,15 @@
+add_library(uwsfm_io
+  atomic_file.cc
+  calibration.cc
+  camera_prior.cc
+  colmap_binary.cc
+  colmap_model_checks.cc
+  colmap_text.cc
+  csv_table.cc
+  database.cc
+  image_list.cc
+  navigation.cc
+  ply.cc
+  priors_stage.cc)
+target_link_libraries(uwsfm_io PUBLIC uwsfm_core
+  PRIVATE SQLite::SQLite3 GeographicLib::GeographicLib opencv_core opencv_imgcodecs)

@@ -1,0 +1,141 @@
+#include "io/priors_stage.h"
+
+#include <sstream>
+#include <unordered_map>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/error.h"
+#include "core/logging.h"
+#include "io/atomic_file.h"
+#include "io/calibration.h"
+#include "io/database.h"
+#include "io/image_list.h"
+
+namespace uwsfm {
+namespace {
+
+Camera GuessCamera(const Workspace& workspace, const std::string& first_image, CameraModelId model) {
+  const std::string path = (workspace.Images() / first_image).string();
+  const cv::Mat image = cv::imread(path, cv::IMREAD_UNCHANGED);
+  if (image.empty()) throw InputError(path + ": cannot read image (to size the default camera)");
+  Camera camera = MakeDefaultCamera(model, image.cols, image.rows, 1.2 * std::max(image.cols, image.rows));
+  camera.has_prior_focal_length = false;
+  return camera;
+}
+
+// The images of the survey in the database, adding them (with one camera) if it has none.
+std::vector<DatabaseImage> EnsureImages(const Workspace& workspace, const PriorsOptions& options, Database* database,
+                                        PriorsSummary* summary) {
+  std::vector<DatabaseImage> images = database->ReadAllImages();
+  if (!images.empty()) return images;
+  const std::vector<std::string> names = ListImages(workspace.Images());
+  if (names.empty()) throw InputError(workspace.Images().string() + ": no images found");
+  Camera camera;
+  if (std::filesystem::exists(workspace.CameraYaml())) {
+    camera = ReadCameraYaml(workspace.CameraYaml().string());
+  } else {
+    camera = GuessCamera(workspace, names.front(), options.default_camera_model);
+    summary->guessed_camera = true;
+    spdlog::warn("{}: not found; using {} {}x{} with focal length {:.1f} px (1.2 x the larger side), to be "
+                 "refined by bundle adjustment",
+                 workspace.CameraYaml().string(), camera.ModelName(), camera.width, camera.height, camera.params[0]);
+  }
+  const camera_t camera_id = database->WriteCamera(camera);
+  for (const std::string& name : names) database->WriteImage({0, name, camera_id});
+  summary->created_images = true;
+  return database->ReadAllImages();
+}
+
+std::string PriorsCsv(const std::vector<std::pair<std::string, PosePrior>>& priors) {
+  std::ostringstream csv;
+  csv.precision(17);
+  csv << "image,qw,qx,qy,qz,tx,ty,tz,std_x,std_y,std_z,std_rx,std_ry,std_rz\n";
+  for (const auto& [name, prior] : priors) {
+    const Eigen::Quaterniond& q = prior.cam_from_world.rotation;
+    const Eigen::Vector3d& t = prior.cam_from_world.translation;
+    const Eigen::Vector3d centre_std = PriorCentreStd(prior), rotation_std = PriorRotationStdDeg(prior);
+    csv << name << "," << q.w() << "," << q.x() << "," << q.y() << "," << q.z() << "," << t.x() << "," << t.y()
+        << "," << t.z() << "," << centre_std.x() << "," << centre_std.y() << "," << centre_std.z() << ","
+        << rotation_std.x() << "," << rotation_std.y() << "," << rotation_std.z() << "\n";
+  }
+  return csv.str();
+}
+
+}  // namespace
+
+PriorsSummary RunPriors(const PriorsOptions& options) {
+  const Workspace& workspace = options.workspace;
+  PriorsSummary summary;
+
+  Navigation navigation = ReadNavigation(workspace.Navigation().string(), options.navigation);
+  if (!navigation.HasImages()) {
+    const std::string times_path =
+        options.image_times_path.empty() ? workspace.ImageTimes().string() : options.image_times_path;
+    if (!std::filesystem::exists(times_path)) {
+      throw InputError(workspace.Navigation().string() + ":1: no 'image' column, and no image,time list at " +
+                       times_path + " to interpolate the navigation to");
+    }
+    std::vector<std::string> outside;
+    navigation = InterpolateToImages(navigation, ReadImageTimes(times_path), &outside);
+    if (!outside.empty()) {
+      spdlog::warn("{}: {} images lie outside the navigation's time span (first: {})", times_path, outside.size(),
+                   outside.front());
+    }
+  }
+  summary.origin_lat_deg = navigation.origin_lat_deg;
+  summary.origin_lon_deg = navigation.origin_lon_deg;
+
+  Rigid3d body_from_camera;
+  if (std::filesystem::exists(workspace.RigYaml())) {
+    body_from_camera = ReadRigYaml(workspace.RigYaml().string());
+  } else {
+    summary.default_rig = true;
+    spdlog::warn("{}: not found; taking the camera frame as the vehicle frame (identity body_from_camera)",
+                 workspace.RigYaml().string());
+  }
+
+  std::unordered_map<std::string, const NavRecord*> record_of_image;
+  for (const NavRecord& record : navigation.records) record_of_image.emplace(record.image, &record);
+
+  Database database(workspace.Database().string());
+  std::vector<std::pair<std::string, PosePrior>> priors;
+  {
+    Database::Transaction transaction(&database);
+    const std::vector<DatabaseImage> images = EnsureImages(workspace, options, &database, &summary);
+    summary.num_images = images.size();
+    std::size_t matched_records = 0;
+    for (const DatabaseImage& image : images) {
+      const auto it = record_of_image.find(image.name);
+      if (it == record_of_image.end()) {
+        summary.images_without_prior.push_back(image.name);
+        database.DeletePosePrior(image.image_id);
+        continue;
+      }
+      ++matched_records;
+      const PosePrior prior = CameraPriorFromNav(*it->second, body_from_camera, options.camera_prior);
+      database.WritePosePrior(image.image_id, prior);
+      if (prior.HasRotation()) ++summary.with_attitude;
+      const Eigen::Vector3d centre = prior.CentreInWorld();
+      summary.extent_min = priors.empty() ? centre : summary.extent_min.cwiseMin(centre);
+      summary.extent_max = priors.empty() ? centre : summary.extent_max.cwiseMax(centre);
+      priors.emplace_back(image.name, prior);
+    }
+    summary.with_prior = priors.size();
+    summary.navigation_without_image = navigation.records.size() - matched_records;
+    WriteFileAtomically(workspace.PriorsCsv(), PriorsCsv(priors));
+    transaction.Commit();
+  }
+
+  if (!summary.images_without_prior.empty()) {
+    spdlog::warn("{} of {} images have no navigation and are kept without a prior (first: {})",
+                 summary.images_without_prior.size(), summary.num_images, summary.images_without_prior.front());
+  }
+  if (summary.navigation_without_image > 0) {
+    spdlog::warn("{}: {} navigation records name no image of the workspace", workspace.Navigation().string(),
+                 summary.navigation_without_image);
+  }
+  return summary;
+}
+
+}  // namespace uwsfm

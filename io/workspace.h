@@ -1,0 +1,25 @@
+#pragma once
+
+#include <filesystem>
+
+namespace uwsfm {
+
+// The files of a survey workspace (DESIGN.md "Workspace"), in one place.
+struct Workspace {
+  std::filesystem::path root;
+
+  std::filesystem::path Images() const { return root / "images"; }
+  std::filesystem::path Normalized() const { return root / "normalized"; }
+  std::filesystem::path Navigation() const { return root / "nav.csv"; }
+  std::filesystem::path ImageTimes() const { return root / "image_times.csv"; }
+  std::filesystem::path CameraYaml() const { return root / "camera.yaml"; }
+  std::filesystem::path RigYaml() const { return root / "rig.yaml"; }
+  std::filesystem::path GroundTruth() const { return root / "gt_poses.csv"; }
+  std::filesystem::path Database() const { return root / "database.db"; }
+  std::filesystem::path PriorsCsv() const { return root / "priors.csv"; }
+  std::filesystem::path Clusters() const { return root / "clusters"; }
+  std::filesystem::path Sparse() const { return root / "sparse"; }
+  std::filesystem::path Reports() const { return root / "reports"; }
+};
+
+}  // namespace uwsfm

@@ -1,0 +1,5 @@
+add_executable(uwsfm
+  main.cc
+  priors_command.cc)
+target_compile_definitions(uwsfm PRIVATE UWSFM_VERSION="${PROJECT_VERSION}")
+target_link_libraries(uwsfm PRIVATE uwsfm_io uwsfm_geometry uwsfm_core CLI11::CLI11)

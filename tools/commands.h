@@ -1,0 +1,22 @@
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace uwsfm::tools {
+
+// Options every sub-command shares.
+struct GlobalOptions {
+  std::string log_level = "info";
+  int threads = 0;  // 0: all hardware threads
+};
+
+// A sub-command registers its options on `app` and returns the function that runs it (after
+// parsing), which returns the process exit code.
+using CommandRunner = std::function<int()>;
+
+CommandRunner AddPriorsCommand(CLI::App& app, const GlobalOptions& global);
+
+}  // namespace uwsfm::tools

@@ -1,0 +1,51 @@
+// The `uwsfm` command: parses options and calls the libraries; no algorithm lives here.
+
+#include <cstdio>
+#include <exception>
+#include <map>
+
+#include "core/error.h"
+#include "core/logging.h"
+#include "tools/commands.h"
+
+#ifndef UWSFM_VERSION
+#define UWSFM_VERSION "unknown"
+#endif
+
+int main(int argc, char** argv) {
+  using namespace uwsfm;
+  CLI::App app("uwsfm: navigation-aided hierarchical Structure-from-Motion for robotic visual seafloor mapping");
+  app.set_version_flag("--version", std::string("uwsfm ") + UWSFM_VERSION);
+  app.require_subcommand(1);
+  tools::GlobalOptions global;
+  app.add_option("--log-level", global.log_level, "trace, debug, info, warn, error, critical or off")
+      ->capture_default_str();
+  app.add_option("--threads", global.threads, "worker threads (0: all hardware threads)")->capture_default_str();
+
+  std::map<CLI::App*, tools::CommandRunner> runners;
+  auto add = [&](const char* name, const char* description, auto add_command) {
+    CLI::App* command = app.add_subcommand(name, description);
+    runners[command] = add_command(*command, global);
+  };
+  add("priors", "navigation -> camera prior poses with covariance, into the database and priors.csv",
+      tools::AddPriorsCommand);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    return app.exit(error);
+  }
+  try {
+    InitLogging(global.log_level);
+    for (const auto& [command, run] : runners) {
+      if (command->parsed()) return run();
+    }
+    return 1;
+  } catch (const InputError& error) {
+    std::fprintf(stderr, "uwsfm: error: %s\n", error.what());
+    return 2;
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "uwsfm: error: %s\n", error.what());
+    return 1;
+  }
+}
