@@ -1,1 +1,34 @@
+include(GoogleTest)
 
+add_library(uwsfm_test_utils STATIC test_utils.cc)
+target_include_directories(uwsfm_test_utils PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(uwsfm_test_utils PRIVATE UWSFM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# One test executable per library keeps link time down on a 2-core machine.
+function(uwsfm_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} uwsfm_test_utils GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE UWSFM_BINARY="$<TARGET_FILE:uwsfm>"
+                                             UWSFM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+uwsfm_add_test(core_test
+  SOURCES core/camera_test.cc core/pose_prior_test.cc core/reconstruction_test.cc core/rigid3_test.cc
+          core/thread_pool_test.cc core/progress_test.cc core/view_graph_test.cc
+  LIBS uwsfm_core opencv_core opencv_calib3d)
+
+uwsfm_add_test(geometry_test
+  SOURCES geometry/alignment_test.cc
+  LIBS uwsfm_geometry)
+
+uwsfm_add_test(io_test
+  SOURCES io/atomic_file_test.cc io/calibration_test.cc io/camera_prior_test.cc io/colmap_model_test.cc
+          io/csv_table_test.cc io/database_test.cc io/navigation_test.cc io/ply_test.cc io/priors_stage_test.cc
+  LIBS uwsfm_io uwsfm_core GeographicLib::GeographicLib SQLite::SQLite3 opencv_core opencv_imgcodecs)
+
+uwsfm_add_test(tools_test
+  SOURCES tools/cli_test.cc
+  LIBS uwsfm_io uwsfm_core opencv_core opencv_imgcodecs)
+add_dependencies(tools_test uwsfm)

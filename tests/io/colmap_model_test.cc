@@ -1,0 +1,199 @@
+#include "io/colmap_model.h"
+
+#include <algorithm>
+#include <regex>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "tests/io/model_fixtures.h"
+#include "tests/test_utils.h"
+
+namespace uwsfm {
+namespace {
+
+using testing::ReadText;
+using testing::TempDir;
+using testing::WriteText;
+
+// Models are equal when every registered image, camera and point agrees exactly.
+void ExpectSameModel(const Reconstruction& a, const Reconstruction& b) {
+  ASSERT_EQ(a.Cameras().size(), b.Cameras().size());
+  for (const auto& [id, camera] : a.Cameras()) {
+    const Camera& other = b.GetCamera(id);
+    EXPECT_EQ(camera.model_id, other.model_id);
+    EXPECT_EQ(camera.width, other.width);
+    EXPECT_EQ(camera.params, other.params);
+  }
+  ASSERT_EQ(a.NumRegisteredImages(), b.NumRegisteredImages());
+  for (const image_t id : a.RegisteredImageIds()) {
+    const Image& image = a.GetImage(id);
+    const Image& other = b.GetImage(id);
+    EXPECT_EQ(image.name, other.name);
+    EXPECT_EQ(image.camera_id, other.camera_id);
+    EXPECT_EQ(image.cam_from_world.rotation.coeffs(), other.cam_from_world.rotation.coeffs());
+    EXPECT_EQ(image.cam_from_world.translation, other.cam_from_world.translation);
+    ASSERT_EQ(image.points2D.size(), other.points2D.size());
+    for (std::size_t k = 0; k < image.points2D.size(); ++k) {
+      EXPECT_EQ(image.points2D[k].xy, other.points2D[k].xy);
+      EXPECT_EQ(image.points2D[k].point3D_id, other.points2D[k].point3D_id);
+    }
+  }
+  ASSERT_EQ(a.Points3D().size(), b.Points3D().size());
+  for (const auto& [id, point] : a.Points3D()) {
+    const Point3D& other = b.GetPoint3D(id);
+    EXPECT_EQ(point.xyz, other.xyz);
+    EXPECT_EQ(point.color, other.color);
+    EXPECT_EQ(point.error, other.error);
+    EXPECT_EQ(point.track, other.track);
+  }
+}
+
+TEST(ColmapModel, TextRoundTripIsExact) {
+  TempDir dir;
+  const Reconstruction model = testing::RandomReconstruction();
+  WriteModelText(dir.path(), model);
+  ExpectSameModel(model, ReadModelText(dir.path()));
+  const std::string images = ReadText(dir / "images.txt");
+  EXPECT_EQ(images.substr(0, images.find("\n# Number")),
+            "# Image list with two lines of data per image:\n#   IMAGE_ID, QW, QX, QY, QZ, TX, TY, TZ, CAMERA_ID, NAME\n"
+            "#   POINTS2D[] as (X, Y, POINT3D_ID)");
+  EXPECT_NE(images.find(" dive 1/img_0.png\n"), std::string::npos);
+  EXPECT_EQ(images.find("img_4.png"), std::string::npos);  // unregistered images are not written
+}
+
+TEST(ColmapModel, BinaryRoundTripIsExact) {
+  TempDir dir;
+  const Reconstruction model = testing::RandomReconstruction();
+  WriteModelBinary(dir.path(), model);
+  ExpectSameModel(model, ReadModelBinary(dir.path()));
+  ExpectSameModel(model, ReadModel(dir.path()));
+}
+
+TEST(ColmapModel, ImagesWithoutPointsKeepTheirEmptyLine) {
+  TempDir dir;
+  Reconstruction model;
+  model.AddCamera(MakeDefaultCamera(CameraModelId::kSimplePinhole, 100, 100, 80));
+  for (image_t id : {1u, 2u}) {
+    Image image;
+    image.image_id = id;
+    image.name = "i" + std::to_string(id) + ".jpg";
+    model.AddImage(image);
+    model.RegisterImage(id);
+  }
+  WriteModelText(dir.path(), model);
+  const Reconstruction back = ReadModelText(dir.path());
+  EXPECT_EQ(back.NumRegisteredImages(), 2u);
+  EXPECT_EQ(back.GetImage(2).name, "i2.jpg");
+}
+
+std::string ErrorOf(const std::function<void()>& read) {
+  try {
+    read();
+  } catch (const InputError& error) {
+    return error.what();
+  }
+  return "no error";
+}
+
+TEST(ColmapModel, TextReaderNamesFileLineAndProblem) {
+  TempDir dir;
+  WriteModelText(dir.path(), testing::RandomReconstruction());
+  const std::string cameras = ReadText(dir / "cameras.txt");
+  WriteText(dir / "cameras.txt", std::regex_replace(cameras, std::regex("\n1 PINHOLE"), "\n1 WEIRD"));
+  EXPECT_NE(ErrorOf([&] { ReadModelText(dir.path()); }).find("cameras.txt:4: unknown camera model 'WEIRD'"),
+            std::string::npos);
+  WriteText(dir / "cameras.txt", std::regex_replace(cameras, std::regex("\n2 OPENCV_FISHEYE 1024 768 [^ ]+"),
+                                                    "\n2 OPENCV_FISHEYE 1024 768"));
+  EXPECT_NE(ErrorOf([&] { ReadModelText(dir.path()); }).find("OPENCV_FISHEYE takes 8 parameters"), std::string::npos);
+  WriteText(dir / "cameras.txt", cameras);
+
+  // A point whose track names an image that is not in the model.
+  std::string points = ReadText(dir / "points3D.txt");
+  points += "999 1 2 3 0 0 0 0.5 77 0 10 40\n";
+  WriteText(dir / "points3D.txt", points);
+  EXPECT_NE(ErrorOf([&] { ReadModelText(dir.path()); }).find("points3D.txt:44: point 999: track references missing image 77"),
+            std::string::npos);
+  points = ReadText(dir / "points3D.txt");
+  WriteText(dir / "points3D.txt", points.substr(0, points.rfind("999")) + "999 1 2 3 0 0 0 0.5 10 5000\n");
+  EXPECT_NE(ErrorOf([&] { ReadModelText(dir.path()); }).find("track references 2D point 5000 of image 10"),
+            std::string::npos);
+  WriteText(dir / "points3D.txt", points.substr(0, points.rfind("999")) + "999 1 nan 3 0 0 0 0.5 10 1\n");
+  EXPECT_NE(ErrorOf([&] { ReadModelText(dir.path()); }).find("points3D.txt:44"), std::string::npos);
+}
+
+TEST(ColmapModel, BinaryReaderRefusesTruncatedAndCorruptFiles) {
+  TempDir dir;
+  WriteModelBinary(dir.path(), testing::RandomReconstruction());
+  const std::string points = ReadText(dir / "points3D.bin");
+  WriteText(dir / "points3D.bin", points.substr(0, points.size() - 5));
+  EXPECT_NE(ErrorOf([&] { ReadModelBinary(dir.path()); }).find("points3D.bin: point record 40: file is truncated"),
+            std::string::npos);
+  std::string corrupt = points;
+  corrupt[7] = '\x7f';  // an absurd point count
+  WriteText(dir / "points3D.bin", corrupt);
+  EXPECT_NE(ErrorOf([&] { ReadModelBinary(dir.path()); }).find("exceeds the file size"), std::string::npos);
+  std::string cameras = ReadText(dir / "cameras.bin");
+  cameras[12] = 42;  // model id of the first camera
+  WriteText(dir / "cameras.bin", cameras);
+  EXPECT_NE(ErrorOf([&] { ReadModelBinary(dir.path()); }).find("unknown camera model id 42"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { ReadModel(dir / "nothing"); }).find("no COLMAP model"), std::string::npos);
+}
+
+// Lines of a file, sorted: COLMAP writes records in hash-map order, we in id order.
+std::vector<std::string> SortedLines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream stream(text);
+  for (std::string line; std::getline(stream, line);) lines.push_back(line);
+  std::sort(lines.begin(), lines.end());
+  return lines;
+}
+
+TEST(ColmapInterop, ColmapConvertsOurBinaryToTheTextWeWrite) {
+  const std::string colmap = testing::FindColmap();
+  if (colmap.empty()) GTEST_SKIP() << "Debian's colmap is not installed: interoperability not checked";
+  TempDir dir;
+  const Reconstruction model = testing::RandomReconstruction(6, 60, 9);
+  WriteModelBinary(dir / "ours_bin", model);
+  WriteModelText(dir / "ours_txt", model);
+  std::filesystem::create_directories(dir / "colmap_txt");
+  const auto converted = testing::RunCommand(colmap + " model_converter --input_path " + (dir / "ours_bin").string() +
+                                             " --output_path " + (dir / "colmap_txt").string() + " --output_type TXT");
+  ASSERT_EQ(converted.exit_code, 0) << converted.output;
+  for (const char* file : {"cameras.txt", "images.txt", "points3D.txt"}) {
+    EXPECT_EQ(SortedLines(ReadText(dir / "colmap_txt" / file)), SortedLines(ReadText(dir / "ours_txt" / file))) << file;
+  }
+  // And back: COLMAP's binary from our text reads as the same model.
+  std::filesystem::create_directories(dir / "colmap_bin");
+  const auto back = testing::RunCommand(colmap + " model_converter --input_path " + (dir / "ours_txt").string() +
+                                        " --output_path " + (dir / "colmap_bin").string() + " --output_type BIN");
+  ASSERT_EQ(back.exit_code, 0) << back.output;
+  ExpectSameModel(model, ReadModelBinary(dir / "colmap_bin"));
+}
+
+TEST(ColmapInterop, ModelAnalyzerReportsOurNumbers) {
+  const std::string colmap = testing::FindColmap();
+  if (colmap.empty()) GTEST_SKIP() << "Debian's colmap is not installed: interoperability not checked";
+  TempDir dir;
+  const Reconstruction model = testing::RandomReconstruction(6, 60, 5);
+  WriteModelBinary(dir.path(), model);
+  const auto analyzed = testing::RunCommand(colmap + " model_analyzer --path " + dir.path().string());
+  ASSERT_EQ(analyzed.exit_code, 0) << analyzed.output;
+  const auto number = [&](const std::string& label) {
+    std::smatch match;
+    const std::regex pattern(label + ": ([0-9.]+)");
+    if (!std::regex_search(analyzed.output, match, pattern)) ADD_FAILURE() << label << " missing in " << analyzed.output;
+    return match.size() > 1 ? std::stod(match[1]) : -1.0;
+  };
+  EXPECT_EQ(number("Cameras"), 2);
+  EXPECT_EQ(number("Registered images"), model.NumRegisteredImages());
+  EXPECT_EQ(number("Points"), model.Points3D().size());
+  EXPECT_EQ(number("Observations"), model.NumObservations());
+  EXPECT_NEAR(number("Mean track length"), model.MeanTrackLength(), 1e-6);
+  EXPECT_NEAR(number("Mean observations per image"), model.MeanObservationsPerRegisteredImage(), 1e-6);
+  EXPECT_NEAR(number("Mean reprojection error"), model.MeanReprojectionError(), 1e-3);
+}
+
+}  // namespace
+}  // namespace uwsfm

@@ -1,0 +1,96 @@
+// The `uwsfm` command as a user meets it: help, version, summaries, and one-line errors with a
+// non-zero exit that leave earlier output intact.
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "tests/test_utils.h"
+
+namespace uwsfm {
+namespace {
+
+using testing::ReadText;
+using testing::RunCommand;
+using testing::TempDir;
+using testing::WriteText;
+
+const std::string kUwsfm = UWSFM_BINARY;
+
+TEST(Cli, VersionAndHelp) {
+  const auto version = RunCommand(kUwsfm + " --version");
+  EXPECT_EQ(version.exit_code, 0);
+  EXPECT_NE(version.output.find("uwsfm "), std::string::npos);
+  const auto help = RunCommand(kUwsfm + " --help");
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.output.find("priors"), std::string::npos);
+  EXPECT_NE(help.output.find("--threads"), std::string::npos);
+  const auto priors_help = RunCommand(kUwsfm + " priors --help");
+  EXPECT_EQ(priors_help.exit_code, 0);
+  EXPECT_NE(priors_help.output.find("--origin"), std::string::npos);
+  EXPECT_NE(RunCommand(kUwsfm + " no-such-stage").exit_code, 0);
+  EXPECT_NE(RunCommand(kUwsfm + " priors").exit_code, 0);  // --workspace is required
+}
+
+class CliPriors : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    for (const char* name : {"a.jpg", "b.jpg"}) {
+      std::filesystem::create_directories(dir_ / "images");
+      cv::imwrite((dir_ / "images" / name).string(), cv::Mat(30, 40, CV_8UC3, cv::Scalar(1, 2, 3)));
+    }
+    WriteText(dir_ / "camera.yaml", "%YAML:1.0\n---\nmodel: PINHOLE\nwidth: 40\nheight: 30\nparams: [30, 30, 20, 15]\n");
+    WriteText(dir_ / "rig.yaml", "%YAML:1.0\n---\nbody_from_camera_rotation: [1, 0, 0, 0]\nbody_from_camera_translation: [0, 0, 0]\n");
+    WriteText(dir_ / "nav.csv", "image,lat,lon,depth,yaw,pitch,roll\na.jpg,54.0,10.0,30,0,0,0\nb.jpg,54.0001,10.0,30,0,0,0\n");
+  }
+  std::string Run(const std::string& arguments = "") const {
+    return kUwsfm + " priors --workspace " + dir_.path().string() + " " + arguments;
+  }
+  TempDir dir_;
+};
+
+TEST_F(CliPriors, PrintsASummary) {
+  const auto result = RunCommand(Run("--origin 54.0,10.0"));
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  EXPECT_NE(result.output.find("priors: 2 images, 2 with a prior (2 with attitude), 0 without"), std::string::npos)
+      << result.output;
+  EXPECT_NE(result.output.find("origin: lat 54.00000000, lon 10.00000000"), std::string::npos);
+  EXPECT_NE(result.output.find("north 0.00..11.13 m"), std::string::npos) << result.output;
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "priors.csv"));
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "database.db"));
+}
+
+TEST_F(CliPriors, BadInputGivesOneLineAndExitCode2AndKeepsEarlierOutput) {
+  ASSERT_EQ(RunCommand(Run()).exit_code, 0);
+  const std::string priors = ReadText(dir_ / "priors.csv");
+  WriteText(dir_ / "nav.csv", "image,lat,lon,depth,yaw,pitch,roll\na.jpg,54.0,10.0,30,0,0,0\nb.jpg,54.0001,abc,30,0,0,0\n");
+  const auto result = RunCommand(Run());
+  EXPECT_EQ(result.exit_code, 2);
+  EXPECT_EQ(result.output, "uwsfm: error: " + (dir_ / "nav.csv").string() +
+                               ":3:3: field 'lon' is not a finite number: 'abc'\n");
+  EXPECT_EQ(ReadText(dir_ / "priors.csv"), priors);
+
+  WriteText(dir_ / "nav.csv", "image,lat,lon,depth\na.jpg,54.0,10.0,30\n");
+  WriteText(dir_ / "rig.yaml", "%YAML:1.0\n---\nbody_from_camera_rotation: [1, 0, 0]\nbody_from_camera_translation: [0, 0, 0]\n");
+  const auto rig = RunCommand(Run());
+  EXPECT_EQ(rig.exit_code, 2);
+  EXPECT_NE(rig.output.find("rig.yaml: field 'body_from_camera_rotation' needs 4 numbers, got 3"), std::string::npos)
+      << rig.output;
+  EXPECT_EQ(ReadText(dir_ / "priors.csv"), priors);
+}
+
+TEST_F(CliPriors, UnknownCameraModelIsNamed) {
+  WriteText(dir_ / "camera.yaml", "%YAML:1.0\n---\nmodel: FISHEYE_9000\nwidth: 40\nheight: 30\nparams: [30, 30, 20, 15]\n");
+  const auto result = RunCommand(Run());
+  EXPECT_EQ(result.exit_code, 2);
+  EXPECT_NE(result.output.find("unknown camera model 'FISHEYE_9000'"), std::string::npos) << result.output;
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "priors.csv"));
+}
+
+TEST_F(CliPriors, BadLogLevelIsRefused) {
+  const auto result = RunCommand(kUwsfm + " --log-level loud priors --workspace " + dir_.path().string());
+  EXPECT_NE(result.exit_code, 0);
+  EXPECT_NE(result.output.find("unknown log level 'loud'"), std::string::npos) << result.output;
+}
+
+}  // namespace
+}  // namespace uwsfm
