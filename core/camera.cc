@@ -35,6 +35,11 @@ Eigen::Matrix2d DistortionJacobian(const double* extra, const Eigen::Vector2d& u
   return jacobian;
 }
 
+// Where the distortion maps one to one: the Jacobian keeps orientation (det > 0) and does not
+// mirror both axes (trace > 0), which a radial polynomial does for points it folds back from the
+// opposite side of the axis.
+bool IsOneToOne(const Eigen::Matrix2d& jacobian) { return jacobian.determinant() > 0 && jacobian.trace() > 0; }
+
 // Newton iteration for u with u + distortion(u) = target, started at the target.
 template <typename Model>
 std::optional<Eigen::Vector2d> UndistortNormalized(const double* extra,
@@ -46,7 +51,7 @@ std::optional<Eigen::Vector2d> UndistortNormalized(const double* extra,
     const Eigen::Vector2d residual = distorted - target;
     if (residual.norm() < kUndistortionTolerance * std::max(1.0, target.norm())) {
       // Converged: accept only where the mapping is locally one to one.
-      if (DistortionJacobian<Model>(extra, uv).determinant() <= 0) return std::nullopt;
+      if (!IsOneToOne(DistortionJacobian<Model>(extra, uv))) return std::nullopt;
       return uv;
     }
     const Eigen::Matrix2d jacobian = DistortionJacobian<Model>(extra, uv);
@@ -128,9 +133,7 @@ std::optional<Eigen::Vector2d> Camera::ImgFromCam(const Eigen::Vector3d& point_i
       if (FisheyeAngleDerivative(params.data() + 4, theta) <= 0) return std::nullopt;
     } else {
       const Eigen::Vector2d uv = point_in_cam.head<2>() / point_in_cam.z();
-      if (DistortionJacobian<Model>(params.data() + Model::kCyIdx + 1, uv).determinant() <= 0) {
-        return std::nullopt;
-      }
+      if (!IsOneToOne(DistortionJacobian<Model>(params.data() + Model::kCyIdx + 1, uv))) return std::nullopt;
     }
     return pixel;
   });

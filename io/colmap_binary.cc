@@ -33,11 +33,12 @@ class BinaryReader {
     file_.seekg(0);
   }
 
+  // `where` names the file and record for messages.
   template <typename T>
   T Get(const std::string& where) {
     T value;
     if (!file_.read(reinterpret_cast<char*>(&value), sizeof(T))) {
-      throw InputError(path_ + ": " + where + ": file is truncated");
+      throw InputError(where + ": file is truncated");
     }
     return value;
   }
@@ -45,13 +46,13 @@ class BinaryReader {
     const std::uint64_t count = Get<std::uint64_t>(where);
     const std::uint64_t left = size_ - static_cast<std::uint64_t>(file_.tellg());
     if (bytes_per_item > 0 && count > left / bytes_per_item) {
-      throw InputError(path_ + ": " + where + ": count " + std::to_string(count) + " exceeds the file size");
+      throw InputError(where + ": count " + std::to_string(count) + " exceeds the file size");
     }
     return count;
   }
   std::string NulTerminated(const std::string& where) {
     std::string text;
-    if (!std::getline(file_, text, '\0')) throw InputError(path_ + ": " + where + ": file is truncated");
+    if (!std::getline(file_, text, '\0')) throw InputError(where + ": file is truncated");
     return text;
   }
   void ExpectEnd() {
@@ -121,7 +122,7 @@ void WritePoints3DBinary(const std::filesystem::path& path, const Reconstruction
 
 void ReadCamerasBinary(const std::filesystem::path& path, Reconstruction* reconstruction) {
   BinaryReader in(path);
-  const std::uint64_t count = in.Count(24, "header");
+  const std::uint64_t count = in.Count(24, in.Path() + ": header");
   for (std::uint64_t i = 0; i < count; ++i) {
     const std::string where = in.Path() + ": camera record " + std::to_string(i + 1);
     Camera camera;
@@ -141,7 +142,7 @@ void ReadCamerasBinary(const std::filesystem::path& path, Reconstruction* recons
 void ReadImagesBinary(const std::filesystem::path& path, Reconstruction* reconstruction,
                       std::vector<ImagePointRefs>* point_refs) {
   BinaryReader in(path);
-  const std::uint64_t count = in.Count(72, "header");
+  const std::uint64_t count = in.Count(72, in.Path() + ": header");
   for (std::uint64_t i = 0; i < count; ++i) {
     const std::string where = in.Path() + ": image record " + std::to_string(i + 1);
     Image image;
@@ -175,7 +176,7 @@ void ReadImagesBinary(const std::filesystem::path& path, Reconstruction* reconst
 
 void ReadPoints3DBinary(const std::filesystem::path& path, Reconstruction* reconstruction) {
   BinaryReader in(path);
-  const std::uint64_t count = in.Count(51, "header");
+  const std::uint64_t count = in.Count(51, in.Path() + ": header");
   for (std::uint64_t i = 0; i < count; ++i) {
     const std::string where = in.Path() + ": point record " + std::to_string(i + 1);
     const point3D_t id = in.Get<std::uint64_t>(where);

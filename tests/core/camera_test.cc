@@ -115,7 +115,7 @@ TEST(Camera, BearingsRoundTripThroughProjection) {
       if (!pixel || !camera.IsInImage(*pixel)) continue;
       const auto back = camera.CamFromImg(*pixel);
       ASSERT_TRUE(back.has_value());
-      EXPECT_LT(std::acos(std::min(1.0, back->dot(bearing))), 1e-9) << camera.ModelName();
+      EXPECT_LT((*back - bearing).norm(), 1e-9) << camera.ModelName();
       ++tested;
     }
   }

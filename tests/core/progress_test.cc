@@ -29,10 +29,9 @@ TEST(Progress, PrintsFinalLineToAFileAndCountsFromThreads) {
     EXPECT_EQ(progress.Done(), 4000u);
   }
   std::rewind(sink);
-  char buffer[1 << 16];
-  const std::size_t size = std::fread(buffer, 1, sizeof(buffer) - 1, sink);
-  buffer[size] = 0;
-  const std::string text(buffer);
+  std::string text;
+  char buffer[4096];
+  for (std::size_t size; (size = std::fread(buffer, 1, sizeof(buffer), sink)) > 0;) text.append(buffer, size);
   EXPECT_NE(text.find("[match] 4000/4000 pairs (100.0%)"), std::string::npos);
   EXPECT_EQ(text.find('\r'), std::string::npos);  // not a terminal: whole lines only
   std::fclose(sink);

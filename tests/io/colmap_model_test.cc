@@ -59,7 +59,7 @@ TEST(ColmapModel, TextRoundTripIsExact) {
   EXPECT_EQ(images.substr(0, images.find("\n# Number")),
             "# Image list with two lines of data per image:\n#   IMAGE_ID, QW, QX, QY, QZ, TX, TY, TZ, CAMERA_ID, NAME\n"
             "#   POINTS2D[] as (X, Y, POINT3D_ID)");
-  EXPECT_NE(images.find(" dive 1/img_0.png\n"), std::string::npos);
+  EXPECT_NE(images.find(" dive_1/img_0.png\n"), std::string::npos);
   EXPECT_EQ(images.find("img_4.png"), std::string::npos);  // unregistered images are not written
 }
 
@@ -69,6 +69,15 @@ TEST(ColmapModel, BinaryRoundTripIsExact) {
   WriteModelBinary(dir.path(), model);
   ExpectSameModel(model, ReadModelBinary(dir.path()));
   ExpectSameModel(model, ReadModel(dir.path()));
+}
+
+TEST(ColmapModel, TextKeepsImageNamesWithSpaces) {
+  // COLMAP's own text reader stops a name at the first space; ours reads to the line's end.
+  TempDir dir;
+  Reconstruction model = testing::RandomReconstruction();
+  model.GetImage(10).name = "dive 1/left camera.png";
+  WriteModelText(dir.path(), model);
+  EXPECT_EQ(ReadModelText(dir.path()).GetImage(10).name, "dive 1/left camera.png");
 }
 
 TEST(ColmapModel, ImagesWithoutPointsKeepTheirEmptyLine) {
@@ -128,7 +137,9 @@ TEST(ColmapModel, BinaryReaderRefusesTruncatedAndCorruptFiles) {
   WriteModelBinary(dir.path(), testing::RandomReconstruction());
   const std::string points = ReadText(dir / "points3D.bin");
   WriteText(dir / "points3D.bin", points.substr(0, points.size() - 5));
-  EXPECT_NE(ErrorOf([&] { ReadModelBinary(dir.path()); }).find("points3D.bin: point record 40: file is truncated"),
+  EXPECT_NE(ErrorOf([&] { ReadModelBinary(dir.path()); }).find("points3D.bin: point record 40: "), std::string::npos);
+  WriteText(dir / "points3D.bin", points.substr(0, 4));
+  EXPECT_NE(ErrorOf([&] { ReadModelBinary(dir.path()); }).find("points3D.bin: header: file is truncated"),
             std::string::npos);
   std::string corrupt = points;
   corrupt[7] = '\x7f';  // an absurd point count

@@ -25,7 +25,7 @@ inline Reconstruction RandomReconstruction(int num_images = 5, int num_points = 
   for (int j = 0; j < num_images; ++j) {
     Image image;
     image.image_id = static_cast<image_t>(10 + j);
-    image.name = "dive 1/img_" + std::to_string(j) + ".png";  // a folder and a space, as users name them
+    image.name = "dive_1/img_" + std::to_string(j) + ".png";  // in a folder, as images are named
     image.camera_id = j % 2 ? 2 : 1;
     image.cam_from_world =
         Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(0.05 * normal(random), Eigen::Vector3d(normal(random), normal(random), normal(random)).normalized())),
