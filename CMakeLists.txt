@@ -24,6 +24,7 @@ include(Dependencies)
 add_subdirectory(core)
 add_subdirectory(geometry)
 add_subdirectory(io)
+add_subdirectory(sim)
 add_subdirectory(tools)
 
 if(UWSFM_BUILD_TESTS)

@@ -18,5 +18,6 @@ struct GlobalOptions {
 using CommandRunner = std::function<int()>;
 
 CommandRunner AddPriorsCommand(CLI::App& app, const GlobalOptions& global);
+CommandRunner AddSimulateCommand(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace uwsfm::tools

@@ -29,6 +29,8 @@ int main(int argc, char** argv) {
   };
   add("priors", "navigation -> camera prior poses with covariance, into the database and priors.csv",
       tools::AddPriorsCommand);
+  add("simulate", "synthetic lawnmower survey with ground truth (rendered images or geometry only)",
+      tools::AddSimulateCommand);
 
   try {
     app.parse(argc, argv);

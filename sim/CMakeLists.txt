@@ -1,0 +1,11 @@
+add_library(uwsfm_sim
+  geometry_only.cc
+  options_json.cc
+  navigation_error.cc
+  presets.cc
+  renderer.cc
+  simulation.cc
+  terrain.cc
+  trajectory.cc)
+target_link_libraries(uwsfm_sim PUBLIC uwsfm_io uwsfm_geometry uwsfm_core opencv_core
+  PRIVATE GeographicLib::GeographicLib nlohmann_json::nlohmann_json opencv_imgcodecs)

@@ -1,0 +1,92 @@
+#include "sim/options_json.h"
+
+#include <algorithm>
+
+#include "core/error.h"
+
+namespace nlohmann {
+
+template <>
+struct adl_serializer<Eigen::Vector3d> {
+  static void to_json(json& j, const Eigen::Vector3d& v) { j = json::array({v.x(), v.y(), v.z()}); }
+  static void from_json(const json& j, Eigen::Vector3d& v) {
+    if (!j.is_array() || j.size() != 3) throw std::invalid_argument("expected a list of 3 numbers");
+    v = Eigen::Vector3d(j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>());
+  }
+};
+
+template <>
+struct adl_serializer<uwsfm::Rigid3d> {
+  static void to_json(json& j, const uwsfm::Rigid3d& t) {
+    const Eigen::Quaterniond& q = t.rotation;
+    j = json{{"rotation_wxyz", {q.w(), q.x(), q.y(), q.z()}}, {"translation_m", t.translation}};
+  }
+  static void from_json(const json& j, uwsfm::Rigid3d& t) {
+    const auto q = j.at("rotation_wxyz").get<std::vector<double>>();
+    if (q.size() != 4) throw std::invalid_argument("rotation_wxyz needs 4 numbers");
+    t = uwsfm::Rigid3d(Eigen::Quaterniond(q[0], q[1], q[2], q[3]), j.at("translation_m").get<Eigen::Vector3d>());
+  }
+};
+
+}  // namespace nlohmann
+
+namespace uwsfm::sim {
+
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TerrainOptions, relief_amplitude_m, relief_wavelength_m, slope_deg,
+                                                slope_azimuth_deg, ripple_amplitude_m, ripple_wavelength_m,
+                                                ripple_azimuth_deg, boulders_per_100m2, nodules_per_m2,
+                                                texture_contrast, small_features_per_m2, featureless_fraction,
+                                                sediment_rgb, grid_resolution_m)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TrajectoryOptions, tracks, track_length_m, altitude_m, speed_mps,
+                                                forward_overlap, side_overlap, heading_deg, turns, cross_track,
+                                                attitude_oscillation_deg, yaw_oscillation_deg)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(AppearanceOptions, attenuation_per_m, backscatter_per_m,
+                                                backscatter_rgb, light_in_camera_m, light_cone_half_angle_deg,
+                                                light_cone_softness_deg, vignetting, noise_dn, exposure_altitude_m,
+                                                murky_patches_per_1000m2, murky_patch_radius_m,
+                                                murky_backscatter_per_m)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(NavigationErrorOptions, heading_bias_deg, velocity_scale_error,
+                                                velocity_noise_mps, usbl_interval_s, usbl_noise_m, usbl_gain,
+                                                depth_noise_m, attitude_noise_deg, roll_pitch_bias_deg,
+                                                altitude_noise_m)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GeometryOnlyOptions, points_per_image, detection_rate, pixel_noise,
+                                                outlier_fraction, weak_image_fraction, weak_detection_rate,
+                                                max_epipolar_error_deg, min_matches)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SimulationOptions, preset, seed, width, height, horizontal_fov_deg,
+                                                approximate_images, geometry_only, jpeg, jpeg_quality,
+                                                seafloor_depth_m, origin_lat_deg, origin_lon_deg, body_from_camera,
+                                                terrain, trajectory, appearance, navigation, geometry)
+
+nlohmann::json ToJson(const SimulationOptions& options) {
+  // The thread count is left out on purpose: results do not depend on it.
+  return options;
+}
+
+SimulationOptions FromJson(const nlohmann::json& json) { return json.get<SimulationOptions>(); }
+
+void ApplyOverride(const std::string& assignment, SimulationOptions* options) {
+  const std::size_t equals = assignment.find('=');
+  if (equals == std::string::npos) throw InputError("--set " + assignment + ": expected section.key=value");
+  const std::string key = assignment.substr(0, equals), text = assignment.substr(equals + 1);
+  std::string path = "/" + key;
+  std::replace(path.begin(), path.end(), '.', '/');
+  nlohmann::json json = ToJson(*options);
+  const nlohmann::json::json_pointer pointer(path);
+  if (!json.contains(pointer) || json.at(pointer).is_object()) {
+    throw InputError("--set " + key + ": unknown parameter (sim.json lists them all)");
+  }
+  nlohmann::json value = nlohmann::json::parse(text, nullptr, false);
+  if (value.is_discarded()) value = text;  // a bare word: a string
+  const nlohmann::json& old = json.at(pointer);
+  if (old.type() != value.type() && !(old.is_number() && value.is_number())) {
+    throw InputError("--set " + key + ": expected a value like " + old.dump() + ", got " + text);
+  }
+  json[pointer] = value;
+  try {
+    *options = FromJson(json);
+  } catch (const std::exception& error) {
+    throw InputError("--set " + key + ": " + error.what());
+  }
+}
+
+}  // namespace uwsfm::sim

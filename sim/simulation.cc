@@ -1,0 +1,157 @@
+#include "sim/simulation.h"
+
+#include "sim/noise.h"
+
+#include <cstdio>
+#include <numbers>
+#include <sstream>
+
+#include <GeographicLib/LocalCartesian.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/logging.h"
+#include "core/progress.h"
+#include "core/thread_pool.h"
+#include "io/atomic_file.h"
+#include "io/calibration.h"
+#include "io/camera_prior.h"
+#include "io/database.h"
+#include "io/workspace.h"
+#include "sim/options_json.h"
+
+namespace uwsfm::sim {
+namespace {
+
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+
+Camera SimulatedCamera(const SimulationOptions& options) {
+  // Equidistant fisheye: the horizontal field of view spans the image width.
+  const double focal = 0.5 * options.width / (0.5 * options.horizontal_fov_deg * kDegToRad);
+  Camera camera = MakeDefaultCamera(CameraModelId::kOpenCVFisheye, options.width, options.height, focal);
+  camera.camera_id = 1;
+  camera.params[4] = 0.015;
+  camera.params[5] = -0.004;
+  camera.params[6] = 0.001;
+  return camera;
+}
+
+// The track length that gives about `images` images (lines plus turns).
+TrajectoryOptions WithImageCount(TrajectoryOptions trajectory, const Camera& camera, int images) {
+  if (images <= 0) return trajectory;
+  const double step = TriggerDistance(trajectory, camera), spacing = LineSpacing(trajectory, camera);
+  const double turn_images = trajectory.turns ? std::numbers::pi * 0.5 * spacing / step : 0.0;
+  const double per_line = (images - (trajectory.tracks - 1) * turn_images) / trajectory.tracks;
+  trajectory.track_length_m = std::max(5.0 * step, (per_line - 1.0) * step);
+  return trajectory;
+}
+
+std::string NavigationCsv(const std::vector<std::string>& names, const std::vector<NavRecord>& records,
+                          const SimulationOptions& options) {
+  const GeographicLib::LocalCartesian enu(options.origin_lat_deg, options.origin_lon_deg, 0.0);
+  std::ostringstream csv;
+  csv << "image,time,lat,lon,depth,yaw,pitch,roll,altitude,std_x,std_y,std_z,std_yaw,std_pitch,std_roll\n";
+  char line[512];
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    const NavRecord& r = records[i];
+    double lat, lon, h;
+    enu.Reverse(r.position_world.x(), r.position_world.y(), r.position_world.z(), lat, lon, h);
+    const Eigen::Vector3d& ypr = *r.yaw_pitch_roll_deg;
+    const Eigen::Vector3d& ps = *r.position_std_m;
+    const Eigen::Vector3d& as = *r.attitude_std_deg;
+    std::snprintf(line, sizeof(line), "%s,%.3f,%.10f,%.10f,%.4f,%.5f,%.5f,%.5f,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n",
+                  names[i].c_str(), *r.time_s, lat, lon, -h, ypr[0], ypr[1], ypr[2], *r.altitude_m, ps[0], ps[1], ps[2],
+                  as[0], as[1], as[2]);
+    csv << line;
+  }
+  return csv.str();
+}
+
+std::string GroundTruthCsv(const std::vector<std::string>& names, const std::vector<Rigid3d>& cams_from_world) {
+  std::ostringstream csv;
+  csv << "image,qw,qx,qy,qz,tx,ty,tz\n";
+  char line[512];
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const Eigen::Quaterniond& q = cams_from_world[i].rotation;
+    const Eigen::Vector3d& t = cams_from_world[i].translation;
+    std::snprintf(line, sizeof(line), "%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", names[i].c_str(), q.w(), q.x(),
+                  q.y(), q.z(), t.x(), t.y(), t.z());
+    csv << line;
+  }
+  return csv.str();
+}
+
+}  // namespace
+
+SimulationSummary RunSimulation(const SimulationOptions& options, const std::filesystem::path& root) {
+  const Workspace workspace{root};
+  const Camera camera = SimulatedCamera(options);
+  const TrajectoryOptions trajectory = WithImageCount(options.trajectory, camera, options.approximate_images);
+  const auto [min_xy, max_xy] = LawnmowerExtent(trajectory, camera);
+  TerrainOptions terrain_options = options.terrain;
+  if (options.geometry_only) terrain_options.grid_resolution_m = std::max(terrain_options.grid_resolution_m, 0.1);
+  const Terrain terrain(terrain_options, min_xy, max_xy, -options.seafloor_depth_m, options.seed);
+  const std::vector<TrajectoryPoint> truth = PlanLawnmower(trajectory, camera, terrain, options.seed + 1);
+  const std::vector<NavRecord> navigation = SimulateNavigation(truth, options.navigation, options.seed + 2);
+
+  std::vector<std::string> names(truth.size());
+  std::vector<Rigid3d> cams_from_world(truth.size());
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "img_%05zu.%s", i + 1, options.jpeg ? "jpg" : "png");
+    names[i] = name;
+    cams_from_world[i] = options.body_from_camera.Inverse() * truth[i].world_from_body.Inverse();
+  }
+
+  std::filesystem::create_directories(root);
+  WriteCameraYaml(workspace.CameraYaml().string(), camera);
+  WriteRigYaml(workspace.RigYaml().string(), options.body_from_camera);
+  WriteFileAtomically(workspace.GroundTruth(), GroundTruthCsv(names, cams_from_world));
+  WriteFileAtomically(workspace.Navigation(), NavigationCsv(names, navigation, options));
+  SimulationOptions effective = options;
+  effective.trajectory = trajectory;  // with the track length an image count asked for
+  WriteFileAtomically(root / "sim.json", ToJson(effective).dump(2) + "\n");
+
+  SimulationSummary summary;
+  summary.num_images = truth.size();
+  summary.tracks = trajectory.tracks;
+  summary.area_m = max_xy - min_xy;
+  summary.line_spacing_m = LineSpacing(trajectory, camera);
+  summary.trigger_distance_m = TriggerDistance(trajectory, camera);
+  double squared_sum = 0;
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    const PosePrior prior = CameraPriorFromNav(navigation[i], options.body_from_camera);
+    const double error = (prior.CentreInWorld() - cams_from_world[i].InverseTranslation()).norm();
+    squared_sum += error * error;
+    summary.navigation_max_error_m = std::max(summary.navigation_max_error_m, error);
+  }
+  summary.navigation_rmse_m = truth.empty() ? 0 : std::sqrt(squared_sum / truth.size());
+
+  if (options.geometry_only) {
+    // The simulator owns this workspace's database: start it afresh.
+    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(workspace.Database().string() + suffix);
+    Database database(workspace.Database().string());
+    summary.geometry = WriteGeometryOnlySurvey(terrain, camera, names, cams_from_world, options.geometry,
+                                               options.seed + 3, options.threads, &database);
+    return summary;
+  }
+
+  std::filesystem::create_directories(workspace.Images());
+  const Renderer renderer(terrain, camera, options.appearance, options.seed + 4);
+  const std::vector<int> encoding = options.jpeg ? std::vector<int>{cv::IMWRITE_JPEG_QUALITY, options.jpeg_quality}
+                                                 : std::vector<int>{cv::IMWRITE_PNG_COMPRESSION, 3};
+  Progress progress("simulate", truth.size(), "images");
+  ParallelFor(truth.size(), options.threads, [&](std::size_t i) {
+    const cv::Mat image = renderer.Render(cams_from_world[i], Hash(options.seed + 5, static_cast<std::int64_t>(i), 0));
+    std::vector<unsigned char> bytes;
+    if (!cv::imencode(options.jpeg ? ".jpg" : ".png", image, bytes, encoding)) {
+      throw std::runtime_error("cannot encode " + names[i]);
+    }
+    WriteFileAtomically(workspace.Images() / names[i],
+                        std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+    progress.Advance();
+  });
+  progress.Finish();
+  return summary;
+}
+
+}  // namespace uwsfm::sim
