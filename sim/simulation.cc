@@ -91,15 +91,22 @@ SimulationSummary RunSimulation(const SimulationOptions& options, const std::fil
   if (options.geometry_only) terrain_options.grid_resolution_m = std::max(terrain_options.grid_resolution_m, 0.1);
   const Terrain terrain(terrain_options, min_xy, max_xy, -options.seafloor_depth_m, options.seed);
   const std::vector<TrajectoryPoint> truth = PlanLawnmower(trajectory, camera, terrain, options.seed + 1);
-  const std::vector<NavRecord> navigation = SimulateNavigation(truth, options.navigation, options.seed + 2);
+  std::vector<NavRecord> navigation = SimulateNavigation(truth, options.navigation, options.seed + 2);
 
+  // The files use the world frame that `uwsfm priors` will build by default: the ENU plane at
+  // the first navigation record's latitude and longitude. So everything written is shifted by
+  // that record's horizontal position; the scene (terrain, renderer) keeps its own frame.
+  const Eigen::Vector3d written_from_scene(-navigation.front().position_world.x(),
+                                           -navigation.front().position_world.y(), 0.0);
+  for (NavRecord& record : navigation) record.position_world += written_from_scene;
   std::vector<std::string> names(truth.size());
-  std::vector<Rigid3d> cams_from_world(truth.size());
+  std::vector<Rigid3d> cams_from_scene(truth.size()), cams_from_world(truth.size());
   for (std::size_t i = 0; i < truth.size(); ++i) {
     char name[32];
     std::snprintf(name, sizeof(name), "img_%05zu.%s", i + 1, options.jpeg ? "jpg" : "png");
     names[i] = name;
-    cams_from_world[i] = options.body_from_camera.Inverse() * truth[i].world_from_body.Inverse();
+    cams_from_scene[i] = options.body_from_camera.Inverse() * truth[i].world_from_body.Inverse();
+    cams_from_world[i] = cams_from_scene[i] * Rigid3d(Eigen::Quaterniond::Identity(), -written_from_scene);
   }
 
   std::filesystem::create_directories(root);
@@ -130,7 +137,7 @@ SimulationSummary RunSimulation(const SimulationOptions& options, const std::fil
     // The simulator owns this workspace's database: start it afresh.
     for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(workspace.Database().string() + suffix);
     Database database(workspace.Database().string());
-    summary.geometry = WriteGeometryOnlySurvey(terrain, camera, names, cams_from_world, options.geometry,
+    summary.geometry = WriteGeometryOnlySurvey(terrain, camera, names, cams_from_scene, options.geometry,
                                                options.seed + 3, options.threads, &database);
     return summary;
   }
@@ -141,7 +148,7 @@ SimulationSummary RunSimulation(const SimulationOptions& options, const std::fil
                                                  : std::vector<int>{cv::IMWRITE_PNG_COMPRESSION, 3};
   Progress progress("simulate", truth.size(), "images");
   ParallelFor(truth.size(), options.threads, [&](std::size_t i) {
-    const cv::Mat image = renderer.Render(cams_from_world[i], Hash(options.seed + 5, static_cast<std::int64_t>(i), 0));
+    const cv::Mat image = renderer.Render(cams_from_scene[i], Hash(options.seed + 5, static_cast<std::int64_t>(i), 0));
     std::vector<unsigned char> bytes;
     if (!cv::imencode(options.jpeg ? ".jpg" : ".png", image, bytes, encoding)) {
       throw std::runtime_error("cannot encode " + names[i]);

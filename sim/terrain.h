@@ -21,7 +21,7 @@ struct TerrainOptions {
   // (stones, burrows, shells), and the fraction of the floor that is nearly featureless
   // (fine mud or sea grass).
   double texture_contrast = 0.6;
-  double small_features_per_m2 = 12.0;
+  double small_features_per_m2 = 40.0;
   double featureless_fraction = 0.0;
   Eigen::Vector3d sediment_rgb{0.55, 0.50, 0.42};  // linear reflectance
   double grid_resolution_m = 0.02;                  // height-field sampling

@@ -32,3 +32,7 @@ uwsfm_add_test(tools_test
   SOURCES tools/cli_test.cc
   LIBS uwsfm_io uwsfm_core opencv_core opencv_imgcodecs)
 add_dependencies(tools_test uwsfm)
+
+uwsfm_add_test(sim_test
+  SOURCES sim/simulation_test.cc
+  LIBS uwsfm_sim uwsfm_io uwsfm_core opencv_core opencv_imgcodecs opencv_features2d)

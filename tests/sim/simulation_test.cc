@@ -1,0 +1,236 @@
+#include "sim/simulation.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/error.h"
+#include "io/calibration.h"
+#include "io/csv_table.h"
+#include "io/database.h"
+#include "io/navigation.h"
+#include "io/priors_stage.h"
+#include "sim/options_json.h"
+#include "tests/test_utils.h"
+
+namespace uwsfm {
+namespace {
+
+using testing::ReadText;
+using testing::TempDir;
+
+std::map<std::string, Rigid3d> ReadGroundTruth(const std::filesystem::path& path) {
+  const CsvTable table = CsvTable::Read(path.string());
+  std::map<std::string, Rigid3d> poses;
+  for (const CsvTable::Row& row : table.Rows()) {
+    poses[table.Text(row, 0)] = Rigid3d(Eigen::Quaterniond(table.Number(row, 1), table.Number(row, 2), table.Number(row, 3),
+                                                           table.Number(row, 4)),
+                                        Eigen::Vector3d(table.Number(row, 5), table.Number(row, 6), table.Number(row, 7)));
+  }
+  return poses;
+}
+
+sim::SimulationOptions SmallSurvey(const std::string& preset = "easy") {
+  sim::SimulationOptions options = sim::PresetOptions(preset);
+  options.trajectory.tracks = 2;
+  options.trajectory.track_length_m = 6;
+  options.width = 480;
+  options.height = 360;
+  return options;
+}
+
+// The images and gt_poses.csv describe the same geometry: SIFT matches between consecutive
+// images obey the true epipolar geometry to under a pixel.
+TEST(Simulation, RenderedImagesAgreeWithGroundTruthPoses) {
+  TempDir dir;
+  sim::SimulationOptions options = SmallSurvey();
+  options.width = 640;
+  options.height = 480;
+  const sim::SimulationSummary summary = sim::RunSimulation(options, dir.path());
+  ASSERT_GE(summary.num_images, 10u);
+  const Camera camera = ReadCameraYaml((dir / "camera.yaml").string());
+  const auto truth = ReadGroundTruth(dir / "gt_poses.csv");
+  // Thresholds for low-contrast underwater images, as the extract stage uses them.
+  const cv::Ptr<cv::SIFT> sift = cv::SIFT::create(4000, 3, 0.02);
+  const cv::BFMatcher matcher(cv::NORM_L2);
+  std::vector<double> errors_px;
+  int pairs = 0;
+  for (auto it = truth.begin(); std::next(it) != truth.end() && pairs < 5; ++it, ++pairs) {
+    const auto next = std::next(it);
+    std::vector<cv::KeyPoint> keypoints[2];
+    cv::Mat descriptors[2];
+    for (int k = 0; k < 2; ++k) {
+      const cv::Mat image = cv::imread((dir / "images" / (k == 0 ? it : next)->first).string(), cv::IMREAD_GRAYSCALE);
+      ASSERT_FALSE(image.empty());
+      sift->detectAndCompute(image, cv::noArray(), keypoints[k], descriptors[k]);
+    }
+    ASSERT_GT(keypoints[0].size(), 300u) << "too little texture for SIFT";
+    std::vector<std::vector<cv::DMatch>> knn;
+    matcher.knnMatch(descriptors[0], descriptors[1], knn, 2);
+    const Rigid3d cam2_from_cam1 = next->second * it->second.Inverse();
+    const Eigen::Vector3d t = cam2_from_cam1.translation.normalized();
+    Eigen::Matrix3d skew;
+    skew << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
+    const Eigen::Matrix3d essential = skew * cam2_from_cam1.rotation.toRotationMatrix();
+    int matches = 0;
+    for (const auto& candidates : knn) {
+      if (candidates.size() < 2 || candidates[0].distance > 0.75 * candidates[1].distance) continue;
+      const cv::Point2f& p1 = keypoints[0][candidates[0].queryIdx].pt;
+      const cv::Point2f& p2 = keypoints[1][candidates[0].trainIdx].pt;
+      // OpenCV's pixel centres are at integers, COLMAP's (and the camera model's) at +0.5.
+      const auto f1 = camera.CamFromImg(Eigen::Vector2d(p1.x + 0.5, p1.y + 0.5));
+      const auto f2 = camera.CamFromImg(Eigen::Vector2d(p2.x + 0.5, p2.y + 0.5));
+      if (!f1 || !f2) continue;
+      const Eigen::Vector3d normal = essential * *f1;
+      errors_px.push_back(camera.MeanFocalLength() * std::abs(f2->dot(normal)) / normal.norm());
+      ++matches;
+    }
+    EXPECT_GT(matches, 100) << it->first;
+  }
+  std::nth_element(errors_px.begin(), errors_px.begin() + errors_px.size() / 2, errors_px.end());
+  EXPECT_LT(errors_px[errors_px.size() / 2], 1.0);
+}
+
+TEST(Simulation, NavigationErrorHasTheConfiguredSizeAndGrowsBetweenFixes) {
+  sim::SimulationOptions options = sim::PresetOptions("easy");
+  options.navigation.usbl_interval_s = 1e9;  // one fix at the start, then dead reckoning only
+  options.navigation.heading_bias_deg = 2.0;
+  options.navigation.usbl_noise_m = 0.0;
+  options.navigation.velocity_noise_mps = 0.0;
+  const Camera camera = MakeDefaultCamera(CameraModelId::kPinhole, 640, 480, 400);
+  const sim::Terrain terrain(options.terrain, {-10, -10}, {60, 60}, -50, 1);
+  const auto truth = sim::PlanLawnmower(options.trajectory, camera, terrain, 2);
+  const auto navigation = sim::SimulateNavigation(truth, options.navigation, 3);
+  // Dead reckoning with a 2-degree heading bias and 1% scale error drifts by about
+  // hypot(sin 2deg, 0.01) = 3.6% of the distance travelled from the start.
+  double travelled = 0;
+  for (std::size_t i = 1; i < truth.size(); ++i) {
+    const Eigen::Vector3d& true_position = truth[i].world_from_body.translation;
+    travelled += (true_position - truth[i - 1].world_from_body.translation).head<2>().norm();
+    const Eigen::Vector2d start = truth[0].world_from_body.translation.head<2>();
+    const double error = (navigation[i].position_world.head<2>() - true_position.head<2>()).norm();
+    const double from_start = (true_position.head<2>() - start).norm();
+    EXPECT_NEAR(error, 0.0357 * from_start, 0.002 * travelled + 0.01) << i;
+    // The stated std covers the drift since the fix.
+    EXPECT_NEAR(navigation[i].position_std_m->x(), 0.0357 * travelled, 0.003 * travelled + 0.01);
+  }
+  ASSERT_GT(travelled, 100.0);
+
+  // With fixes every 40 s the error stays bounded and is pulled back at each fix.
+  options.navigation = sim::NavigationErrorOptions();
+  const auto fixed = sim::SimulateNavigation(truth, options.navigation, 3);
+  double squared = 0, worst = 0;
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    const double error = (fixed[i].position_world - truth[i].world_from_body.translation).head<2>().norm();
+    squared += error * error;
+    worst = std::max(worst, error);
+    EXPECT_LT(std::abs(fixed[i].position_world.z() - truth[i].world_from_body.translation.z()), 0.1);
+  }
+  const double rmse = std::sqrt(squared / truth.size());
+  EXPECT_GT(rmse, 0.2);  // locally wrong
+  EXPECT_LT(worst, 3.0 * options.navigation.usbl_noise_m);  // globally reasonable
+}
+
+TEST(Simulation, DeterministicWhateverTheThreadCount) {
+  TempDir one, two;
+  sim::SimulationOptions options = SmallSurvey("turbid");
+  options.threads = 1;
+  sim::RunSimulation(options, one.path());
+  options.threads = 2;
+  sim::RunSimulation(options, two.path());
+  for (const char* file : {"nav.csv", "gt_poses.csv", "camera.yaml", "rig.yaml", "sim.json"}) {
+    EXPECT_EQ(ReadText(one / file), ReadText(two / file)) << file;
+  }
+  int images = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(one / "images")) {
+    EXPECT_EQ(ReadText(entry.path()), ReadText(two / "images" / entry.path().filename().string()));
+    ++images;
+  }
+  EXPECT_GT(images, 5);
+  // A different seed gives a different survey.
+  TempDir other;
+  options.seed = 2;
+  sim::RunSimulation(options, other.path());
+  EXPECT_NE(ReadText(one / "images" / "img_00001.png"), ReadText(other / "images" / "img_00001.png"));
+}
+
+TEST(Simulation, WritesAWorkspaceThePriorsStageReads) {
+  TempDir dir;
+  sim::SimulationOptions options = SmallSurvey();
+  const auto summary = sim::RunSimulation(options, dir.path());
+  PriorsOptions priors;
+  priors.workspace.root = dir.path();
+  const PriorsSummary result = RunPriors(priors);
+  EXPECT_EQ(result.num_images, summary.num_images);
+  EXPECT_EQ(result.with_attitude, summary.num_images);
+  EXPECT_FALSE(result.guessed_camera);
+  EXPECT_NEAR(*result.origin_lat_deg, options.origin_lat_deg, 1e-4);
+  // The navigation's own error against the truth: what the mapper must beat.
+  const auto truth = ReadGroundTruth(dir / "gt_poses.csv");
+  Database database((dir / "database.db").string());
+  double squared = 0;
+  for (const DatabaseImage& image : database.ReadAllImages()) {
+    const PosePrior prior = *database.ReadPosePrior(image.image_id);
+    squared += (prior.CentreInWorld() - truth.at(image.name).InverseTranslation()).squaredNorm();
+  }
+  EXPECT_NEAR(std::sqrt(squared / truth.size()), summary.navigation_rmse_m, 0.02);
+  EXPECT_GT(summary.navigation_rmse_m, 0.05);
+}
+
+TEST(Simulation, GeometryOnlySurveyIsAMappableDatabase) {
+  TempDir dir;
+  sim::SimulationOptions options = sim::PresetOptions("easy");
+  options.geometry_only = true;
+  options.approximate_images = 200;
+  const sim::SimulationSummary summary = sim::RunSimulation(options, dir.path());
+  EXPECT_NEAR(static_cast<double>(summary.num_images), 200, 40);
+  EXPECT_FALSE(std::filesystem::exists(dir / "images"));
+  Database database((dir / "database.db").string());
+  EXPECT_EQ(database.NumImages(), summary.num_images);
+  const ViewGraph graph = database.ReadViewGraph();
+  EXPECT_EQ(graph.NumPairs(), summary.geometry.num_pairs);
+  EXPECT_GT(summary.geometry.mean_keypoints, 300);
+  // Verified inliers agree with the true geometry; the outlier matches were mostly rejected.
+  const auto truth = ReadGroundTruth(dir / "gt_poses.csv");
+  const Camera camera = database.ReadAllCameras().front();
+  const auto images = database.ReadAllImages();
+  int checked = 0;
+  for (const auto& [pair_id, pair] : graph.Pairs()) {
+    if (checked++ > 20) break;
+    const auto geometry = database.ReadTwoViewGeometry(pair.image_id1, pair.image_id2);
+    ASSERT_TRUE(geometry.has_value());
+    EXPECT_LT(geometry->inlier_matches.size(), database.ReadMatches(pair.image_id1, pair.image_id2).size());
+    const Rigid3d& cam1 = truth.at(images[pair.image_id1 - 1].name);
+    const Rigid3d& cam2 = truth.at(images[pair.image_id2 - 1].name);
+    EXPECT_LT((geometry->cam2_from_cam1.translation - (cam2 * cam1.Inverse()).translation.normalized()).norm(), 1e-9);
+    const FeatureKeypoints k1 = database.ReadKeypoints(pair.image_id1);
+    for (const FeatureMatch& match : geometry->inlier_matches) {
+      EXPECT_TRUE(camera.IsInImage(Eigen::Vector2d(k1[match.point2D_idx1].x, k1[match.point2D_idx1].y)));
+    }
+  }
+  // `uwsfm priors` takes the image list from the database.
+  PriorsOptions priors;
+  priors.workspace.root = dir.path();
+  EXPECT_EQ(RunPriors(priors).with_prior, summary.num_images);
+}
+
+TEST(Simulation, OverridesReachEveryParameterAndAreChecked) {
+  sim::SimulationOptions options = sim::PresetOptions("nodules");
+  EXPECT_EQ(options.seafloor_depth_m, 4100);
+  sim::ApplyOverride("appearance.backscatter_per_m=0.3", &options);
+  sim::ApplyOverride("trajectory.cross_track=true", &options);
+  sim::ApplyOverride("terrain.sediment_rgb=[0.1,0.2,0.3]", &options);
+  EXPECT_EQ(options.appearance.backscatter_per_m, 0.3);
+  EXPECT_TRUE(options.trajectory.cross_track);
+  EXPECT_EQ(options.terrain.sediment_rgb, Eigen::Vector3d(0.1, 0.2, 0.3));
+  EXPECT_THROW(sim::ApplyOverride("appearance.nonsense=1", &options), InputError);
+  EXPECT_THROW(sim::ApplyOverride("trajectory.tracks=many", &options), InputError);
+  EXPECT_THROW(sim::ApplyOverride("trajectory", &options), InputError);
+  EXPECT_THROW(sim::PresetOptions("murky"), InputError);
+  // sim.json round-trips every field.
+  const sim::SimulationOptions back = sim::FromJson(sim::ToJson(options));
+  EXPECT_EQ(sim::ToJson(back), sim::ToJson(options));
+}
+
+}  // namespace
+}  // namespace uwsfm
