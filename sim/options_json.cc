@@ -53,7 +53,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GeometryOnlyOptions, points_per_
                                                 outlier_fraction, weak_image_fraction, weak_detection_rate,
                                                 max_epipolar_error_deg, min_matches)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SimulationOptions, preset, seed, width, height, horizontal_fov_deg,
-                                                approximate_images, geometry_only, jpeg, jpeg_quality,
+                                                approximate_images, square_area, geometry_only, jpeg, jpeg_quality,
                                                 seafloor_depth_m, origin_lat_deg, origin_lon_deg, body_from_camera,
                                                 terrain, trajectory, appearance, navigation, geometry)
 

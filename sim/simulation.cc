@@ -35,10 +35,15 @@ Camera SimulatedCamera(const SimulationOptions& options) {
   return camera;
 }
 
-// The track length that gives about `images` images (lines plus turns).
-TrajectoryOptions WithImageCount(TrajectoryOptions trajectory, const Camera& camera, int images) {
+// The track length (and, keeping the area about square, the number of lines) that gives about
+// `images` images, lines plus turns.
+TrajectoryOptions WithImageCount(TrajectoryOptions trajectory, const Camera& camera, int images, bool square_area) {
   if (images <= 0) return trajectory;
   const double step = TriggerDistance(trajectory, camera), spacing = LineSpacing(trajectory, camera);
+  // T lines of length L = T * spacing hold about T^2 * spacing / step images.
+  if (square_area) {
+    trajectory.tracks = std::max(trajectory.tracks, static_cast<int>(std::lround(std::sqrt(images * step / spacing))));
+  }
   const double turn_images = trajectory.turns ? std::numbers::pi * 0.5 * spacing / step : 0.0;
   const double per_line = (images - (trajectory.tracks - 1) * turn_images) / trajectory.tracks;
   trajectory.track_length_m = std::max(5.0 * step, (per_line - 1.0) * step);
@@ -85,7 +90,7 @@ std::string GroundTruthCsv(const std::vector<std::string>& names, const std::vec
 SimulationSummary RunSimulation(const SimulationOptions& options, const std::filesystem::path& root) {
   const Workspace workspace{root};
   const Camera camera = SimulatedCamera(options);
-  const TrajectoryOptions trajectory = WithImageCount(options.trajectory, camera, options.approximate_images);
+  const TrajectoryOptions trajectory = WithImageCount(options.trajectory, camera, options.approximate_images, options.square_area);
   const auto [min_xy, max_xy] = LawnmowerExtent(trajectory, camera);
   TerrainOptions terrain_options = options.terrain;
   if (options.geometry_only) terrain_options.grid_resolution_m = std::max(terrain_options.grid_resolution_m, 0.1);

@@ -21,6 +21,7 @@ struct SimulationOptions {
   int width = 640, height = 480;         // image size, px (4:3)
   double horizontal_fov_deg = 88.0;      // OPENCV_FISHEYE, across image x
   int approximate_images = 0;            // > 0: sets the track length to give about this many
+  bool square_area = true;               // ...and adds lines beyond the preset's to keep the area square
   int threads = 0;                       // 0: all hardware threads; results do not depend on it
   bool geometry_only = false;            // no images: features and matches straight into the database
   bool jpeg = false;                     // JPEG instead of PNG images

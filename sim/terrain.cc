@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 #include "core/thread_pool.h"
 #include "sim/noise.h"
@@ -20,6 +21,17 @@ struct Feature {
   std::uint64_t hash;
 };
 
+// The feature of cell (i, j), if it has one: presence, position and radius all from the 16-bit
+// fields of one hash, since this runs for nine cells at every pixel.
+std::optional<Feature> CellFeature(std::uint64_t seed, std::int64_t i, std::int64_t j, double cell_size,
+                                   double probability, double min_radius, double max_radius) {
+  const std::uint64_t h = Hash(seed, i, j);
+  const auto field = [h](int k) { return ((h >> (16 * k)) & 0xffff) * (1.0 / 65536.0); };
+  if (field(0) >= probability) return std::nullopt;
+  return Feature{(i + field(1)) * cell_size, (j + field(2)) * cell_size,
+                 min_radius + (max_radius - min_radius) * field(3), Hash(h)};
+}
+
 template <typename F>
 void ForEachFeatureNear(double x, double y, double cell_size, double probability, double min_radius,
                         double max_radius, std::uint64_t seed, F&& visit) {
@@ -27,12 +39,10 @@ void ForEachFeatureNear(double x, double y, double cell_size, double probability
   const std::int64_t cy = static_cast<std::int64_t>(std::floor(y / cell_size));
   for (std::int64_t j = cy - 1; j <= cy + 1; ++j) {
     for (std::int64_t i = cx - 1; i <= cx + 1; ++i) {
-      const std::uint64_t h = Hash(seed, i, j);
-      if (HashToUnit(h) >= probability) continue;
-      const Feature feature{(i + HashToUnit(Hash(h + 1))) * cell_size, (j + HashToUnit(Hash(h + 2))) * cell_size,
-                            min_radius + (max_radius - min_radius) * HashToUnit(Hash(h + 3)), Hash(h + 4)};
-      const double dx = x - feature.x, dy = y - feature.y;
-      if (dx * dx + dy * dy < feature.radius * feature.radius) visit(feature, std::sqrt(dx * dx + dy * dy));
+      const std::optional<Feature> feature = CellFeature(seed, i, j, cell_size, probability, min_radius, max_radius);
+      if (!feature) continue;
+      const double dx = x - feature->x, dy = y - feature->y;
+      if (dx * dx + dy * dy < feature->radius * feature->radius) visit(*feature, std::sqrt(dx * dx + dy * dy));
     }
   }
 }
@@ -93,11 +103,9 @@ void Terrain::RasteriseBumps() {
     const std::int64_t j1 = static_cast<std::int64_t>(std::floor(max_xy_.y() / cell_size)) + 1;
     for (std::int64_t j = j0; j <= j1; ++j) {
       for (std::int64_t i = i0; i <= i1; ++i) {
-        // The feature of cell (i, j), found by evaluating at the cell's own hashed centre.
-        const std::uint64_t h = Hash(seed, i, j);
-        if (HashToUnit(h) >= probability) continue;
-        const double fx = (i + HashToUnit(Hash(h + 1))) * cell_size, fy = (j + HashToUnit(Hash(h + 2))) * cell_size;
-        const double radius = min_radius + (max_radius - min_radius) * HashToUnit(Hash(h + 3));
+        const std::optional<Feature> feature = CellFeature(seed, i, j, cell_size, probability, min_radius, max_radius);
+        if (!feature) continue;
+        const double fx = feature->x, fy = feature->y, radius = feature->radius;
         const int c0 = std::max(0, static_cast<int>((fx - radius - min_xy_.x()) / resolution));
         const int c1 = std::min(cols_ - 1, static_cast<int>((fx + radius - min_xy_.x()) / resolution) + 1);
         const int r0 = std::max(0, static_cast<int>((fy - radius - min_xy_.y()) / resolution));

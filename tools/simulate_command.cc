@@ -32,7 +32,7 @@ CommandRunner AddSimulateCommand(CLI::App& app, const GlobalOptions& global) {
   app.add_option("--seed", settings->seed, "random seed; same seed and options, same bytes")->capture_default_str();
   app.add_option("--width", settings->width, "image width, px")->capture_default_str();
   app.add_option("--height", settings->height, "image height, px")->capture_default_str();
-  app.add_option("--images", settings->images, "approximate number of images (sets the track length)");
+  app.add_option("--images", settings->images, "approximate number of images (sets the track length, and the line count for a square area)");
   app.add_option("--tracks", settings->tracks, "number of survey lines (default: the preset's)");
   app.add_option("--track-length", settings->track_length, "length of each line, m (default: the preset's)");
   app.add_option("--altitude", settings->altitude, "altitude above the seafloor, m (default: the preset's)");
@@ -51,7 +51,10 @@ CommandRunner AddSimulateCommand(CLI::App& app, const GlobalOptions& global) {
     options.threads = global.threads;
     options.geometry_only = settings->geometry_only;
     options.jpeg = settings->jpeg;
-    if (settings->tracks > 0) options.trajectory.tracks = settings->tracks;
+    if (settings->tracks > 0) {
+      options.trajectory.tracks = settings->tracks;
+      options.square_area = false;
+    }
     if (settings->track_length > 0) options.trajectory.track_length_m = settings->track_length;
     if (settings->altitude > 0) {
       options.trajectory.altitude_m = settings->altitude;
