@@ -14,6 +14,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(UWSFM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(UWSFM_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 
 add_compile_options(-Wall -Wextra)
 
@@ -26,6 +27,10 @@ add_subdirectory(geometry)
 add_subdirectory(io)
 add_subdirectory(sim)
 add_subdirectory(tools)
+
+if(UWSFM_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
 
 if(UWSFM_BUILD_TESTS)
   enable_testing()
