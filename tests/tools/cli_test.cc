@@ -94,3 +94,40 @@ TEST_F(CliPriors, BadLogLevelIsRefused) {
 
 }  // namespace
 }  // namespace uwsfm
+
+namespace uwsfm {
+namespace {
+
+TEST(CliSimulate, HelpListsPresetsAndARunWritesAWorkspace) {
+  const auto help = testing::RunCommand(kUwsfm + " simulate --help");
+  EXPECT_EQ(help.exit_code, 0);
+  for (const char* preset : {"easy", "medium", "featureless", "turbid", "nodules"}) {
+    EXPECT_NE(help.output.find(std::string("  ") + preset + ": "), std::string::npos) << preset;
+  }
+  testing::TempDir dir;
+  const auto run = testing::RunCommand(kUwsfm + " --threads 2 simulate --preset featureless --tracks 2 --track-length 4 "
+                                       "--width 320 --height 240 --set navigation.usbl_noise_m=2 --out " +
+                                       dir.path().string());
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("simulate: preset featureless"), std::string::npos);
+  EXPECT_NE(run.output.find("[simulate] "), std::string::npos);  // progress on stderr
+  for (const char* file : {"nav.csv", "gt_poses.csv", "camera.yaml", "rig.yaml", "sim.json", "images/img_00001.png"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir / file)) << file;
+  }
+  EXPECT_NE(testing::ReadText(dir / "sim.json").find("\"usbl_noise_m\": 2"), std::string::npos);
+  const auto priors = testing::RunCommand(kUwsfm + " priors --workspace " + dir.path().string());
+  EXPECT_EQ(priors.exit_code, 0) << priors.output;
+}
+
+TEST(CliSimulate, BadOptionsGiveOneLineAndExitCode2) {
+  testing::TempDir dir;
+  const auto preset = testing::RunCommand(kUwsfm + " simulate --preset murky --out " + dir.path().string());
+  EXPECT_EQ(preset.exit_code, 2);
+  EXPECT_EQ(preset.output, "uwsfm: error: unknown preset 'murky' (known: easy, featureless, medium, nodules, turbid)\n");
+  const auto set = testing::RunCommand(kUwsfm + " simulate --set terrain.colour=3 --out " + dir.path().string());
+  EXPECT_EQ(set.exit_code, 2);
+  EXPECT_NE(set.output.find("--set terrain.colour: unknown parameter"), std::string::npos) << set.output;
+}
+
+}  // namespace
+}  // namespace uwsfm
