@@ -38,7 +38,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TerrainOptions, relief_amplitude
                                                 texture_contrast, small_features_per_m2, featureless_fraction,
                                                 sediment_rgb, grid_resolution_m)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TrajectoryOptions, tracks, track_length_m, altitude_m, speed_mps,
-                                                forward_overlap, side_overlap, heading_deg, turns, cross_track,
+                                                forward_overlap, side_overlap, weak_line, weak_line_side_overlap, heading_deg, turns, cross_track,
                                                 attitude_oscillation_deg, yaw_oscillation_deg)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(AppearanceOptions, attenuation_per_m, backscatter_per_m,
                                                 backscatter_rgb, light_in_camera_m, light_cone_half_angle_deg,

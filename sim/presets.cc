@@ -28,6 +28,7 @@ const std::map<std::string, Preset>& Presets() {
           o->trajectory.tracks = 5;
           o->trajectory.track_length_m = 35;
           o->trajectory.side_overlap = 0.4;
+          o->trajectory.weak_line = 3;  // lines 2 and 3 overlap by 15% only
           o->terrain.ripple_amplitude_m = 0.04;
           o->terrain.boulders_per_100m2 = 2.0;
           o->appearance.backscatter_per_m = 0.04;

@@ -20,7 +20,19 @@ struct PathPoint {
 
 Eigen::Vector2d HeadingVector(double heading) { return {std::sin(heading), std::cos(heading)}; }
 
-std::vector<PathPoint> SamplePath(const TrajectoryOptions& options, double spacing, double step) {
+// Cross-track offset of each line: `spacing` apart, the gap before the weak line wider.
+std::vector<double> LineOffsets(const TrajectoryOptions& options, double spacing, double footprint_across) {
+  std::vector<double> offsets(options.tracks, 0.0);
+  for (int track = 1; track < options.tracks; ++track) {
+    const bool weak = track == options.weak_line;
+    offsets[track] = offsets[track - 1] + (weak ? footprint_across * (1.0 - options.weak_line_side_overlap) : spacing);
+  }
+  return offsets;
+}
+
+std::vector<PathPoint> SamplePath(const TrajectoryOptions& options, double spacing, double footprint_across,
+                                  double step) {
+  const std::vector<double> offsets = LineOffsets(options, spacing, footprint_across);
   std::vector<PathPoint> samples;
   const double heading0 = options.heading_deg * kDegToRad;
   const Eigen::Vector2d along = HeadingVector(heading0);
@@ -34,18 +46,18 @@ std::vector<PathPoint> SamplePath(const TrajectoryOptions& options, double spaci
   };
   for (int track = 0; track < options.tracks; ++track) {
     const bool forward = track % 2 == 0;
-    const Eigen::Vector2d start = track * spacing * across + (forward ? Eigen::Vector2d::Zero() : Eigen::Vector2d(options.track_length_m * along));
+    const Eigen::Vector2d start = offsets[track] * across + (forward ? Eigen::Vector2d::Zero() : Eigen::Vector2d(options.track_length_m * along));
     const double heading = forward ? heading0 : heading0 + std::numbers::pi;
     line(start, heading, options.track_length_m, track);
     if (track + 1 == options.tracks) break;
-    // A half circle of diameter `spacing` to the next line, turning towards it.
+    // A half circle to the next line, turning towards it.
     const Eigen::Vector2d end = start + options.track_length_m * HeadingVector(heading);
-    const Eigen::Vector2d centre = end + 0.5 * spacing * across;
-    const double radius = 0.5 * spacing, arc = std::numbers::pi * radius;
+    const double radius = 0.5 * (offsets[track + 1] - offsets[track]), arc = std::numbers::pi * radius;
+    const Eigen::Vector2d centre = end + radius * across;
     double s = carry;
     for (; s <= arc; s += step) {
       const double angle = s / radius;  // swept angle
-      const Eigen::Vector2d offset = -std::cos(angle) * 0.5 * spacing * across + std::sin(angle) * radius * HeadingVector(heading);
+      const Eigen::Vector2d offset = -std::cos(angle) * radius * across + std::sin(angle) * radius * HeadingVector(heading);
       const double turn_heading = heading + (forward ? angle : -angle);
       if (options.turns) samples.push_back({centre + offset, turn_heading, -1});
     }
@@ -55,7 +67,7 @@ std::vector<PathPoint> SamplePath(const TrajectoryOptions& options, double spaci
     // Across all lines through their middle, starting beside the first.
     const Eigen::Vector2d start = 0.5 * options.track_length_m * along - 0.5 * spacing * across;
     carry = 0;
-    line(start, heading0 + std::numbers::pi / 2, (options.tracks - 1) * spacing + spacing, options.tracks);
+    line(start, heading0 + std::numbers::pi / 2, offsets.back() + spacing, options.tracks);
   }
   return samples;
 }
@@ -83,7 +95,8 @@ double TriggerDistance(const TrajectoryOptions& options, const Camera& camera) {
 
 std::pair<Eigen::Vector2d, Eigen::Vector2d> LawnmowerExtent(const TrajectoryOptions& options, const Camera& camera) {
   const double spacing = LineSpacing(options, camera);
-  const std::vector<PathPoint> path = SamplePath(options, spacing, 0.5);
+  const std::vector<PathPoint> path =
+      SamplePath(options, spacing, GroundFootprint(camera, options.altitude_m).x(), 0.5);
   const Eigen::Vector2d footprint = GroundFootprint(camera, options.altitude_m * 1.3);
   const double margin = footprint.norm() + 1.0;
   Eigen::Vector2d min_xy = path.front().xy, max_xy = path.front().xy;
@@ -97,7 +110,8 @@ std::pair<Eigen::Vector2d, Eigen::Vector2d> LawnmowerExtent(const TrajectoryOpti
 std::vector<TrajectoryPoint> PlanLawnmower(const TrajectoryOptions& options, const Camera& camera,
                                            const Terrain& terrain, std::uint64_t seed) {
   const double spacing = LineSpacing(options, camera), step = TriggerDistance(options, camera);
-  const std::vector<PathPoint> path = SamplePath(options, spacing, step);
+  const std::vector<PathPoint> path =
+      SamplePath(options, spacing, GroundFootprint(camera, options.altitude_m).x(), step);
   // Sway: a few sinusoids with hashed periods and phases per axis.
   const auto sway = [&](int axis, double t) {
     double value = 0;

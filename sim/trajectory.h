@@ -15,6 +15,8 @@ struct TrajectoryOptions {
   double speed_mps = 0.5;
   double forward_overlap = 0.8;   // between consecutive images: sets the trigger interval
   double side_overlap = 0.5;      // between neighbouring lines: sets the line spacing
+  int weak_line = -1;             // >= 1: this line lies farther from the one before...
+  double weak_line_side_overlap = 0.15;  // ...overlapping it only this much
   double heading_deg = 0.0;       // direction of the first line, clockwise from north
   bool turns = true;              // keep taking images in the turns between lines
   bool cross_track = false;       // one more line across all others, for loop closures
