@@ -25,6 +25,7 @@ include(Dependencies)
 add_subdirectory(core)
 add_subdirectory(geometry)
 add_subdirectory(io)
+add_subdirectory(features)
 add_subdirectory(sim)
 add_subdirectory(tools)
 

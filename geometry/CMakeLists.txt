@@ -1,3 +1,4 @@
 add_library(uwsfm_geometry
-  alignment.cc)
-target_link_libraries(uwsfm_geometry PUBLIC uwsfm_core)
+  alignment.cc
+  two_view.cc)
+target_link_libraries(uwsfm_geometry PUBLIC uwsfm_core PRIVATE opengv opencv_core opencv_calib3d)

@@ -8,8 +8,10 @@ add_library(uwsfm_io
   csv_table.cc
   database.cc
   image_list.cc
+  image_reader.cc
   navigation.cc
   ply.cc
-  priors_stage.cc)
+  priors_stage.cc
+  workspace_images.cc)
 target_link_libraries(uwsfm_io PUBLIC uwsfm_core
   PRIVATE SQLite::SQLite3 GeographicLib::GeographicLib opencv_core opencv_imgcodecs)

@@ -3,49 +3,15 @@
 #include <sstream>
 #include <unordered_map>
 
-#include <opencv2/imgcodecs.hpp>
-
 #include "core/error.h"
 #include "core/logging.h"
 #include "io/atomic_file.h"
 #include "io/calibration.h"
 #include "io/database.h"
-#include "io/image_list.h"
+#include "io/workspace_images.h"
 
 namespace uwsfm {
 namespace {
-
-Camera GuessCamera(const Workspace& workspace, const std::string& first_image, CameraModelId model) {
-  const std::string path = (workspace.Images() / first_image).string();
-  const cv::Mat image = cv::imread(path, cv::IMREAD_UNCHANGED);
-  if (image.empty()) throw InputError(path + ": cannot read image (to size the default camera)");
-  Camera camera = MakeDefaultCamera(model, image.cols, image.rows, 1.2 * std::max(image.cols, image.rows));
-  camera.has_prior_focal_length = false;
-  return camera;
-}
-
-// The images of the survey in the database, adding them (with one camera) if it has none.
-std::vector<DatabaseImage> EnsureImages(const Workspace& workspace, const PriorsOptions& options, Database* database,
-                                        PriorsSummary* summary) {
-  std::vector<DatabaseImage> images = database->ReadAllImages();
-  if (!images.empty()) return images;
-  const std::vector<std::string> names = ListImages(workspace.Images());
-  if (names.empty()) throw InputError(workspace.Images().string() + ": no images found");
-  Camera camera;
-  if (std::filesystem::exists(workspace.CameraYaml())) {
-    camera = ReadCameraYaml(workspace.CameraYaml().string());
-  } else {
-    camera = GuessCamera(workspace, names.front(), options.default_camera_model);
-    summary->guessed_camera = true;
-    spdlog::warn("{}: not found; using {} {}x{} with focal length {:.1f} px (1.2 x the larger side), to be "
-                 "refined by bundle adjustment",
-                 workspace.CameraYaml().string(), camera.ModelName(), camera.width, camera.height, camera.params[0]);
-  }
-  const camera_t camera_id = database->WriteCamera(camera);
-  for (const std::string& name : names) database->WriteImage({0, name, camera_id});
-  summary->created_images = true;
-  return database->ReadAllImages();
-}
 
 std::string PriorsCsv(const std::vector<std::pair<std::string, PosePrior>>& priors) {
   std::ostringstream csv;
@@ -102,7 +68,8 @@ PriorsSummary RunPriors(const PriorsOptions& options) {
   std::vector<std::pair<std::string, PosePrior>> priors;
   {
     Database::Transaction transaction(&database);
-    const std::vector<DatabaseImage> images = EnsureImages(workspace, options, &database, &summary);
+    const std::vector<DatabaseImage> images = EnsureDatabaseImages(
+        workspace, options.default_camera_model, &database, &summary.created_images, &summary.guessed_camera);
     summary.num_images = images.size();
     std::size_t matched_records = 0;
     for (const DatabaseImage& image : images) {

@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 packages=(
   cmake ninja-build g++ pkg-config
   libeigen3-dev libceres-dev libsuitesparse-dev libopencv-dev libopengv-dev
-  libgeographiclib-dev libflann-dev libspectra-dev libsqlite3-dev
+  libgeographiclib-dev libflann-dev libspectra-dev libsqlite3-dev libopenblas-dev
   libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev libtbb-dev
   libgtest-dev libbenchmark-dev
 )

@@ -31,6 +31,9 @@ int main(int argc, char** argv) {
       tools::AddPriorsCommand);
   add("simulate", "synthetic lawnmower survey with ground truth (rendered images or geometry only)",
       tools::AddSimulateCommand);
+  add("extract", "SIFT / DSP-SIFT features of every image into the database", tools::AddExtractCommand);
+  add("match", "pair selection, descriptor matching and geometric verification: the view graph",
+      tools::AddMatchCommand);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,9 @@
+add_library(uwsfm_features
+  descriptor_matching.cc
+  extract_stage.cc
+  feature_cache.cc
+  match_stage.cc
+  pairing.cc
+  sift.cc)
+target_link_libraries(uwsfm_features PUBLIC uwsfm_io uwsfm_geometry uwsfm_core opencv_core
+  PRIVATE OpenBLAS::OpenBLAS flann::flann_cpp opencv_imgproc opencv_imgcodecs opencv_features2d)

@@ -1,0 +1,35 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "features/sift.h"
+#include "io/workspace.h"
+
+namespace uwsfm {
+
+struct ExtractOptions {
+  Workspace workspace;
+  SiftOptions sift;
+  bool use_normalized = false;  // read WS/normalized/ (uwsfm normalize) instead of WS/images/
+  std::string mask_path;        // optional 8-bit image: features only where it is non-zero
+  bool overwrite = false;       // re-extract images that already have features
+  int threads = 0;              // 0: all hardware threads
+};
+
+struct ExtractSummary {
+  std::size_t num_images = 0;
+  std::size_t extracted = 0;
+  std::size_t already_done = 0;           // kept from an earlier run
+  std::vector<std::string> failed;        // "name: why", skipped
+  double mean_features = 0;
+  double seconds = 0;
+};
+
+// `uwsfm extract`: SIFT (or DSP-SIFT) features of every image of the workspace into the
+// database, in parallel over images, one transaction per image so an interrupted run keeps
+// what it finished and resumes there. Unreadable images and images whose size differs from
+// their camera's are named in a warning and skipped; the run goes on.
+ExtractSummary RunExtract(const ExtractOptions& options);
+
+}  // namespace uwsfm
