@@ -1,4 +1,5 @@
 add_library(uwsfm_features
+  color_normalization.cc
   descriptor_matching.cc
   extract_stage.cc
   feature_cache.cc

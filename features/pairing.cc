@@ -1,6 +1,7 @@
 #include "features/pairing.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -23,10 +24,10 @@ void AddPair(image_t a, image_t b, PairSet* pairs) {
 
 void SequentialPairs(const std::vector<DatabaseImage>& images, int window, const std::vector<char>& only,
                      PairSet* pairs) {
-  // Name order is acquisition order for the usual numbered file names.
+  // Natural name order is acquisition order for numbered file names (img_9 before img_10).
   std::vector<const DatabaseImage*> sorted;
   for (const DatabaseImage& image : images) sorted.push_back(&image);
-  std::sort(sorted.begin(), sorted.end(), [](const auto* a, const auto* b) { return a->name < b->name; });
+  std::sort(sorted.begin(), sorted.end(), [](const auto* a, const auto* b) { return NaturalLess(a->name, b->name); });
   for (std::size_t i = 0; i < sorted.size(); ++i) {
     for (std::size_t k = i + 1; k < sorted.size() && k <= i + window; ++k) {
       if (only.empty() || only[i] || only[k]) AddPair(sorted[i]->image_id, sorted[k]->image_id, pairs);
@@ -87,6 +88,31 @@ void FilePairs(const std::string& path, const std::vector<DatabaseImage>& images
 
 }  // namespace
 
+bool NaturalLess(const std::string& a, const std::string& b) {
+  std::size_t i = 0, j = 0;
+  while (i < a.size() && j < b.size()) {
+    if (std::isdigit(static_cast<unsigned char>(a[i])) && std::isdigit(static_cast<unsigned char>(b[j]))) {
+      std::size_t i_end = i, j_end = j;
+      while (i_end < a.size() && std::isdigit(static_cast<unsigned char>(a[i_end]))) ++i_end;
+      while (j_end < b.size() && std::isdigit(static_cast<unsigned char>(b[j_end]))) ++j_end;
+      // Compare the numbers by value: without leading zeros, the longer is larger.
+      std::string_view x(a.data() + i, i_end - i), y(b.data() + j, j_end - j);
+      while (x.size() > 1 && x.front() == '0') x.remove_prefix(1);
+      while (y.size() > 1 && y.front() == '0') y.remove_prefix(1);
+      if (x.size() != y.size()) return x.size() < y.size();
+      if (x != y) return x < y;
+      i = i_end;
+      j = j_end;
+    } else {
+      if (a[i] != b[j]) return a[i] < b[j];
+      ++i;
+      ++j;
+    }
+  }
+  if (a.size() - i != b.size() - j) return a.size() - i < b.size() - j;
+  return a < b;
+}
+
 PairingOptions::Mode PairingModeFromName(const std::string& name) {
   if (name == "spatial") return PairingOptions::Mode::kSpatial;
   if (name == "sequential") return PairingOptions::Mode::kSequential;
@@ -127,7 +153,7 @@ std::vector<std::pair<image_t, image_t>> SelectPairs(const PairingOptions& optio
       std::vector<char> without_prior;
       std::size_t count = 0;
       std::vector<DatabaseImage> sorted = images;
-      std::sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a.name < b.name; });
+      std::sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return NaturalLess(a.name, b.name); });
       for (const DatabaseImage& image : sorted) {
         without_prior.push_back(!priors.count(image.image_id));
         count += without_prior.back();

@@ -23,7 +23,7 @@ struct PairingOptions {
   int max_neighbours = 30;
   double radius_m = 0;
   double max_altitude_m = 10.0;
-  // sequential: each image with the next `window` images in name order (also the fallback for
+  // sequential: each image with the next `window` images in natural name order (also the fallback for
   // images without a prior in spatial mode).
   int window = 10;
   std::string pairs_file;  // file: one pair a line, "name1 name2" (COLMAP's format) or "name1,name2"
@@ -38,5 +38,8 @@ std::vector<std::pair<image_t, image_t>> SelectPairs(const PairingOptions& optio
                                                      double half_diagonal_fov_rad);
 
 PairingOptions::Mode PairingModeFromName(const std::string& name);
+
+// Name order with numbers compared by value: "img_9.png" before "img_10.png".
+bool NaturalLess(const std::string& a, const std::string& b);
 
 }  // namespace uwsfm

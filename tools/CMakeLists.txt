@@ -2,6 +2,7 @@ add_executable(uwsfm
   extract_command.cc
   main.cc
   match_command.cc
+  normalize_command.cc
   priors_command.cc
   simulate_command.cc)
 target_compile_definitions(uwsfm PRIVATE UWSFM_VERSION="${PROJECT_VERSION}")

@@ -19,6 +19,7 @@ using CommandRunner = std::function<int()>;
 
 CommandRunner AddPriorsCommand(CLI::App& app, const GlobalOptions& global);
 CommandRunner AddSimulateCommand(CLI::App& app, const GlobalOptions& global);
+CommandRunner AddNormalizeCommand(CLI::App& app, const GlobalOptions& global);
 CommandRunner AddExtractCommand(CLI::App& app, const GlobalOptions& global);
 CommandRunner AddMatchCommand(CLI::App& app, const GlobalOptions& global);
 

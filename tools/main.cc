@@ -31,6 +31,8 @@ int main(int argc, char** argv) {
       tools::AddPriorsCommand);
   add("simulate", "synthetic lawnmower survey with ground truth (rendered images or geometry only)",
       tools::AddSimulateCommand);
+  add("normalize", "colour normalization of artificially lit images into WS/normalized/",
+      tools::AddNormalizeCommand);
   add("extract", "SIFT / DSP-SIFT features of every image into the database", tools::AddExtractCommand);
   add("match", "pair selection, descriptor matching and geometric verification: the view graph",
       tools::AddMatchCommand);
