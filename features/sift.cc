@@ -31,6 +31,38 @@ FeatureDescriptors ToUnsignedByte(const cv::Mat& descriptors, bool root_sift) {
   return result;
 }
 
+// OpenCV's packed pyramid level (octave | layer << 8) for a keypoint of this size, from which
+// its descriptor is computed: size / 2 = sigma * 2^(octave + layer / octave_layers). A keypoint
+// rescaled for domain-size pooling must move to its new level (OpenCV 4.6 corrupts its buffers
+// for a keypoint far smaller than its level), and stay within the octaves an image of this size
+// has (OpenCV builds as many as the keypoints name).
+int PyramidLevel(float size, const SiftOptions& options, cv::Size image_size) {
+  const int max_octave =
+      std::max(0, static_cast<int>(std::lround(std::log2(std::min(image_size.width, image_size.height)) - 2)) - 2);
+  const double level = std::log2(size / (2.0 * options.sigma));
+  int octave = static_cast<int>(std::floor(level));
+  int layer = static_cast<int>(std::lround((level - octave) * options.octave_layers));
+  if (layer < 1) {  // layer 0 of an octave is the top layer of the one below
+    layer += options.octave_layers;
+    --octave;
+  }
+  layer = std::clamp(layer, 1, options.octave_layers);
+  if (octave > max_octave) {
+    octave = max_octave;
+    layer = options.octave_layers;
+  }
+  if (octave < -1) {  // the first octave is the doubled image
+    octave = -1;
+    layer = 1;
+  }
+  return (octave & 255) | (layer << 8);
+}
+
+// The smallest keypoint size the pyramid has: its first octave's first layer.
+float MinDescriptorSize(const SiftOptions& options) {
+  return static_cast<float>(2.0 * options.sigma * std::pow(2.0, -1.0 + 1.0 / options.octave_layers));
+}
+
 }  // namespace
 
 std::vector<cv::KeyPoint> SelectSpreadKeypoints(const std::vector<cv::KeyPoint>& keypoints, int max_features,
@@ -104,7 +136,10 @@ void ExtractSift(const cv::Mat& gray, const cv::Mat& mask, const SiftOptions& op
       const double scale = options.dsp_min_scale +
                            (options.dsp_max_scale - options.dsp_min_scale) * k / (options.dsp_num_scales - 1);
       std::vector<cv::KeyPoint> scaled = selected;
-      for (cv::KeyPoint& keypoint : scaled) keypoint.size = static_cast<float>(keypoint.size * scale);
+      for (cv::KeyPoint& keypoint : scaled) {
+        keypoint.size = std::max(MinDescriptorSize(options), static_cast<float>(keypoint.size * scale));
+        keypoint.octave = PyramidLevel(keypoint.size, options, gray.size());
+      }
       cv::Mat descriptor;
       sift->compute(gray, scaled, descriptor);
       CV_Assert(scaled.size() == selected.size());

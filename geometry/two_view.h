@@ -10,6 +10,7 @@ struct TwoViewOptions {
   double confidence = 0.999;
   int max_iterations = 5000;
   int min_inliers = 15;             // fewer: the pair is not verified
+  double min_inlier_ratio = 0.25;   // nor with a smaller share of the matches (chance agreement)
   // A homography that explains this share of the essential matrix's inliers means a plane (the
   // flat seafloor) or, with no parallax, a pure rotation.
   double planar_inlier_ratio = 0.8;

@@ -36,3 +36,7 @@ add_dependencies(tools_test uwsfm)
 uwsfm_add_test(sim_test
   SOURCES sim/simulation_test.cc
   LIBS uwsfm_sim uwsfm_io uwsfm_core opencv_core opencv_imgcodecs opencv_features2d)
+
+uwsfm_add_test(features_test
+  SOURCES features/features_unit_test.cc features/features_stage_test.cc
+  LIBS uwsfm_features uwsfm_sim uwsfm_geometry uwsfm_io uwsfm_core opencv_core opencv_imgproc opencv_imgcodecs)
