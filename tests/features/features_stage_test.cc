@@ -78,7 +78,14 @@ TEST(FeaturesOnSimulatedSurvey, OverlappingPairsAreVerifiedWithCorrectInliers) {
   PriorsOptions priors;
   priors.workspace.root = dir.path();
   RunPriors(priors);
-  const ExtractSummary extracted = RunExtract(Extraction(dir.path(), 2500));
+  // The pipeline's order: colour normalization first. Without it the co-moving light makes
+  // pairs from neighbouring lines (flown in opposite directions) look too different.
+  NormalizeOptions normalization;
+  normalization.workspace.root = dir.path();
+  RunNormalize(normalization);
+  ExtractOptions extraction = Extraction(dir.path(), 2500);
+  extraction.use_normalized = true;
+  const ExtractSummary extracted = RunExtract(extraction);
   EXPECT_TRUE(extracted.failed.empty());
   MatchOptions matching;
   matching.workspace.root = dir.path();
@@ -91,7 +98,7 @@ TEST(FeaturesOnSimulatedSurvey, OverlappingPairsAreVerifiedWithCorrectInliers) {
   const auto truth = ReadGroundTruth(dir / "gt_poses.csv");
   const auto images = database.ReadAllImages();
   const ViewGraph graph = database.ReadViewGraph();
-  int overlapping = 0, overlapping_verified = 0;
+  int overlapping = 0, overlapping_verified = 0, overlapping_unselected = 0;
   std::size_t inliers = 0, correct = 0;
   for (std::size_t a = 0; a < images.size(); ++a) {
     for (std::size_t b = a + 1; b < images.size(); ++b) {
@@ -104,6 +111,7 @@ TEST(FeaturesOnSimulatedSurvey, OverlappingPairsAreVerifiedWithCorrectInliers) {
       if (overlap >= 0.3) {
         ++overlapping;
         overlapping_verified += verified;
+        overlapping_unselected += pair == nullptr;
       }
       if (!verified) continue;
       // Every stored inlier against the true relative pose: epipolar error in pixels.
@@ -124,7 +132,8 @@ TEST(FeaturesOnSimulatedSurvey, OverlappingPairsAreVerifiedWithCorrectInliers) {
     }
   }
   std::cout << overlapping << " pairs overlap by 30% or more, " << overlapping_verified << " of them verified; "
-            << correct << " of " << inliers << " inliers within 4 px of the true epipolar geometry\n";
+            << correct << " of " << inliers << " inliers within 4 px of the true epipolar geometry; "
+            << overlapping_unselected << " overlapping pairs were not selected for matching\n";
   ASSERT_GT(overlapping, 50);
   EXPECT_GE(overlapping_verified, 0.95 * overlapping);
   EXPECT_GE(correct, 0.99 * inliers);
@@ -135,7 +144,7 @@ TEST(FeaturesOnSimulatedSurvey, OverlappingPairsAreVerifiedWithCorrectInliers) {
   if (colmap.empty()) GTEST_SKIP() << "Debian's colmap is not installed: COLMAP mapping not checked";
   std::filesystem::create_directories(dir / "colmap");
   const auto mapped = testing::RunCommand(colmap + " mapper --database_path " + (dir / "database.db").string() +
-                                          " --image_path " + (dir / "images").string() + " --output_path " +
+                                          " --image_path " + (dir / "normalized").string() + " --output_path " +
                                           (dir / "colmap").string() + " --Mapper.num_threads 2");
   ASSERT_EQ(mapped.exit_code, 0) << mapped.output.substr(mapped.output.size() > 3000 ? mapped.output.size() - 3000 : 0);
   const auto analyzed = testing::RunCommand(colmap + " model_analyzer --path " + (dir / "colmap" / "0").string());
