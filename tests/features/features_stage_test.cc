@@ -187,7 +187,10 @@ class NormalizationRaisesInliers : public ::testing::TestWithParam<std::string> 
 
 TEST_P(NormalizationRaisesInliers, OnSimulatedPreset) {
   TempDir dir;
-  sim::RunSimulation(Survey(GetParam(), 40, 480, 360), dir.path());
+  sim::SimulationOptions simulation = Survey(GetParam(), 40, 480, 360);
+  simulation.trajectory.tracks = 3;  // the nodules preset flies 8 long lines: too many for a test
+  simulation.square_area = false;
+  sim::RunSimulation(simulation, dir.path());
   std::cout << GetParam() << ":\n";
   const std::size_t before = VerifiedInliers(dir.path(), false, {}, 1500);
   const std::size_t after = VerifiedInliers(dir.path(), true, {}, 1500);

@@ -131,3 +131,32 @@ TEST(CliSimulate, BadOptionsGiveOneLineAndExitCode2) {
 
 }  // namespace
 }  // namespace uwsfm
+
+namespace uwsfm {
+namespace {
+
+TEST(CliFeatures, NormalizeExtractMatchOnASimulatedSurvey) {
+  testing::TempDir dir;
+  const std::string ws = dir.path().string();
+  ASSERT_EQ(testing::RunCommand(kUwsfm + " simulate --tracks 2 --track-length 5 --width 320 --height 240 --out " + ws).exit_code, 0);
+  ASSERT_EQ(testing::RunCommand(kUwsfm + " priors --workspace " + ws).exit_code, 0);
+  const auto normalize = testing::RunCommand(kUwsfm + " normalize --workspace " + ws);
+  ASSERT_EQ(normalize.exit_code, 0) << normalize.output;
+  EXPECT_NE(normalize.output.find("illumination non-uniformity"), std::string::npos);
+  const auto extract = testing::RunCommand(kUwsfm + " extract --workspace " + ws + " --use-normalized --max-features 800");
+  ASSERT_EQ(extract.exit_code, 0) << extract.output;
+  EXPECT_NE(extract.output.find("800 features each"), std::string::npos) << extract.output;
+  const auto match = testing::RunCommand(kUwsfm + " match --workspace " + ws);
+  ASSERT_EQ(match.exit_code, 0) << match.output;
+  EXPECT_NE(match.output.find(" verified ("), std::string::npos) << match.output;
+  EXPECT_NE(match.output.find("[match] "), std::string::npos);
+  // A second run keeps the finished work.
+  const auto again = testing::RunCommand(kUwsfm + " match --workspace " + ws);
+  EXPECT_NE(again.output.find("0 matched now"), std::string::npos) << again.output;
+  const auto bad = testing::RunCommand(kUwsfm + " match --workspace " + ws + " --pairs nearby");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_EQ(bad.output, "uwsfm: error: unknown pairing mode 'nearby' (spatial, sequential, exhaustive, file)\n");
+}
+
+}  // namespace
+}  // namespace uwsfm
