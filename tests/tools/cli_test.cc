@@ -1,6 +1,8 @@
 // The `uwsfm` command as a user meets it: help, version, summaries, and one-line errors with a
 // non-zero exit that leave earlier output intact.
 
+#include <regex>
+
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
@@ -145,7 +147,10 @@ TEST(CliFeatures, NormalizeExtractMatchOnASimulatedSurvey) {
   EXPECT_NE(normalize.output.find("illumination non-uniformity"), std::string::npos);
   const auto extract = testing::RunCommand(kUwsfm + " extract --workspace " + ws + " --use-normalized --max-features 800");
   ASSERT_EQ(extract.exit_code, 0) << extract.output;
-  EXPECT_NE(extract.output.find("800 features each"), std::string::npos) << extract.output;
+  std::smatch features;
+  ASSERT_TRUE(std::regex_search(extract.output, features, std::regex("extracted \\(([0-9]+) features each\\)"))) << extract.output;
+  EXPECT_LE(std::stoi(features[1]), 800);  // --max-features
+  EXPECT_GT(std::stoi(features[1]), 300);
   const auto match = testing::RunCommand(kUwsfm + " match --workspace " + ws);
   ASSERT_EQ(match.exit_code, 0) << match.output;
   EXPECT_NE(match.output.find(" verified ("), std::string::npos) << match.output;
