@@ -6,6 +6,7 @@ add_library(uwsfm_io
   colmap_model_checks.cc
   colmap_text.cc
   csv_table.cc
+  ground_truth.cc
   database.cc
   image_list.cc
   image_reader.cc

@@ -16,6 +16,7 @@
 #include "io/calibration.h"
 #include "io/camera_prior.h"
 #include "io/database.h"
+#include "io/ground_truth.h"
 #include "io/workspace.h"
 #include "sim/options_json.h"
 
@@ -71,20 +72,6 @@ std::string NavigationCsv(const std::vector<std::string>& names, const std::vect
   return csv.str();
 }
 
-std::string GroundTruthCsv(const std::vector<std::string>& names, const std::vector<Rigid3d>& cams_from_world) {
-  std::ostringstream csv;
-  csv << "image,qw,qx,qy,qz,tx,ty,tz\n";
-  char line[512];
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    const Eigen::Quaterniond& q = cams_from_world[i].rotation;
-    const Eigen::Vector3d& t = cams_from_world[i].translation;
-    std::snprintf(line, sizeof(line), "%s,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", names[i].c_str(), q.w(), q.x(),
-                  q.y(), q.z(), t.x(), t.y(), t.z());
-    csv << line;
-  }
-  return csv.str();
-}
-
 }  // namespace
 
 SimulationSummary RunSimulation(const SimulationOptions& options, const std::filesystem::path& root) {
@@ -117,7 +104,7 @@ SimulationSummary RunSimulation(const SimulationOptions& options, const std::fil
   std::filesystem::create_directories(root);
   WriteCameraYaml(workspace.CameraYaml().string(), camera);
   WriteRigYaml(workspace.RigYaml().string(), options.body_from_camera);
-  WriteFileAtomically(workspace.GroundTruth(), GroundTruthCsv(names, cams_from_world));
+  WriteGroundTruthPoses(workspace.GroundTruth().string(), names, cams_from_world);
   WriteFileAtomically(workspace.Navigation(), NavigationCsv(names, navigation, options));
   SimulationOptions effective = options;
   effective.trajectory = trajectory;  // with the track length an image count asked for

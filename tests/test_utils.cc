@@ -1,5 +1,7 @@
 #include "tests/test_utils.h"
 
+#include "core/error.h"
+
 #include <unistd.h>
 
 #include <array>
@@ -49,6 +51,15 @@ CommandResult RunCommand(const std::string& command) {
   const int status = pclose(pipe);
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return result;
+}
+
+std::string InputErrorOf(const std::function<void()>& call) {
+  try {
+    call();
+  } catch (const InputError& error) {
+    return error.what();
+  }
+  return "no error";
 }
 
 std::string FindColmap() {

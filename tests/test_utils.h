@@ -1,6 +1,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
 
 namespace uwsfm::testing {
@@ -26,6 +27,9 @@ struct CommandResult {
 };
 // Runs a shell command and captures what it prints.
 CommandResult RunCommand(const std::string& command);
+
+// The message of the InputError a call throws, or "no error".
+std::string InputErrorOf(const std::function<void()>& call);
 
 // Path of Debian's `colmap` where installed (the interoperability peer), else empty.
 std::string FindColmap();

@@ -12,6 +12,7 @@
 #include "features/extract_stage.h"
 #include "features/match_stage.h"
 #include "io/csv_table.h"
+#include "io/ground_truth.h"
 #include "io/database.h"
 #include "io/priors_stage.h"
 #include "io/workspace_images.h"
@@ -24,16 +25,6 @@ namespace {
 
 using testing::TempDir;
 
-std::map<std::string, Rigid3d> ReadGroundTruth(const std::filesystem::path& path) {
-  const CsvTable table = CsvTable::Read(path.string());
-  std::map<std::string, Rigid3d> poses;
-  for (const CsvTable::Row& row : table.Rows()) {
-    poses[table.Text(row, 0)] = Rigid3d(Eigen::Quaterniond(table.Number(row, 1), table.Number(row, 2), table.Number(row, 3),
-                                                           table.Number(row, 4)),
-                                        Eigen::Vector3d(table.Number(row, 5), table.Number(row, 6), table.Number(row, 7)));
-  }
-  return poses;
-}
 
 // Fraction of image 1's footprint (on the seafloor plane z = floor) that image 2 sees.
 double FootprintOverlap(const Camera& camera, const Rigid3d& cam1_from_world, const Rigid3d& cam2_from_world,
@@ -95,7 +86,7 @@ TEST(FeaturesOnSimulatedSurvey, OverlappingPairsAreVerifiedWithCorrectInliers) {
 
   Database database((dir / "database.db").string());
   const Camera camera = database.ReadAllCameras().front();
-  const auto truth = ReadGroundTruth(dir / "gt_poses.csv");
+  const auto truth = ReadGroundTruthPoses((dir / "gt_poses.csv").string());
   const auto images = database.ReadAllImages();
   const ViewGraph graph = database.ReadViewGraph();
   int overlapping = 0, overlapping_verified = 0, overlapping_unselected = 0;

@@ -11,14 +11,6 @@ namespace {
 using testing::TempDir;
 using testing::WriteText;
 
-std::string ErrorOf(const std::function<void()>& read) {
-  try {
-    read();
-  } catch (const InputError& error) {
-    return error.what();
-  }
-  return "no error";
-}
 
 TEST(CameraYaml, ReadsTheDocumentedFormat) {
   TempDir dir;
@@ -46,17 +38,17 @@ TEST(CameraYaml, BadInputNamesFileAndField) {
   TempDir dir;
   const std::string path = (dir / "camera.yaml").string();
   WriteText(path, "%YAML:1.0\n---\nmodel: FOV\nwidth: 10\nheight: 10\nparams: [1, 2, 3, 4, 5]\n");
-  EXPECT_NE(ErrorOf([&] { ReadCameraYaml(path); }).find("camera.yaml: field 'model': unknown camera model 'FOV' (known: SIMPLE_PINHOLE"),
+  EXPECT_NE(testing::InputErrorOf([&] { ReadCameraYaml(path); }).find("camera.yaml: field 'model': unknown camera model 'FOV' (known: SIMPLE_PINHOLE"),
             std::string::npos);
   WriteText(path, "%YAML:1.0\n---\nmodel: PINHOLE\nwidth: 10\nheight: 10\nparams: [1, 2, 3]\n");
-  EXPECT_NE(ErrorOf([&] { ReadCameraYaml(path); }).find("field 'params': PINHOLE takes 4 parameters"), std::string::npos);
+  EXPECT_NE(testing::InputErrorOf([&] { ReadCameraYaml(path); }).find("field 'params': PINHOLE takes 4 parameters"), std::string::npos);
   WriteText(path, "%YAML:1.0\n---\nmodel: PINHOLE\nheight: 10\nparams: [1, 2, 3, 4]\n");
-  EXPECT_NE(ErrorOf([&] { ReadCameraYaml(path); }).find("missing field 'width'"), std::string::npos);
+  EXPECT_NE(testing::InputErrorOf([&] { ReadCameraYaml(path); }).find("missing field 'width'"), std::string::npos);
   WriteText(path, "%YAML:1.0\n---\nmodel: PINHOLE\nwidth: -3\nheight: 10\nparams: [1, 2, 3, 4]\n");
-  EXPECT_NE(ErrorOf([&] { ReadCameraYaml(path); }).find("'width' must be a positive integer"), std::string::npos);
+  EXPECT_NE(testing::InputErrorOf([&] { ReadCameraYaml(path); }).find("'width' must be a positive integer"), std::string::npos);
   WriteText(path, "%YAML:1.0\n---\nmodel: [unclosed\n");
-  EXPECT_NE(ErrorOf([&] { ReadCameraYaml(path); }).find("camera.yaml"), std::string::npos);
-  EXPECT_NE(ErrorOf([&] { ReadCameraYaml((dir / "missing.yaml").string()); }).find("file not found"), std::string::npos);
+  EXPECT_NE(testing::InputErrorOf([&] { ReadCameraYaml(path); }).find("camera.yaml"), std::string::npos);
+  EXPECT_NE(testing::InputErrorOf([&] { ReadCameraYaml((dir / "missing.yaml").string()); }).find("file not found"), std::string::npos);
 }
 
 TEST(RigYaml, RoundTripAndValidation) {
@@ -69,9 +61,9 @@ TEST(RigYaml, RoundTripAndValidation) {
   EXPECT_LT(back.rotation.angularDistance(rig.rotation), 1e-15);
   EXPECT_EQ(back.translation, rig.translation);
   WriteText(path, "%YAML:1.0\n---\nbody_from_camera_rotation: [2, 0, 0, 0]\nbody_from_camera_translation: [0, 0, 0]\n");
-  EXPECT_NE(ErrorOf([&] { ReadRigYaml(path); }).find("not a unit quaternion"), std::string::npos);
+  EXPECT_NE(testing::InputErrorOf([&] { ReadRigYaml(path); }).find("not a unit quaternion"), std::string::npos);
   WriteText(path, "%YAML:1.0\n---\nbody_from_camera_rotation: [1, 0, 0, 0]\nbody_from_camera_translation: [0, 0]\n");
-  EXPECT_NE(ErrorOf([&] { ReadRigYaml(path); }).find("'body_from_camera_translation' needs 3 numbers, got 2"),
+  EXPECT_NE(testing::InputErrorOf([&] { ReadRigYaml(path); }).find("'body_from_camera_translation' needs 3 numbers, got 2"),
             std::string::npos);
 }
 

@@ -97,39 +97,31 @@ TEST(ColmapModel, ImagesWithoutPointsKeepTheirEmptyLine) {
   EXPECT_EQ(back.GetImage(2).name, "i2.jpg");
 }
 
-std::string ErrorOf(const std::function<void()>& read) {
-  try {
-    read();
-  } catch (const InputError& error) {
-    return error.what();
-  }
-  return "no error";
-}
 
 TEST(ColmapModel, TextReaderNamesFileLineAndProblem) {
   TempDir dir;
   WriteModelText(dir.path(), testing::RandomReconstruction());
   const std::string cameras = ReadText(dir / "cameras.txt");
   WriteText(dir / "cameras.txt", std::regex_replace(cameras, std::regex("\n1 PINHOLE"), "\n1 WEIRD"));
-  EXPECT_NE(ErrorOf([&] { ReadModelText(dir.path()); }).find("cameras.txt:4: unknown camera model 'WEIRD'"),
+  EXPECT_NE(testing::InputErrorOf([&] { ReadModelText(dir.path()); }).find("cameras.txt:4: unknown camera model 'WEIRD'"),
             std::string::npos);
   WriteText(dir / "cameras.txt", std::regex_replace(cameras, std::regex("\n2 OPENCV_FISHEYE 1024 768 [^ ]+"),
                                                     "\n2 OPENCV_FISHEYE 1024 768"));
-  EXPECT_NE(ErrorOf([&] { ReadModelText(dir.path()); }).find("OPENCV_FISHEYE takes 8 parameters"), std::string::npos);
+  EXPECT_NE(testing::InputErrorOf([&] { ReadModelText(dir.path()); }).find("OPENCV_FISHEYE takes 8 parameters"), std::string::npos);
   WriteText(dir / "cameras.txt", cameras);
 
   // A point whose track names an image that is not in the model.
   std::string points = ReadText(dir / "points3D.txt");
   points += "999 1 2 3 0 0 0 0.5 77 0 10 40\n";
   WriteText(dir / "points3D.txt", points);
-  EXPECT_NE(ErrorOf([&] { ReadModelText(dir.path()); }).find("points3D.txt:44: point 999: track references missing image 77"),
+  EXPECT_NE(testing::InputErrorOf([&] { ReadModelText(dir.path()); }).find("points3D.txt:44: point 999: track references missing image 77"),
             std::string::npos);
   points = ReadText(dir / "points3D.txt");
   WriteText(dir / "points3D.txt", points.substr(0, points.rfind("999")) + "999 1 2 3 0 0 0 0.5 10 5000\n");
-  EXPECT_NE(ErrorOf([&] { ReadModelText(dir.path()); }).find("track references 2D point 5000 of image 10"),
+  EXPECT_NE(testing::InputErrorOf([&] { ReadModelText(dir.path()); }).find("track references 2D point 5000 of image 10"),
             std::string::npos);
   WriteText(dir / "points3D.txt", points.substr(0, points.rfind("999")) + "999 1 nan 3 0 0 0 0.5 10 1\n");
-  EXPECT_NE(ErrorOf([&] { ReadModelText(dir.path()); }).find("points3D.txt:44"), std::string::npos);
+  EXPECT_NE(testing::InputErrorOf([&] { ReadModelText(dir.path()); }).find("points3D.txt:44"), std::string::npos);
 }
 
 TEST(ColmapModel, BinaryReaderRefusesTruncatedAndCorruptFiles) {
@@ -137,19 +129,19 @@ TEST(ColmapModel, BinaryReaderRefusesTruncatedAndCorruptFiles) {
   WriteModelBinary(dir.path(), testing::RandomReconstruction());
   const std::string points = ReadText(dir / "points3D.bin");
   WriteText(dir / "points3D.bin", points.substr(0, points.size() - 5));
-  EXPECT_NE(ErrorOf([&] { ReadModelBinary(dir.path()); }).find("points3D.bin: point record 40: "), std::string::npos);
+  EXPECT_NE(testing::InputErrorOf([&] { ReadModelBinary(dir.path()); }).find("points3D.bin: point record 40: "), std::string::npos);
   WriteText(dir / "points3D.bin", points.substr(0, 4));
-  EXPECT_NE(ErrorOf([&] { ReadModelBinary(dir.path()); }).find("points3D.bin: header: file is truncated"),
+  EXPECT_NE(testing::InputErrorOf([&] { ReadModelBinary(dir.path()); }).find("points3D.bin: header: file is truncated"),
             std::string::npos);
   std::string corrupt = points;
   corrupt[7] = '\x7f';  // an absurd point count
   WriteText(dir / "points3D.bin", corrupt);
-  EXPECT_NE(ErrorOf([&] { ReadModelBinary(dir.path()); }).find("exceeds the file size"), std::string::npos);
+  EXPECT_NE(testing::InputErrorOf([&] { ReadModelBinary(dir.path()); }).find("exceeds the file size"), std::string::npos);
   std::string cameras = ReadText(dir / "cameras.bin");
   cameras[12] = 42;  // model id of the first camera
   WriteText(dir / "cameras.bin", cameras);
-  EXPECT_NE(ErrorOf([&] { ReadModelBinary(dir.path()); }).find("unknown camera model id 42"), std::string::npos);
-  EXPECT_NE(ErrorOf([&] { ReadModel(dir / "nothing"); }).find("no COLMAP model"), std::string::npos);
+  EXPECT_NE(testing::InputErrorOf([&] { ReadModelBinary(dir.path()); }).find("unknown camera model id 42"), std::string::npos);
+  EXPECT_NE(testing::InputErrorOf([&] { ReadModel(dir / "nothing"); }).find("no COLMAP model"), std::string::npos);
 }
 
 // Lines of a file, sorted: COLMAP writes records in hash-map order, we in id order.

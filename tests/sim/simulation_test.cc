@@ -7,6 +7,7 @@
 #include "core/error.h"
 #include "io/calibration.h"
 #include "io/csv_table.h"
+#include "io/ground_truth.h"
 #include "io/database.h"
 #include "io/navigation.h"
 #include "io/priors_stage.h"
@@ -19,16 +20,6 @@ namespace {
 using testing::ReadText;
 using testing::TempDir;
 
-std::map<std::string, Rigid3d> ReadGroundTruth(const std::filesystem::path& path) {
-  const CsvTable table = CsvTable::Read(path.string());
-  std::map<std::string, Rigid3d> poses;
-  for (const CsvTable::Row& row : table.Rows()) {
-    poses[table.Text(row, 0)] = Rigid3d(Eigen::Quaterniond(table.Number(row, 1), table.Number(row, 2), table.Number(row, 3),
-                                                           table.Number(row, 4)),
-                                        Eigen::Vector3d(table.Number(row, 5), table.Number(row, 6), table.Number(row, 7)));
-  }
-  return poses;
-}
 
 sim::SimulationOptions SmallSurvey(const std::string& preset = "easy") {
   sim::SimulationOptions options = sim::PresetOptions(preset);
@@ -49,7 +40,7 @@ TEST(Simulation, RenderedImagesAgreeWithGroundTruthPoses) {
   const sim::SimulationSummary summary = sim::RunSimulation(options, dir.path());
   ASSERT_GE(summary.num_images, 10u);
   const Camera camera = ReadCameraYaml((dir / "camera.yaml").string());
-  const auto truth = ReadGroundTruth(dir / "gt_poses.csv");
+  const auto truth = ReadGroundTruthPoses((dir / "gt_poses.csv").string());
   // Thresholds for low-contrast underwater images, as the extract stage uses them.
   const cv::Ptr<cv::SIFT> sift = cv::SIFT::create(4000, 3, 0.02);
   const cv::BFMatcher matcher(cv::NORM_L2);
@@ -166,7 +157,7 @@ TEST(Simulation, WritesAWorkspaceThePriorsStageReads) {
   EXPECT_FALSE(result.guessed_camera);
   EXPECT_NEAR(*result.origin_lat_deg, options.origin_lat_deg, 1e-4);
   // The navigation's own error against the truth: what the mapper must beat.
-  const auto truth = ReadGroundTruth(dir / "gt_poses.csv");
+  const auto truth = ReadGroundTruthPoses((dir / "gt_poses.csv").string());
   Database database((dir / "database.db").string());
   double squared = 0;
   for (const DatabaseImage& image : database.ReadAllImages()) {
@@ -191,7 +182,7 @@ TEST(Simulation, GeometryOnlySurveyIsAMappableDatabase) {
   EXPECT_EQ(graph.NumPairs(), summary.geometry.num_pairs);
   EXPECT_GT(summary.geometry.mean_keypoints, 300);
   // Verified inliers agree with the true geometry; the outlier matches were mostly rejected.
-  const auto truth = ReadGroundTruth(dir / "gt_poses.csv");
+  const auto truth = ReadGroundTruthPoses((dir / "gt_poses.csv").string());
   const Camera camera = database.ReadAllCameras().front();
   const auto images = database.ReadAllImages();
   int checked = 0;
