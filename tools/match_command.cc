@@ -10,6 +10,7 @@ CommandRunner AddMatchCommand(CLI::App& app, const GlobalOptions& global) {
   auto options = std::make_shared<MatchOptions>();
   auto workspace = std::make_shared<std::string>();
   auto mode = std::make_shared<std::string>("spatial");
+  auto matcher = std::make_shared<std::string>("exact");
   PairingOptions& pairing = options->pairing;
   app.add_option("--workspace", *workspace, "survey workspace")->required();
   app.add_option("--pairs", *mode, "spatial (by prior position), sequential, exhaustive or file")->capture_default_str();
@@ -18,13 +19,16 @@ CommandRunner AddMatchCommand(CLI::App& app, const GlobalOptions& global) {
   app.add_option("--radius", pairing.radius_m, "spatial: max distance of prior centres, m (0: from altitude and field of view)")
       ->capture_default_str();
   app.add_option("--window", pairing.window, "sequential: images ahead to match")->capture_default_str();
+  app.add_option("--matcher", *matcher, "exact (deterministic) or flann (approximate k-d trees, for many features)")
+      ->capture_default_str();
   app.add_option("--max-ratio", options->descriptors.max_ratio, "Lowe's ratio test")->capture_default_str();
   app.add_flag("!--no-cross-check", options->descriptors.cross_check, "keep matches that are not mutual");
   app.add_option("--max-error", options->verification.max_error_px, "verification threshold, px")->capture_default_str();
   app.add_option("--min-inliers", options->verification.min_inliers, "fewer: pair not verified")->capture_default_str();
   app.add_option("--cache-images", options->cache_images, "images whose descriptors stay in memory")->capture_default_str();
   app.add_flag("--overwrite", options->overwrite, "redo pairs verified by an earlier run");
-  return [options, workspace, mode, &global] {
+  return [options, workspace, mode, matcher, &global] {
+    options->descriptors.method = DescriptorMatchMethodFromName(*matcher);
     options->workspace.root = *workspace;
     options->threads = global.threads;
     options->pairing.mode = PairingModeFromName(*mode);

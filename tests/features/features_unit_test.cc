@@ -93,6 +93,11 @@ TEST(MatchDescriptors, MutualNearestNeighboursPassingTheRatioTest) {
   const FeatureMatches matches = MatchDescriptors(a, b, {});
   ASSERT_EQ(matches.size(), 200u);
   for (const FeatureMatch& match : matches) EXPECT_EQ(match.point2D_idx2, 2 * match.point2D_idx1 + 1);
+  DescriptorMatchOptions flann;
+  flann.method = DescriptorMatchOptions::Method::kFlann;
+  const FeatureMatches approximate = MatchDescriptors(a, b, flann);
+  EXPECT_GE(approximate.size(), 190u);  // approximate: a few may be missed
+  for (const FeatureMatch& match : approximate) EXPECT_EQ(match.point2D_idx2, 2 * match.point2D_idx1 + 1);
   DescriptorMatchOptions strict;
   strict.max_distance = 0.05;  // tighter than the copies' noise
   EXPECT_LT(MatchDescriptors(a, b, strict).size(), 10u);
