@@ -68,6 +68,10 @@ ExtractSummary RunExtract(const ExtractOptions& options) {
     }
     cv::Mat gray;
     cv::cvtColor(color, gray, cv::COLOR_BGR2GRAY);
+    const int larger_side = std::max(gray.cols, gray.rows);
+    const double downscale =
+        options.max_image_size > 0 && larger_side > options.max_image_size ? double(options.max_image_size) / larger_side : 1.0;
+    if (downscale < 1.0) cv::resize(gray, gray, cv::Size(), downscale, downscale, cv::INTER_AREA);
     cv::Mat image_mask;
     if (!mask.empty()) {
       cv::resize(mask, image_mask, gray.size(), 0, 0, cv::INTER_NEAREST);  // a mask for another size: scaled
@@ -75,6 +79,18 @@ ExtractSummary RunExtract(const ExtractOptions& options) {
     FeatureKeypoints keypoints;
     FeatureDescriptors descriptors;
     ExtractSift(gray, image_mask, options.sift, &keypoints, &descriptors);
+    if (downscale < 1.0) {
+      // Back to full-resolution pixels (both with the top-left pixel's centre at 0.5).
+      const float x_scale = float(color.cols) / gray.cols, y_scale = float(color.rows) / gray.rows;
+      for (FeatureKeypoint& keypoint : keypoints) {
+        keypoint.x *= x_scale;
+        keypoint.y *= y_scale;
+        keypoint.a11 *= x_scale;
+        keypoint.a12 *= x_scale;
+        keypoint.a21 *= y_scale;
+        keypoint.a22 *= y_scale;
+      }
+    }
     {
       Database::Transaction transaction(&database);
       database.WriteKeypoints(image.image_id, keypoints);

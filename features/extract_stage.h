@@ -13,6 +13,9 @@ struct ExtractOptions {
   SiftOptions sift;
   bool use_normalized = false;  // read WS/normalized/ (uwsfm normalize) instead of WS/images/
   std::string mask_path;        // optional 8-bit image: features only where it is non-zero
+  // Larger images are scaled down for detection (keypoints are given in full-resolution
+  // pixels), as COLMAP does: SIFT on a 12-megapixel frame costs much and finds mostly noise.
+  int max_image_size = 3200;    // px, the larger side; 0: no limit
   bool overwrite = false;       // re-extract images that already have features
   int threads = 0;              // 0: all hardware threads
 };

@@ -208,6 +208,39 @@ TEST(NormalizationRaisesInliersOnRealImages, Haltbrekken) {
   EXPECT_GT(after, before);
 }
 
+TEST(FeaturesOnRealImages, MosaicExample5NearNadirSeafloor) {
+  const std::filesystem::path data = testing::SharedDataDir();
+  if (data.empty() || !std::filesystem::is_directory(data / "mosaic-example5")) {
+    GTEST_SKIP() << "../shared/data/mosaic-example5 is absent: real-image check skipped";
+  }
+  // Six 4008x2672 frames in two strips (1-2-3, 4-5-6); detection at 1600 px keeps the test short.
+  TempDir dir;
+  std::filesystem::create_directory_symlink(data / "mosaic-example5", dir / "images");
+  ExtractOptions extraction = Extraction(dir.path(), 4000);
+  extraction.max_image_size = 1600;
+  const ExtractSummary extracted = RunExtract(extraction);
+  EXPECT_EQ(extracted.extracted, 6u);
+  Database database((dir / "database.db").string());
+  for (const FeatureKeypoint& keypoint : database.ReadKeypoints(1)) {
+    EXPECT_LE(keypoint.x, 4008.0f);  // full-resolution pixels
+    EXPECT_LE(keypoint.y, 2672.0f);
+  }
+  MatchOptions matching;
+  matching.workspace.root = dir.path();
+  matching.pairing.mode = PairingOptions::Mode::kExhaustive;
+  const MatchSummary matched = RunMatch(matching);
+  std::cout << "mosaic-example5: " << matched.verified << " of " << matched.pairs << " pairs verified, "
+            << matched.mean_inliers << " inliers each\n";
+  // Consecutive frames of each strip are verified (1-2 and 2-3 overlap little: 40 and 17
+  // inliers when this was written; 4-5 and 5-6 several hundred), and the strips join (3-4).
+  const ViewGraph graph = database.ReadViewGraph();
+  for (const auto& [a, b] : std::vector<std::pair<image_t, image_t>>{{1, 2}, {2, 3}, {3, 4}, {4, 5}, {5, 6}}) {
+    EXPECT_GE(graph.FindPair(a, b)->num_inliers, matching.verification.min_inliers) << a << "-" << b;
+  }
+  EXPECT_GE(graph.FindPair(5, 6)->num_inliers, 300);
+  EXPECT_TRUE(matched.images_without_verified_pair.empty());
+}
+
 TEST(Extract, CorruptTruncatedAndMissingImagesAreNamedAndSkipped) {
   TempDir dir;
   sim::SimulationOptions simulation = Survey("easy", 0, 320, 240);
