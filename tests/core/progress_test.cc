@@ -10,11 +10,14 @@ namespace {
 
 TEST(Progress, LineShowsCountRateAndEta) {
   std::FILE* sink = std::tmpfile();
-  Progress progress("extract", 200, "images", 5.0, sink);
-  progress.Advance(50);
-  const std::string line = progress.Line();
-  EXPECT_NE(line.find("[extract] 50/200 images (25.0%)"), std::string::npos) << line;
-  EXPECT_NE(line.find("/s, ETA "), std::string::npos) << line;
+  {
+    // The stream must outlive the reporter, which prints its final line when destroyed.
+    Progress progress("extract", 200, "images", 5.0, sink);
+    progress.Advance(50);
+    const std::string line = progress.Line();
+    EXPECT_NE(line.find("[extract] 50/200 images (25.0%)"), std::string::npos) << line;
+    EXPECT_NE(line.find("/s, ETA "), std::string::npos) << line;
+  }
   std::fclose(sink);
 }
 
