@@ -64,6 +64,25 @@ nlohmann::json ToJson(const SimulationOptions& options) {
 
 SimulationOptions FromJson(const nlohmann::json& json) { return json.get<SimulationOptions>(); }
 
+std::vector<std::string> PresetParameters(const std::string& preset) {
+  SimulationOptions defaults;
+  defaults.preset = preset;
+  const nlohmann::json base = ToJson(defaults), chosen = ToJson(PresetOptions(preset));
+  const nlohmann::json flat_base = base.flatten(), flat_chosen = chosen.flatten();
+  std::vector<std::string> parameters;
+  for (const auto& [path, value] : flat_chosen.items()) {
+    if (flat_base.contains(path) && flat_base.at(path) == value) continue;
+    // An array flattens to one entry per element: report the whole array, once.
+    nlohmann::json::json_pointer pointer(path);
+    if (!chosen.at(pointer.parent_pointer()).is_object()) pointer = pointer.parent_pointer();
+    std::string key = pointer.to_string().substr(1);
+    std::replace(key.begin(), key.end(), '/', '.');
+    const std::string entry = key + "=" + chosen.at(pointer).dump();
+    if (parameters.empty() || parameters.back() != entry) parameters.push_back(entry);
+  }
+  return parameters;
+}
+
 void ApplyOverride(const std::string& assignment, SimulationOptions* options) {
   const std::size_t equals = assignment.find('=');
   if (equals == std::string::npos) throw InputError("--set " + assignment + ": expected section.key=value");

@@ -12,7 +12,11 @@ std::string SimulateHelp() {
       "Writes a synthetic lawnmower survey with ground truth: images/ (or, with --geometry-only, the features and\n"
       "matches in database.db), nav.csv, camera.yaml, rig.yaml, gt_poses.csv and sim.json.\n"
       "Any parameter listed in sim.json can be changed with --set section.key=value.\nPresets:\n";
-  for (const std::string& name : sim::PresetNames()) help += "  " + name + ": " + sim::DescribePreset(name) + "\n";
+  for (const std::string& name : sim::PresetNames()) {
+    help += "  " + name + ": " + sim::DescribePreset(name) + "\n   ";
+    for (const std::string& parameter : sim::PresetParameters(name)) help += " " + parameter;
+    help += "\n";
+  }
   return help;
 }
 

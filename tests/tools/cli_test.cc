@@ -106,6 +106,9 @@ TEST(CliSimulate, HelpListsPresetsAndARunWritesAWorkspace) {
   for (const char* preset : {"easy", "medium", "featureless", "turbid", "nodules"}) {
     EXPECT_NE(help.output.find(std::string("  ") + preset + ": "), std::string::npos) << preset;
   }
+  // Each preset lists the parameters it sets.
+  EXPECT_NE(help.output.find("trajectory.side_overlap=0.6"), std::string::npos) << help.output;
+  EXPECT_NE(help.output.find("seafloor_depth_m=4100.0"), std::string::npos);
   testing::TempDir dir;
   const auto run = testing::RunCommand(kUwsfm + " --threads 2 simulate --preset featureless --tracks 2 --track-length 4 "
                                        "--width 320 --height 240 --set navigation.usbl_noise_m=2 --out " +
