@@ -1,0 +1,62 @@
+#include "geometry/absolute_pose.h"
+
+#include <cmath>
+#include <numeric>
+
+#include <opengv/absolute_pose/CentralAbsoluteAdapter.hpp>
+#include <opengv/absolute_pose/methods.hpp>
+#include <opengv/sac/Ransac.hpp>
+#include <opengv/sac_problems/absolute_pose/AbsolutePoseSacProblem.hpp>
+
+namespace uwsfm {
+
+std::optional<AbsolutePose> EstimateAbsolutePose(const std::vector<Eigen::Vector3d>& bearings,
+                                                 const std::vector<Eigen::Vector3d>& points,
+                                                 const AbsolutePoseOptions& options) {
+  if (bearings.size() != points.size() || static_cast<int>(points.size()) < std::max(options.min_inliers, 4)) {
+    return std::nullopt;
+  }
+  const opengv::bearingVectors_t f(bearings.begin(), bearings.end());
+  const opengv::points_t p(points.begin(), points.end());
+  opengv::absolute_pose::CentralAbsoluteAdapter adapter(f, p);
+  using Problem = opengv::sac_problems::absolute_pose::AbsolutePoseSacProblem;
+  opengv::sac::Ransac<Problem> ransac;
+  ransac.sac_model_ = std::make_shared<Problem>(adapter, Problem::KNEIP, /*randomSeed=*/false);
+  ransac.threshold_ = 1.0 - std::cos(options.max_error_rad);
+  ransac.max_iterations_ = options.max_iterations;
+  ransac.probability_ = options.confidence;
+  if (!ransac.computeModel() || static_cast<int>(ransac.inliers_.size()) < options.min_inliers) return std::nullopt;
+
+  // OpenGV returns [R t] with R the camera's orientation in the world and t its centre.
+  opengv::transformation_t world_from_cam = ransac.model_coefficients_;
+  std::vector<int> inliers = ransac.inliers_;
+  std::vector<int> all(points.size());
+  std::iota(all.begin(), all.end(), 0);
+  for (int round = 0; round < 3; ++round) {
+    adapter.sett(world_from_cam.col(3));
+    adapter.setR(world_from_cam.leftCols<3>());
+    const opengv::transformation_t refined = opengv::absolute_pose::optimize_nonlinear(adapter, inliers);
+    std::vector<double> distances;
+    ransac.sac_model_->getSelectedDistancesToModel(refined, all, distances);
+    std::vector<int> refined_inliers;
+    for (std::size_t i = 0; i < distances.size(); ++i) {
+      if (distances[i] < ransac.threshold_) refined_inliers.push_back(static_cast<int>(i));
+    }
+    if (refined_inliers.size() < inliers.size()) break;
+    const bool converged = refined_inliers == inliers;
+    world_from_cam = refined;
+    inliers = std::move(refined_inliers);
+    if (converged) break;
+  }
+  if (static_cast<int>(inliers.size()) < options.min_inliers || inliers.size() < options.min_inlier_ratio * points.size()) {
+    return std::nullopt;
+  }
+  const Eigen::Matrix3d R = world_from_cam.leftCols<3>();
+  const Eigen::Vector3d centre = world_from_cam.col(3);
+  AbsolutePose pose;
+  pose.cam_from_world = Rigid3d(Eigen::Quaterniond(R.transpose()), -(R.transpose() * centre));
+  pose.inliers = std::move(inliers);
+  return pose;
+}
+
+}  // namespace uwsfm

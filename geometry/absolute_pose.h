@@ -1,0 +1,32 @@
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/rigid3.h"
+
+namespace uwsfm {
+
+struct AbsolutePoseOptions {
+  double max_error_rad = 0.01;   // angular inlier threshold (4 px at a 400 px focal length)
+  double confidence = 0.9999;
+  int max_iterations = 10000;
+  int min_inliers = 30;          // COLMAP's default; 6 reproduces the paper's COLMAP-PRO setting
+  double min_inlier_ratio = 0.25;
+};
+
+struct AbsolutePose {
+  Rigid3d cam_from_world;
+  std::vector<int> inliers;  // indices into the correspondences
+};
+
+// Camera pose from 2D-3D correspondences given as bearings (any camera model): OpenGV's Kneip
+// P3P in RANSAC (seeded: deterministic), then a non-linear refinement on the inliers and their
+// re-selection. nullopt with too few inliers.
+std::optional<AbsolutePose> EstimateAbsolutePose(const std::vector<Eigen::Vector3d>& bearings,
+                                                 const std::vector<Eigen::Vector3d>& points,
+                                                 const AbsolutePoseOptions& options);
+
+}  // namespace uwsfm
