@@ -26,6 +26,7 @@ add_subdirectory(core)
 add_subdirectory(geometry)
 add_subdirectory(io)
 add_subdirectory(features)
+add_subdirectory(mapper)
 add_subdirectory(sim)
 add_subdirectory(tools)
 

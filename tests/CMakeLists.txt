@@ -41,3 +41,7 @@ uwsfm_add_test(sim_test
 uwsfm_add_test(features_test
   SOURCES features/features_unit_test.cc features/features_stage_test.cc
   LIBS uwsfm_features uwsfm_sim uwsfm_geometry uwsfm_io uwsfm_core opencv_core opencv_imgproc opencv_imgcodecs)
+
+uwsfm_add_test(mapper_test
+  SOURCES mapper/bundle_adjustment_test.cc
+  LIBS uwsfm_mapper uwsfm_core Ceres::ceres)

@@ -1,0 +1,139 @@
+#include "mapper/bundle_adjustment.h"
+
+#include <algorithm>
+#include <chrono>
+#include <memory>
+
+#include "core/thread_pool.h"
+#include "mapper/cost_functions.h"
+
+namespace uwsfm {
+namespace {
+
+ceres::LossFunction* MakeLoss(const BundleAdjustmentOptions& options) {
+  switch (options.loss) {
+    case BundleAdjustmentOptions::Loss::kTrivial: return nullptr;
+    case BundleAdjustmentOptions::Loss::kHuber: return new ceres::HuberLoss(options.loss_scale_px);
+    case BundleAdjustmentOptions::Loss::kCauchy: return new ceres::CauchyLoss(options.loss_scale_px);
+  }
+  return nullptr;
+}
+
+ceres::CostFunction* MakeReprojectionCost(CameraModelId model, const Eigen::Vector2d& observed) {
+  return VisitCameraModel(model, [&](auto camera_model) -> ceres::CostFunction* {
+    return ReprojectionCost<decltype(camera_model)>::Create(observed);
+  });
+}
+
+// The parameter indices of a camera model that stay constant under the options.
+std::vector<int> ConstantIntrinsics(const Camera& camera, const BundleAdjustmentOptions& options) {
+  return VisitCameraModel(camera.model_id, [&](auto model) {
+    using Model = decltype(model);
+    std::vector<int> constant;
+    for (int i = 0; i < Model::kNumParams; ++i) {
+      const bool focal = i == Model::kFxIdx || i == Model::kFyIdx;
+      const bool principal = i == Model::kCxIdx || i == Model::kCyIdx;
+      const bool refine = focal ? options.refine_focal_length
+                                : principal ? options.refine_principal_point : options.refine_extra_params;
+      if (!refine) constant.push_back(i);
+    }
+    return constant;
+  });
+}
+
+}  // namespace
+
+BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& options,
+                                           const std::map<image_t, PosePrior>& priors,
+                                           Reconstruction* reconstruction,
+                                           const std::set<image_t>& constant_images) {
+  const auto start = std::chrono::steady_clock::now();
+  BundleAdjustmentReport report;
+  // One loss shared by every reprojection residual, owned here (a problem that owned it would
+  // delete it once per block).
+  const std::unique_ptr<ceres::LossFunction> loss(MakeLoss(options));
+  ceres::Problem::Options problem_options;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+
+  const std::vector<image_t> registered = reconstruction->RegisteredImageIds();
+  std::set<camera_t> used_cameras;
+  bool any_prior = false;
+  for (const image_t image_id : registered) {
+    Image& image = reconstruction->GetImage(image_id);
+    const Camera& camera = reconstruction->GetCamera(image.camera_id);
+    double* rotation = image.cam_from_world.rotation.coeffs().data();
+    double* translation = image.cam_from_world.translation.data();
+    bool has_observation = false;
+    for (Point2D& point2D : image.points2D) {
+      if (!point2D.HasPoint3D()) continue;
+      problem.AddResidualBlock(MakeReprojectionCost(camera.model_id, point2D.xy), loss.get(), rotation, translation,
+                                reconstruction->GetPoint3D(point2D.point3D_id).xyz.data(),
+                                const_cast<double*>(camera.params.data()));
+      ++report.residuals;
+      has_observation = true;
+    }
+    if (!has_observation) continue;
+    used_cameras.insert(image.camera_id);
+    problem.SetManifold(rotation, new ceres::EigenQuaternionManifold);
+    const auto prior = priors.find(image_id);
+    if (options.use_pose_priors && prior != priors.end()) {
+      problem.AddResidualBlock(PosePriorCost::Create(prior->second), nullptr, rotation, translation);
+      any_prior = true;
+    }
+    if (constant_images.count(image_id)) {
+      problem.SetParameterBlockConstant(rotation);
+      problem.SetParameterBlockConstant(translation);
+    }
+  }
+  if (report.residuals == 0) {
+    report.message = "nothing to adjust";
+    return report;
+  }
+  for (const camera_t camera_id : used_cameras) {
+    Camera& camera = const_cast<Camera&>(reconstruction->GetCamera(camera_id));
+    const std::vector<int> constant = ConstantIntrinsics(camera, options);
+    if (constant.size() == camera.params.size()) {
+      problem.SetParameterBlockConstant(camera.params.data());
+    } else if (!constant.empty()) {
+      problem.SetManifold(camera.params.data(), new ceres::SubsetManifold(camera.params.size(), constant));
+    }
+  }
+  if (!any_prior && constant_images.empty() && registered.size() >= 2) {
+    // COLMAP's gauge: the first image fixed, and the scale by one coordinate of the second.
+    Image& first = reconstruction->GetImage(registered[0]);
+    Image& second = reconstruction->GetImage(registered[1]);
+    problem.SetParameterBlockConstant(first.cam_from_world.rotation.coeffs().data());
+    problem.SetParameterBlockConstant(first.cam_from_world.translation.data());
+    int largest = 0;
+    second.cam_from_world.translation.cwiseAbs().maxCoeff(&largest);
+    problem.SetManifold(second.cam_from_world.translation.data(), new ceres::SubsetManifold(3, {largest}));
+    report.gauge_fixed = true;
+  }
+
+  ceres::Solver::Options solver;
+  solver.linear_solver_type =
+      static_cast<int>(registered.size()) < options.dense_below_images ? ceres::DENSE_SCHUR : ceres::SPARSE_SCHUR;
+  solver.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  solver.max_num_iterations = options.max_iterations;
+  solver.function_tolerance = options.function_tolerance;
+  solver.num_threads = EffectiveNumThreads(options.threads);
+  solver.minimizer_progress_to_stdout = false;
+  solver.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, &problem, &summary);
+
+  for (const image_t image_id : registered) {
+    Rigid3d& pose = reconstruction->GetImage(image_id).cam_from_world;
+    pose.rotation.normalize();
+  }
+  report.initial_cost = summary.initial_cost;
+  report.final_cost = summary.final_cost;
+  report.iterations = static_cast<int>(summary.iterations.size());
+  report.converged = summary.termination_type == ceres::CONVERGENCE;
+  report.message = summary.BriefReport();
+  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return report;
+}
+
+}  // namespace uwsfm

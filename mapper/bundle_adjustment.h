@@ -1,0 +1,47 @@
+#pragma once
+
+#include <map>
+#include <set>
+#include <string>
+
+#include "core/pose_prior.h"
+#include "core/reconstruction.h"
+
+namespace uwsfm {
+
+struct BundleAdjustmentOptions {
+  enum class Loss { kTrivial, kHuber, kCauchy };
+  Loss loss = Loss::kCauchy;     // robust loss on the reprojection residuals
+  double loss_scale_px = 1.0;
+  bool use_pose_priors = true;   // DESIGN.md's pose-prior term, where an image has a prior
+  // Intrinsics refinement per parameter group (off: the calibration is trusted).
+  bool refine_focal_length = false;
+  bool refine_principal_point = false;
+  bool refine_extra_params = false;
+  int max_iterations = 100;
+  double function_tolerance = 1e-6;
+  int dense_below_images = 50;   // dense Schur for smaller problems, sparse Schur (SuiteSparse) above
+  int threads = 0;               // 0: all hardware threads
+};
+
+struct BundleAdjustmentReport {
+  double initial_cost = 0, final_cost = 0;  // Ceres' cost (half the sum of squared residuals)
+  int iterations = 0;
+  double seconds = 0;
+  std::size_t residuals = 0;
+  bool converged = false;
+  bool gauge_fixed = false;  // no priors: the first image and one coordinate of the second held
+  std::string message;
+};
+
+// Refines the registered images' poses, the 3D points and (by option) the intrinsics. With
+// priors, no gauge is fixed: the priors hold the frame and the scale. Without (a survey without
+// navigation) the gauge is fixed as COLMAP does: the first image's pose and the largest
+// coordinate of the second image's translation. Images in `constant_images` keep their pose
+// (local BA around a new image).
+BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& options,
+                                           const std::map<image_t, PosePrior>& priors,
+                                           Reconstruction* reconstruction,
+                                           const std::set<image_t>& constant_images = {});
+
+}  // namespace uwsfm

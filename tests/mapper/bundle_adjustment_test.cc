@@ -1,0 +1,131 @@
+#include "mapper/bundle_adjustment.h"
+
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "mapper/cost_functions.h"
+
+namespace uwsfm {
+namespace {
+
+// Eight downward fisheye cameras 3 m above a rough seafloor, 300 points seen by all.
+struct Scene {
+  Reconstruction truth, noisy;
+  std::map<image_t, PosePrior> priors;
+};
+
+Scene MakeScene(unsigned seed, double pixel_noise) {
+  std::mt19937 random(seed);
+  std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> uniform(-1, 1);
+  Scene scene;
+  Camera camera = MakeDefaultCamera(CameraModelId::kOpenCVFisheye, 640, 480, 420);
+  camera.camera_id = 1;
+  camera.params[4] = 0.01;
+  scene.truth.AddCamera(camera);
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < 300; ++i) points.emplace_back(2 * uniform(random), 1.5 * uniform(random), -50 + 0.3 * uniform(random));
+  for (image_t id = 1; id <= 8; ++id) {
+    Image image;
+    image.image_id = id;
+    image.name = "img" + std::to_string(id);
+    image.camera_id = 1;
+    const Eigen::Vector3d centre(-1.2 + 0.35 * id, 0.3 * std::sin(id), -47);
+    const Eigen::Quaterniond world_from_cam(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()) *
+                                            Eigen::AngleAxisd(0.05 * normal(random), Eigen::Vector3d::UnitY()));
+    image.cam_from_world = Rigid3d(world_from_cam.inverse(), -(world_from_cam.inverse() * centre));
+    for (const Eigen::Vector3d& point : points) {
+      Point2D point2D;
+      point2D.xy = *camera.ImgFromCam(image.cam_from_world * point) + pixel_noise * Eigen::Vector2d(normal(random), normal(random));
+      image.points2D.push_back(point2D);
+    }
+    scene.truth.AddImage(image);
+    scene.truth.RegisterImage(id);
+    PosePrior prior;
+    prior.cam_from_world = image.cam_from_world;
+    prior.cam_from_world.translation += 0.05 * Eigen::Vector3d(normal(random), normal(random), normal(random));
+    prior.covariance = Matrix6d::Identity() * 0.01;  // 0.1 m, 0.1 rad
+    scene.priors[id] = prior;
+  }
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    std::vector<TrackElement> track;
+    for (image_t id = 1; id <= 8; ++id) track.push_back({id, static_cast<point2D_t>(i)});
+    scene.truth.AddPoint3DWithId(i + 1, Point3D{points[i], {0, 0, 0}, -1, track});
+  }
+  // The noisy start: poses off by a few centimetres and tenths of a degree, points by 5 cm.
+  scene.noisy = scene.truth;
+  for (const image_t id : scene.noisy.RegisteredImageIds()) {
+    Rigid3d& pose = scene.noisy.GetImage(id).cam_from_world;
+    pose.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(0.005, Eigen::Vector3d(normal(random), normal(random), normal(random)).normalized())) * pose.rotation;
+    pose.translation += 0.03 * Eigen::Vector3d(normal(random), normal(random), normal(random));
+  }
+  for (point3D_t id = 1; id <= points.size(); ++id) {
+    scene.noisy.GetPoint3D(id).xyz += 0.05 * Eigen::Vector3d(normal(random), normal(random), normal(random));
+  }
+  return scene;
+}
+
+double MeanCentreError(const Reconstruction& a, const Reconstruction& b) {
+  double sum = 0;
+  for (const image_t id : a.RegisteredImageIds()) sum += (a.GetImage(id).CentreInWorld() - b.GetImage(id).CentreInWorld()).norm();
+  return sum / a.NumRegisteredImages();
+}
+
+TEST(BundleAdjustment, ConvergesToTheNoiseLevelInThePriorsFrame) {
+  Scene scene = MakeScene(1, 0.5);
+  scene.noisy.UpdatePointErrors();
+  const double error_before = scene.noisy.MeanReprojectionError();
+  const double centre_error_before = MeanCentreError(scene.noisy, scene.truth);
+  const BundleAdjustmentReport report = RunBundleAdjustment({}, scene.priors, &scene.noisy);
+  EXPECT_FALSE(report.gauge_fixed);
+  EXPECT_LT(report.final_cost, report.initial_cost);
+  EXPECT_EQ(report.residuals, 8u * 300u);
+  scene.noisy.UpdatePointErrors();
+  // Mean pixel error of 2-D Gaussian noise with sigma 0.5: 0.5 * sqrt(pi / 2) = 0.63.
+  EXPECT_LT(scene.noisy.MeanReprojectionError(), 0.7);
+  EXPECT_GT(error_before, 5.0);
+  EXPECT_LT(MeanCentreError(scene.noisy, scene.truth), 0.5 * centre_error_before);
+}
+
+TEST(BundleAdjustment, WithoutPriorsTheGaugeIsFixedAsCOLMAPDoes) {
+  Scene scene = MakeScene(2, 0.3);
+  const Rigid3d first = scene.noisy.GetImage(1).cam_from_world;
+  const BundleAdjustmentReport report = RunBundleAdjustment({}, {}, &scene.noisy);
+  EXPECT_TRUE(report.gauge_fixed);
+  EXPECT_EQ(scene.noisy.GetImage(1).cam_from_world.translation, first.translation);
+  scene.noisy.UpdatePointErrors();
+  EXPECT_LT(scene.noisy.MeanReprojectionError(), 0.45);
+}
+
+TEST(BundleAdjustment, RefinesTheFocalLengthWhenAsked) {
+  Scene scene = MakeScene(3, 0.3);
+  Camera& camera = const_cast<Camera&>(scene.noisy.GetCamera(1));
+  camera.params[0] = camera.params[1] = 440;  // 5% off
+  BundleAdjustmentOptions options;
+  options.refine_focal_length = true;
+  RunBundleAdjustment(options, scene.priors, &scene.noisy);
+  // From 5% off to within 1%: over a nearly flat floor focal length and depth trade off,
+  // and the priors (5 cm noise at 3 m) hold the depth only so well.
+  EXPECT_NEAR(scene.noisy.GetCamera(1).params[0], 420, 4.2);
+  EXPECT_EQ(scene.noisy.GetCamera(1).params[2], 320);  // principal point held
+}
+
+TEST(PosePriorCost, IsTheWhitenedPriorError) {
+  PosePrior prior;
+  prior.cam_from_world = Rigid3d(Eigen::Quaterniond(0.3, 0.9, -0.2, 0.1), Eigen::Vector3d(1, -2, 3));
+  prior.covariance = Matrix6d::Identity() * 0.04;
+  prior.covariance(0, 0) = 0.01;
+  const Rigid3d pose(Eigen::Quaterniond(Eigen::AngleAxisd(0.02, Eigen::Vector3d::UnitZ())) * prior.cam_from_world.rotation,
+                     prior.cam_from_world.translation + Eigen::Vector3d(0.1, 0, -0.05));
+  PosePriorCost cost(prior);
+  double residuals[6];
+  ASSERT_TRUE(cost(pose.rotation.coeffs().data(), pose.translation.data(), residuals));
+  const Vector6d expected = SqrtInformation(prior.covariance) * PosePriorError(pose, prior.cam_from_world);
+  EXPECT_LT((Eigen::Map<Vector6d>(residuals) - expected).norm(), 1e-12);
+  ASSERT_TRUE(cost(prior.cam_from_world.rotation.coeffs().data(), prior.cam_from_world.translation.data(), residuals));
+  EXPECT_LT(Eigen::Map<Vector6d>(residuals).norm(), 1e-12);
+}
+
+}  // namespace
+}  // namespace uwsfm
