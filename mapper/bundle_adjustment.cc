@@ -46,7 +46,8 @@ std::vector<int> ConstantIntrinsics(const Camera& camera, const BundleAdjustment
 BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& options,
                                            const std::map<image_t, PosePrior>& priors,
                                            Reconstruction* reconstruction,
-                                           const std::set<image_t>& constant_images) {
+                                           const std::set<image_t>& constant_images,
+                                           const std::set<image_t>* variable_images) {
   const auto start = std::chrono::steady_clock::now();
   BundleAdjustmentReport report;
   // One loss shared by every reprojection residual, owned here (a problem that owned it would
@@ -56,7 +57,26 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
 
-  const std::vector<image_t> registered = reconstruction->RegisteredImageIds();
+  std::vector<image_t> registered = reconstruction->RegisteredImageIds();
+  std::set<image_t> held = constant_images;
+  std::set<point3D_t> local_points;
+  if (variable_images) {
+    // The points the variable images see, and every image that sees them (held constant).
+    std::set<image_t> involved;
+    for (const image_t image_id : *variable_images) {
+      for (const Point2D& point2D : reconstruction->GetImage(image_id).points2D) {
+        if (!point2D.HasPoint3D()) continue;
+        local_points.insert(point2D.point3D_id);
+        for (const TrackElement& element : reconstruction->GetPoint3D(point2D.point3D_id).track) {
+          involved.insert(element.image_id);
+        }
+      }
+    }
+    registered.assign(involved.begin(), involved.end());
+    for (const image_t image_id : involved) {
+      if (!variable_images->count(image_id)) held.insert(image_id);
+    }
+  }
   std::set<camera_t> used_cameras;
   bool any_prior = false;
   for (const image_t image_id : registered) {
@@ -66,7 +86,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
     double* translation = image.cam_from_world.translation.data();
     bool has_observation = false;
     for (Point2D& point2D : image.points2D) {
-      if (!point2D.HasPoint3D()) continue;
+      if (!point2D.HasPoint3D() || (variable_images && !local_points.count(point2D.point3D_id))) continue;
       problem.AddResidualBlock(MakeReprojectionCost(camera.model_id, point2D.xy), loss.get(), rotation, translation,
                                 reconstruction->GetPoint3D(point2D.point3D_id).xyz.data(),
                                 const_cast<double*>(camera.params.data()));
@@ -81,7 +101,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
       problem.AddResidualBlock(PosePriorCost::Create(prior->second), nullptr, rotation, translation);
       any_prior = true;
     }
-    if (constant_images.count(image_id)) {
+    if (held.count(image_id)) {
       problem.SetParameterBlockConstant(rotation);
       problem.SetParameterBlockConstant(translation);
     }
@@ -99,7 +119,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
       problem.SetManifold(camera.params.data(), new ceres::SubsetManifold(camera.params.size(), constant));
     }
   }
-  if (!any_prior && constant_images.empty() && registered.size() >= 2) {
+  if (!any_prior && held.empty() && registered.size() >= 2) {
     // COLMAP's gauge: the first image fixed, and the scale by one coordinate of the second.
     Image& first = reconstruction->GetImage(registered[0]);
     Image& second = reconstruction->GetImage(registered[1]);
@@ -117,6 +137,8 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   solver.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
   solver.max_num_iterations = options.max_iterations;
   solver.function_tolerance = options.function_tolerance;
+  solver.gradient_tolerance = 1e-2 * options.function_tolerance;
+  solver.parameter_tolerance = 1e-2 * options.function_tolerance;
   solver.num_threads = EffectiveNumThreads(options.threads);
   solver.minimizer_progress_to_stdout = false;
   solver.logging_type = ceres::SILENT;

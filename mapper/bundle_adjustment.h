@@ -37,11 +37,13 @@ struct BundleAdjustmentReport {
 // Refines the registered images' poses, the 3D points and (by option) the intrinsics. With
 // priors, no gauge is fixed: the priors hold the frame and the scale. Without (a survey without
 // navigation) the gauge is fixed as COLMAP does: the first image's pose and the largest
-// coordinate of the second image's translation. Images in `constant_images` keep their pose
-// (local BA around a new image).
+// coordinate of the second image's translation. Images in `constant_images` keep their pose.
+// With `variable_images` (local BA around a new image) only the points those images observe are
+// adjusted, and every other image observing them is held constant.
 BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& options,
                                            const std::map<image_t, PosePrior>& priors,
                                            Reconstruction* reconstruction,
-                                           const std::set<image_t>& constant_images = {});
+                                           const std::set<image_t>& constant_images = {},
+                                           const std::set<image_t>* variable_images = nullptr);
 
 }  // namespace uwsfm

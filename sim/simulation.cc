@@ -18,6 +18,7 @@
 #include "io/database.h"
 #include "io/ground_truth.h"
 #include "io/workspace.h"
+#include "geometry/alignment.h"
 #include "sim/options_json.h"
 
 namespace uwsfm::sim {
@@ -117,13 +118,17 @@ SimulationSummary RunSimulation(const SimulationOptions& options, const std::fil
   summary.line_spacing_m = LineSpacing(trajectory, camera);
   summary.trigger_distance_m = TriggerDistance(trajectory, camera);
   double squared_sum = 0;
+  std::vector<Eigen::Vector3d> navigation_centres, true_centres;
   for (std::size_t i = 0; i < truth.size(); ++i) {
     const PosePrior prior = CameraPriorFromNav(navigation[i], options.body_from_camera);
+    navigation_centres.push_back(prior.CentreInWorld());
+    true_centres.push_back(cams_from_world[i].InverseTranslation());
     const double error = (prior.CentreInWorld() - cams_from_world[i].InverseTranslation()).norm();
     squared_sum += error * error;
     summary.navigation_max_error_m = std::max(summary.navigation_max_error_m, error);
   }
   summary.navigation_rmse_m = truth.empty() ? 0 : std::sqrt(squared_sum / truth.size());
+  if (const auto alignment = EstimateSim3d(navigation_centres, true_centres)) summary.navigation_scale = 1.0 / alignment->scale;
 
   if (options.geometry_only) {
     // The simulator owns this workspace's database: start it afresh.

@@ -52,6 +52,7 @@ struct SimulationSummary {
   double line_spacing_m = 0, trigger_distance_m = 0;
   double navigation_rmse_m = 0;     // camera-centre error of the navigation against the truth
   double navigation_max_error_m = 0;
+  double navigation_scale = 1;      // of the similarity that best maps the navigation onto the truth
   GeometryOnlySummary geometry;      // geometry-only surveys
 };
 

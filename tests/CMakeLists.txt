@@ -43,5 +43,5 @@ uwsfm_add_test(features_test
   LIBS uwsfm_features uwsfm_sim uwsfm_geometry uwsfm_io uwsfm_core opencv_core opencv_imgproc opencv_imgcodecs)
 
 uwsfm_add_test(mapper_test
-  SOURCES mapper/bundle_adjustment_test.cc
-  LIBS uwsfm_mapper uwsfm_core Ceres::ceres)
+  SOURCES mapper/bundle_adjustment_test.cc mapper/incremental_mapper_test.cc
+  LIBS uwsfm_mapper uwsfm_sim uwsfm_io uwsfm_core Ceres::ceres)

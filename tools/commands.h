@@ -22,5 +22,6 @@ CommandRunner AddSimulateCommand(CLI::App& app, const GlobalOptions& global);
 CommandRunner AddNormalizeCommand(CLI::App& app, const GlobalOptions& global);
 CommandRunner AddExtractCommand(CLI::App& app, const GlobalOptions& global);
 CommandRunner AddMatchCommand(CLI::App& app, const GlobalOptions& global);
+CommandRunner AddMapCommand(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace uwsfm::tools

@@ -70,8 +70,8 @@ CommandRunner AddSimulateCommand(CLI::App& app, const GlobalOptions& global) {
     std::printf("simulate: preset %s, %zu images on %d lines (spacing %.2f m, trigger every %.2f m), area %.1f x %.1f m\n",
                 options.preset.c_str(), summary.num_images, summary.tracks, summary.line_spacing_m,
                 summary.trigger_distance_m, summary.area_m.x(), summary.area_m.y());
-    std::printf("navigation error against ground truth: RMSE %.2f m, max %.2f m\n", summary.navigation_rmse_m,
-                summary.navigation_max_error_m);
+    std::printf("navigation error against ground truth: RMSE %.2f m, max %.2f m, scale %.4f\n",
+                summary.navigation_rmse_m, summary.navigation_max_error_m, summary.navigation_scale);
     if (options.geometry_only) {
       std::printf("geometry only: %zu seafloor points, %.0f keypoints per image, %zu verified pairs (%.0f inliers each), "
                   "%zu weak images\n",

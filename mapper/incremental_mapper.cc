@@ -1,0 +1,341 @@
+#include "mapper/incremental_mapper.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <set>
+#include <unordered_map>
+
+#include "core/logging.h"
+#include "core/progress.h"
+#include "geometry/alignment.h"
+#include "geometry/triangulation.h"
+#include "io/database.h"
+
+namespace uwsfm {
+namespace {
+
+constexpr double kDegToRad = M_PI / 180.0;
+
+struct VerifiedPair {
+  image_t image_id1 = 0, image_id2 = 0;
+  TwoViewGeometry geometry;
+};
+
+// What the mapper works on: the model, every image's bearings and the verified
+// correspondences of each 2D point to 2D points of other images.
+class MapperState {
+ public:
+  MapperState(const Database& database, const std::vector<image_t>& subset, const IncrementalMapperOptions& options)
+      : options_(options) {
+    std::set<image_t> wanted(subset.begin(), subset.end());
+    for (const Camera& camera : database.ReadAllCameras()) reconstruction.AddCamera(camera);
+    for (const DatabaseImage& stored : database.ReadAllImages()) {
+      if (!wanted.empty() && !wanted.count(stored.image_id)) continue;
+      Image image;
+      image.image_id = stored.image_id;
+      image.name = stored.name;
+      image.camera_id = stored.camera_id;
+      const Camera& camera = reconstruction.GetCamera(stored.camera_id);
+      std::vector<Eigen::Vector3d>& image_bearings = bearings[stored.image_id];
+      for (const FeatureKeypoint& keypoint : database.ReadKeypoints(stored.image_id)) {
+        Point2D point;
+        point.xy = Eigen::Vector2d(keypoint.x, keypoint.y);
+        image.points2D.push_back(point);
+        image_bearings.push_back(camera.CamFromImg(point.xy).value_or(Eigen::Vector3d::Constant(NAN)));
+      }
+      correspondences[stored.image_id].resize(image.points2D.size());
+      reconstruction.AddImage(std::move(image));
+    }
+    const ViewGraph graph = database.ReadViewGraph();
+    for (const auto& [pair_id, pair] : graph.Pairs()) {
+      if (pair.num_inliers < 15 || !reconstruction.HasImage(pair.image_id1) || !reconstruction.HasImage(pair.image_id2)) {
+        continue;
+      }
+      VerifiedPair verified{pair.image_id1, pair.image_id2, *database.ReadTwoViewGeometry(pair.image_id1, pair.image_id2)};
+      for (const FeatureMatch& match : verified.geometry.inlier_matches) {
+        correspondences[pair.image_id1].at(match.point2D_idx1).push_back({pair.image_id2, match.point2D_idx2});
+        correspondences[pair.image_id2].at(match.point2D_idx2).push_back({pair.image_id1, match.point2D_idx1});
+      }
+      pairs.push_back(std::move(verified));
+    }
+    std::sort(pairs.begin(), pairs.end(), [](const VerifiedPair& a, const VerifiedPair& b) {
+      if (a.geometry.inlier_matches.size() != b.geometry.inlier_matches.size()) {
+        return a.geometry.inlier_matches.size() > b.geometry.inlier_matches.size();
+      }
+      return std::tie(a.image_id1, a.image_id2) < std::tie(b.image_id1, b.image_id2);
+    });
+  }
+
+  double AngularThreshold(image_t image_id) const {
+    return std::atan(options_.max_reprojection_error_px /
+                     reconstruction.GetCamera(reconstruction.GetImage(image_id).camera_id).MeanFocalLength());
+  }
+
+  BearingObservation Observation(image_t image_id, point2D_t idx) const {
+    return {reconstruction.GetImage(image_id).cam_from_world, bearings.at(image_id)[idx]};
+  }
+
+  // Continues tracks and triangulates new points for the 2D points of a newly posed image.
+  void Triangulate(image_t image_id) {
+    const std::size_t num_points = reconstruction.GetImage(image_id).points2D.size();
+    for (point2D_t idx = 0; idx < num_points; ++idx) {
+      if (reconstruction.GetImage(image_id).points2D[idx].HasPoint3D() || !bearings[image_id][idx].allFinite()) continue;
+      std::vector<TrackElement> track{{image_id, idx}};
+      std::vector<BearingObservation> observations{Observation(image_id, idx)};
+      bool continued = false;
+      for (const auto& [other, other_idx] : correspondences[image_id][idx]) {
+        const Image& other_image = reconstruction.GetImage(other);
+        if (!other_image.registered || !bearings[other][other_idx].allFinite()) continue;
+        const Point2D& other_point = other_image.points2D[other_idx];
+        if (other_point.HasPoint3D()) {
+          // Continue that track if this observation agrees with it.
+          const Point3D& point = reconstruction.GetPoint3D(other_point.point3D_id);
+          const bool seen = std::any_of(point.track.begin(), point.track.end(),
+                                        [&](const TrackElement& e) { return e.image_id == image_id; });
+          if (!seen && IsInFront(observations[0], point.xyz) &&
+              AngularError(observations[0], point.xyz) < AngularThreshold(image_id)) {
+            reconstruction.AddObservation(other_point.point3D_id, {image_id, idx});
+            continued = true;
+            break;
+          }
+          continue;
+        }
+        if (std::any_of(track.begin(), track.end(), [&](const TrackElement& e) { return e.image_id == other; })) continue;
+        track.push_back({other, other_idx});
+        observations.push_back(Observation(other, other_idx));
+      }
+      if (continued || track.size() < 2) continue;
+      const auto xyz = TriangulatePoint(observations);
+      if (!xyz) continue;
+      std::vector<Eigen::Vector3d> centres;
+      bool good = true;
+      for (std::size_t k = 0; k < observations.size() && good; ++k) {
+        good = IsInFront(observations[k], *xyz) && AngularError(observations[k], *xyz) < AngularThreshold(track[k].image_id);
+        centres.push_back(observations[k].cam_from_world.InverseTranslation());
+      }
+      if (!good || MaxTriangulationAngle(centres, *xyz) < options_.min_triangulation_angle_deg * kDegToRad) continue;
+      reconstruction.AddPoint3D(*xyz, track);
+    }
+  }
+
+  // Removes observations reprojecting worse than the threshold and points with too little
+  // parallax, among the points `images` observe (all points where empty).
+  std::size_t Filter(const std::set<image_t>& images) {
+    std::set<point3D_t> points;
+    if (images.empty()) {
+      for (const auto& [id, point] : reconstruction.Points3D()) points.insert(id);
+    } else {
+      for (const image_t image_id : images) {
+        for (const Point2D& point2D : reconstruction.GetImage(image_id).points2D) {
+          if (point2D.HasPoint3D()) points.insert(point2D.point3D_id);
+        }
+      }
+    }
+    std::size_t removed = 0;
+    for (const point3D_t id : points) {
+      if (!reconstruction.HasPoint3D(id)) continue;
+      const Point3D point = reconstruction.GetPoint3D(id);
+      for (const TrackElement& element : point.track) {
+        const Image& image = reconstruction.GetImage(element.image_id);
+        const auto pixel = reconstruction.GetCamera(image.camera_id).ImgFromCam(image.cam_from_world * point.xyz);
+        if (!pixel || (*pixel - image.points2D[element.point2D_idx].xy).norm() > options_.max_reprojection_error_px) {
+          if (!reconstruction.HasPoint3D(id)) break;
+          reconstruction.DeleteObservation(element.image_id, element.point2D_idx);
+          ++removed;
+        }
+      }
+      if (!reconstruction.HasPoint3D(id)) continue;
+      std::vector<Eigen::Vector3d> centres;
+      for (const TrackElement& element : reconstruction.GetPoint3D(id).track) {
+        centres.push_back(reconstruction.GetImage(element.image_id).CentreInWorld());
+      }
+      if (MaxTriangulationAngle(centres, reconstruction.GetPoint3D(id).xyz) < options_.min_triangulation_angle_deg * kDegToRad) {
+        reconstruction.DeletePoint3D(id);
+      }
+    }
+    return removed;
+  }
+
+  Reconstruction reconstruction;
+  std::unordered_map<image_t, std::vector<Eigen::Vector3d>> bearings;
+  std::unordered_map<image_t, std::vector<std::vector<std::pair<image_t, point2D_t>>>> correspondences;
+  std::vector<VerifiedPair> pairs;
+
+ private:
+  const IncrementalMapperOptions& options_;
+};
+
+bool Initialize(MapperState* state, const std::map<image_t, PosePrior>& priors, const IncrementalMapperOptions& options) {
+  Reconstruction& reconstruction = state->reconstruction;
+  for (const VerifiedPair& pair : state->pairs) {
+    if (static_cast<int>(pair.geometry.inlier_matches.size()) < options.min_initial_inliers) break;
+    const auto prior1 = priors.find(pair.image_id1), prior2 = priors.find(pair.image_id2);
+    const bool with_priors = !priors.empty();
+    if (with_priors && (prior1 == priors.end() || prior2 == priors.end())) continue;
+    // First camera at its prior; the second from the two-view pose, scaled by the prior baseline.
+    const Rigid3d cam1_from_world = with_priors ? prior1->second.cam_from_world : Rigid3d();
+    const double baseline =
+        with_priors ? (prior2->second.CentreInWorld() - prior1->second.CentreInWorld()).norm() : 1.0;
+    if (!(baseline > 1e-6)) continue;
+    Rigid3d cam2_from_cam1 = pair.geometry.cam2_from_cam1;
+    cam2_from_cam1.translation = cam2_from_cam1.translation.normalized() * baseline;
+    const Rigid3d cam2_from_world = cam2_from_cam1 * cam1_from_world;
+    // Enough parallax?
+    std::vector<double> angles;
+    for (const FeatureMatch& match : pair.geometry.inlier_matches) {
+      const Eigen::Vector3d& f1 = state->bearings[pair.image_id1][match.point2D_idx1];
+      const Eigen::Vector3d& f2 = state->bearings[pair.image_id2][match.point2D_idx2];
+      const auto xyz = TriangulatePoint({{cam1_from_world, f1}, {cam2_from_world, f2}});
+      if (!xyz) continue;
+      angles.push_back(MaxTriangulationAngle({cam1_from_world.InverseTranslation(), cam2_from_world.InverseTranslation()}, *xyz));
+    }
+    if (angles.size() < 2) continue;
+    std::nth_element(angles.begin(), angles.begin() + angles.size() / 2, angles.end());
+    if (angles[angles.size() / 2] < options.min_initial_angle_deg * kDegToRad) continue;
+    reconstruction.GetImage(pair.image_id1).cam_from_world = cam1_from_world;
+    reconstruction.GetImage(pair.image_id2).cam_from_world = cam2_from_world;
+    reconstruction.RegisterImage(pair.image_id1);
+    reconstruction.RegisterImage(pair.image_id2);
+    state->Triangulate(pair.image_id2);
+    spdlog::info("map: initial pair {} - {} ({} inliers, {} points)", reconstruction.GetImage(pair.image_id1).name,
+                 reconstruction.GetImage(pair.image_id2).name, pair.geometry.inlier_matches.size(),
+                 reconstruction.Points3D().size());
+    return true;
+  }
+  return false;
+}
+
+// The images sharing the most 3D points with `image_id`.
+std::set<image_t> CovisibleImages(const Reconstruction& reconstruction, image_t image_id, int count) {
+  std::map<image_t, int> shared;
+  for (const Point2D& point2D : reconstruction.GetImage(image_id).points2D) {
+    if (!point2D.HasPoint3D()) continue;
+    for (const TrackElement& element : reconstruction.GetPoint3D(point2D.point3D_id).track) {
+      if (element.image_id != image_id) ++shared[element.image_id];
+    }
+  }
+  std::vector<std::pair<int, image_t>> ranked;
+  for (const auto& [other, n] : shared) ranked.push_back({-n, other});
+  std::sort(ranked.begin(), ranked.end());
+  std::set<image_t> images{image_id};
+  for (std::size_t k = 0; k < ranked.size() && static_cast<int>(k) < count; ++k) images.insert(ranked[k].second);
+  return images;
+}
+
+}  // namespace
+
+Reconstruction RunIncrementalMapper(const Database& database, const std::map<image_t, PosePrior>& all_priors,
+                                    const std::vector<image_t>& images, const IncrementalMapperOptions& options,
+                                    IncrementalMapperReport* report) {
+  using Clock = std::chrono::steady_clock;
+  const auto phase_start = [] { return Clock::now(); };
+  const auto elapsed = [](Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); };
+  IncrementalMapperReport local_report;
+  if (!report) report = &local_report;
+
+  auto start = phase_start();
+  MapperState state(database, images, options);
+  Reconstruction& reconstruction = state.reconstruction;
+  std::map<image_t, PosePrior> priors;
+  for (const auto& [id, prior] : all_priors) {
+    if (reconstruction.HasImage(id)) priors.emplace(id, prior);
+  }
+  report->num_images = reconstruction.Images().size();
+  report->seconds["load"] = elapsed(start);
+  BundleAdjustmentOptions ba = options.bundle_adjustment;
+  ba.threads = options.threads;
+
+  start = phase_start();
+  if (!Initialize(&state, priors, options)) {
+    spdlog::warn("map: no initial pair with {} inliers and {} degrees of parallax", options.min_initial_inliers,
+                 options.min_initial_angle_deg);
+  } else {
+    RunBundleAdjustment(ba, priors, &reconstruction);
+    state.Filter({});
+    std::map<image_t, int> trials;
+    std::size_t last_global = reconstruction.NumRegisteredImages();
+    Progress progress("map", reconstruction.Images().size(), "images");
+    progress.Advance(2);
+    for (;;) {
+      // The unregistered image that sees the most 3D points, with its 2D-3D correspondences.
+      image_t best = 0;
+      std::vector<std::pair<point2D_t, point3D_t>> best_matches;
+      for (const auto& [image_id, image] : reconstruction.Images()) {
+        if (image.registered || trials[image_id] >= options.max_registration_trials) continue;
+        std::vector<std::pair<point2D_t, point3D_t>> matches;
+        for (point2D_t idx = 0; idx < image.points2D.size(); ++idx) {
+          if (!state.bearings[image_id][idx].allFinite()) continue;
+          for (const auto& [other, other_idx] : state.correspondences[image_id][idx]) {
+            const Image& other_image = reconstruction.GetImage(other);
+            if (other_image.registered && other_image.points2D[other_idx].HasPoint3D()) {
+              matches.push_back({idx, other_image.points2D[other_idx].point3D_id});
+              break;
+            }
+          }
+        }
+        if (matches.size() > best_matches.size()) {
+          best = image_id;
+          best_matches = std::move(matches);
+        }
+      }
+      if (best == 0 || static_cast<int>(best_matches.size()) < options.absolute_pose.min_inliers) break;
+      std::vector<Eigen::Vector3d> bearings, points;
+      for (const auto& [idx, point3D_id] : best_matches) {
+        bearings.push_back(state.bearings[best][idx]);
+        points.push_back(reconstruction.GetPoint3D(point3D_id).xyz);
+      }
+      AbsolutePoseOptions pose_options = options.absolute_pose;
+      pose_options.max_error_rad = state.AngularThreshold(best);
+      const auto pose = EstimateAbsolutePose(bearings, points, pose_options);
+      if (!pose) {
+        ++trials[best];
+        continue;
+      }
+      reconstruction.GetImage(best).cam_from_world = pose->cam_from_world;
+      reconstruction.RegisterImage(best);
+      for (const int k : pose->inliers) {
+        const auto [idx, point3D_id] = best_matches[k];
+        if (!reconstruction.HasPoint3D(point3D_id) || reconstruction.GetImage(best).points2D[idx].HasPoint3D()) continue;
+        const auto& track = reconstruction.GetPoint3D(point3D_id).track;
+        if (std::none_of(track.begin(), track.end(), [&](const TrackElement& e) { return e.image_id == best; })) {
+          reconstruction.AddObservation(point3D_id, {best, idx});
+        }
+      }
+      state.Triangulate(best);
+      const std::set<image_t> local = CovisibleImages(reconstruction, best, options.local_ba_images);
+      RunBundleAdjustment(ba, priors, &reconstruction, {}, &local);
+      state.Filter(local);
+      if (reconstruction.NumRegisteredImages() >= (1.0 + options.global_ba_growth) * last_global) {
+        RunBundleAdjustment(ba, priors, &reconstruction);
+        state.Filter({});
+        last_global = reconstruction.NumRegisteredImages();
+      }
+      for (auto& [id, count] : trials) count = 0;  // a grown model: failed images get new chances
+      progress.Advance();
+    }
+    progress.Finish();
+    // The final BA runs to full convergence: the scale of a prior-held model is a flat
+    // direction of the cost, which a loose tolerance stops short of.
+    BundleAdjustmentOptions final_options = ba;
+    final_options.function_tolerance = 1e-12;
+    final_options.max_iterations = 300;
+    const BundleAdjustmentReport final_ba = RunBundleAdjustment(final_options, priors, &reconstruction);
+    state.Filter({});
+    spdlog::info("map: final bundle adjustment: {}", final_ba.message);
+  }
+  report->seconds["reconstruct"] = elapsed(start);
+
+  reconstruction.UpdatePointErrors();
+  report->registered = reconstruction.NumRegisteredImages();
+  report->points = reconstruction.Points3D().size();
+  report->mean_track_length = reconstruction.MeanTrackLength();
+  report->mean_reprojection_error_px = reconstruction.MeanReprojectionError();
+  for (const auto& [id, image] : reconstruction.Images()) {
+    if (!image.registered) report->unregistered.push_back(image.name);
+  }
+  return reconstruction;
+}
+
+}  // namespace uwsfm

@@ -1,0 +1,46 @@
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/pose_prior.h"
+#include "core/reconstruction.h"
+#include "geometry/absolute_pose.h"
+#include "mapper/bundle_adjustment.h"
+
+namespace uwsfm {
+
+class Database;
+
+struct IncrementalMapperOptions {
+  int min_initial_inliers = 100;          // verified matches of the initial pair
+  double min_initial_angle_deg = 4.0;     // its median triangulation angle
+  AbsolutePoseOptions absolute_pose;      // min_inliers 30 (6: the paper's COLMAP-PRO)
+  int max_registration_trials = 3;        // an image that fails is tried again later, this often
+  double min_triangulation_angle_deg = 1.5;
+  double max_reprojection_error_px = 4.0;
+  int local_ba_images = 8;                // the new image and its most covisible neighbours
+  double global_ba_growth = 0.1;          // global BA each time the model grew by this fraction
+  BundleAdjustmentOptions bundle_adjustment;
+  int threads = 0;
+};
+
+struct IncrementalMapperReport {
+  std::size_t num_images = 0, registered = 0, points = 0;
+  double mean_track_length = 0, mean_reprojection_error_px = 0;
+  std::vector<std::string> unregistered;  // named
+  std::map<std::string, double> seconds;  // per phase
+};
+
+// Navigation-aided incremental SfM (the paper's INC-NAV and the engine of every cluster): the
+// model starts in the world frame and at metric scale (first camera at its prior, the second
+// from the two-view pose with the unit translation scaled by the prior baseline), images are
+// registered by P3P RANSAC on bearings, points triangulated on bearings, and bundle adjustment
+// with the pose-prior term holds frame and scale. Without priors it builds a model up to a
+// similarity. `images` restricts it to a subset (a cluster job); empty: all.
+Reconstruction RunIncrementalMapper(const Database& database, const std::map<image_t, PosePrior>& priors,
+                                    const std::vector<image_t>& images, const IncrementalMapperOptions& options,
+                                    IncrementalMapperReport* report);
+
+}  // namespace uwsfm
