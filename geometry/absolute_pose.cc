@@ -3,6 +3,8 @@
 #include <cmath>
 #include <numeric>
 
+#include "geometry/local_optimization.h"
+
 #include <opengv/absolute_pose/CentralAbsoluteAdapter.hpp>
 #include <opengv/absolute_pose/methods.hpp>
 #include <opengv/sac/Ransac.hpp>
@@ -32,22 +34,18 @@ std::optional<AbsolutePose> EstimateAbsolutePose(const std::vector<Eigen::Vector
   std::vector<int> inliers = ransac.inliers_;
   std::vector<int> all(points.size());
   std::iota(all.begin(), all.end(), 0);
-  for (int round = 0; round < 3; ++round) {
-    adapter.sett(world_from_cam.col(3));
-    adapter.setR(world_from_cam.leftCols<3>());
-    const opengv::transformation_t refined = opengv::absolute_pose::optimize_nonlinear(adapter, inliers);
-    std::vector<double> distances;
-    ransac.sac_model_->getSelectedDistancesToModel(refined, all, distances);
-    std::vector<int> refined_inliers;
-    for (std::size_t i = 0; i < distances.size(); ++i) {
-      if (distances[i] < ransac.threshold_) refined_inliers.push_back(static_cast<int>(i));
-    }
-    if (refined_inliers.size() < inliers.size()) break;
-    const bool converged = refined_inliers == inliers;
-    world_from_cam = refined;
-    inliers = std::move(refined_inliers);
-    if (converged) break;
-  }
+  LocallyOptimize(
+      &world_from_cam, &inliers, 3,
+      [&](const opengv::transformation_t& model, const std::vector<int>& indices) {
+        adapter.sett(model.col(3));
+        adapter.setR(model.leftCols<3>());
+        return opengv::absolute_pose::optimize_nonlinear(adapter, indices);
+      },
+      [&](const opengv::transformation_t& model) {
+        std::vector<double> distances;
+        ransac.sac_model_->getSelectedDistancesToModel(model, all, distances);
+        return IndicesBelow(distances, ransac.threshold_);
+      });
   if (static_cast<int>(inliers.size()) < options.min_inliers || inliers.size() < options.min_inlier_ratio * points.size()) {
     return std::nullopt;
   }

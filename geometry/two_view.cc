@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numeric>
 
+#include "geometry/local_optimization.h"
+
 #include <opencv2/calib3d.hpp>
 #include <opengv/relative_pose/CentralRelativeAdapter.hpp>
 #include <opengv/relative_pose/methods.hpp>
@@ -79,28 +81,22 @@ TwoViewGeometry EstimateTwoViewGeometry(const Camera& camera1, const FeatureKeyp
   ransac.probability_ = options.confidence;
   if (!ransac.computeModel() || static_cast<int>(ransac.inliers_.size()) < options.min_inliers) return geometry;
 
-  // Local optimization: refine on the inliers, take the refined model's inliers, repeat while
-  // the inlier set grows (the minimal sample's model is only as good as its five points).
   std::vector<int> all(usable.size());
   std::iota(all.begin(), all.end(), 0);
   opengv::transformation_t cam1_from_cam2 = ransac.model_coefficients_;
   std::vector<int> inliers = ransac.inliers_;
-  for (int round = 0; round < 4; ++round) {
-    adapter.sett12(cam1_from_cam2.col(3));
-    adapter.setR12(cam1_from_cam2.leftCols<3>());
-    const opengv::transformation_t refined = opengv::relative_pose::optimize_nonlinear(adapter, inliers);
-    std::vector<double> distances;
-    ransac.sac_model_->getSelectedDistancesToModel(refined, all, distances);
-    std::vector<int> refined_inliers;
-    for (std::size_t i = 0; i < distances.size(); ++i) {
-      if (distances[i] < ransac.threshold_) refined_inliers.push_back(static_cast<int>(i));
-    }
-    if (refined_inliers.size() < inliers.size()) break;
-    const bool converged = refined_inliers == inliers;
-    cam1_from_cam2 = refined;
-    inliers = std::move(refined_inliers);
-    if (converged) break;
-  }
+  LocallyOptimize(
+      &cam1_from_cam2, &inliers, 4,
+      [&](const opengv::transformation_t& model, const std::vector<int>& indices) {
+        adapter.sett12(model.col(3));
+        adapter.setR12(model.leftCols<3>());
+        return opengv::relative_pose::optimize_nonlinear(adapter, indices);
+      },
+      [&](const opengv::transformation_t& model) {
+        std::vector<double> distances;
+        ransac.sac_model_->getSelectedDistancesToModel(model, all, distances);
+        return IndicesBelow(distances, ransac.threshold_);
+      });
   if (static_cast<int>(inliers.size()) < options.min_inliers ||
       inliers.size() < options.min_inlier_ratio * usable.size()) {
     return geometry;
