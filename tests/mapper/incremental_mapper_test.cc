@@ -1,8 +1,11 @@
 #include "mapper/incremental_mapper.h"
 
+#include <regex>
+
 #include <gtest/gtest.h>
 
 #include "geometry/alignment.h"
+#include "io/colmap_model.h"
 #include "io/database.h"
 #include "io/ground_truth.h"
 #include "io/priors_stage.h"
@@ -83,6 +86,22 @@ TEST_F(IncrementalMapperOnSurvey, MetricModelBeatsTheNavigation) {
   EXPECT_LT(ate, 0.3 * navigation_ate);
   EXPECT_NEAR(model_scale, navigation_scale, 0.01);
   EXPECT_NEAR(PathLength(t.model), PathLength(t.truth), 0.03 * PathLength(t.truth));
+
+  // Debian's COLMAP reads the model and counts what we count.
+  const std::string colmap = testing::FindColmap();
+  if (colmap.empty()) GTEST_SKIP() << "Debian's colmap is not installed: model_analyzer not checked";
+  testing::TempDir sparse;
+  WriteModelBinary(sparse.path(), model);
+  const auto analyzed = testing::RunCommand(colmap + " model_analyzer --path " + sparse.path().string());
+  ASSERT_EQ(analyzed.exit_code, 0) << analyzed.output;
+  const auto number = [&](const std::string& label) {
+    std::smatch match;
+    return std::regex_search(analyzed.output, match, std::regex(label + ": ([0-9.]+)")) ? std::stod(match[1]) : -1.0;
+  };
+  EXPECT_EQ(number("Registered images"), report.registered);
+  EXPECT_EQ(number("Points"), report.points);
+  EXPECT_NEAR(number("Mean track length"), report.mean_track_length, 1e-4);
+  EXPECT_NEAR(number("Mean reprojection error"), report.mean_reprojection_error_px, 1e-3);
 }
 
 TEST_F(IncrementalMapperOnSurvey, WithoutPriorsCorrectUpToASimilarity) {
