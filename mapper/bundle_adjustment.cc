@@ -25,6 +25,12 @@ ceres::CostFunction* MakeReprojectionCost(CameraModelId model, const Eigen::Vect
   });
 }
 
+ceres::CostFunction* MakeFixedCameraReprojectionCost(const Camera& camera, const Eigen::Vector2d& observed) {
+  return VisitCameraModel(camera.model_id, [&](auto camera_model) -> ceres::CostFunction* {
+    return FixedCameraReprojectionCost<decltype(camera_model)>::Create(observed, camera.params.data());
+  });
+}
+
 // The parameter indices of a camera model that stay constant under the options.
 std::vector<int> ConstantIntrinsics(const Camera& camera, const BundleAdjustmentOptions& options) {
   return VisitCameraModel(camera.model_id, [&](auto model) {
@@ -85,16 +91,22 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
     double* rotation = image.cam_from_world.rotation.coeffs().data();
     double* translation = image.cam_from_world.translation.data();
     bool has_observation = false;
+    const bool fixed_camera = ConstantIntrinsics(camera, options).size() == camera.params.size();
     for (Point2D& point2D : image.points2D) {
       if (!point2D.HasPoint3D() || (variable_images && !local_points.count(point2D.point3D_id))) continue;
-      problem.AddResidualBlock(MakeReprojectionCost(camera.model_id, point2D.xy), loss.get(), rotation, translation,
-                                reconstruction->GetPoint3D(point2D.point3D_id).xyz.data(),
-                                const_cast<double*>(camera.params.data()));
+      double* point = reconstruction->GetPoint3D(point2D.point3D_id).xyz.data();
+      if (fixed_camera) {
+        problem.AddResidualBlock(MakeFixedCameraReprojectionCost(camera, point2D.xy), loss.get(), rotation, translation,
+                                 point);
+      } else {
+        problem.AddResidualBlock(MakeReprojectionCost(camera.model_id, point2D.xy), loss.get(), rotation, translation,
+                                 point, const_cast<double*>(camera.params.data()));
+      }
       ++report.residuals;
       has_observation = true;
     }
     if (!has_observation) continue;
-    used_cameras.insert(image.camera_id);
+    if (!fixed_camera) used_cameras.insert(image.camera_id);
     problem.SetManifold(rotation, new ceres::EigenQuaternionManifold);
     const auto prior = priors.find(image_id);
     if (options.use_pose_priors && prior != priors.end()) {

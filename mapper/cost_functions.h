@@ -6,6 +6,8 @@
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
+#include <vector>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -42,6 +44,31 @@ class ReprojectionCost {
 
  private:
   const Eigen::Vector2d observed_px_;
+};
+
+// The same with the intrinsics held fixed (the usual case): they are not a parameter block, so
+// the derivatives carry 10 dimensions instead of 10 + the model's parameters.
+template <typename Model>
+class FixedCameraReprojectionCost {
+ public:
+  FixedCameraReprojectionCost(const Eigen::Vector2d& observed_px, const double* params)
+      : observed_px_(observed_px), params_(params, params + Model::kNumParams) {}
+
+  static ceres::CostFunction* Create(const Eigen::Vector2d& observed_px, const double* params) {
+    return new ceres::AutoDiffCostFunction<FixedCameraReprojectionCost, 2, 4, 3, 3>(
+        new FixedCameraReprojectionCost(observed_px, params));
+  }
+
+  template <typename T>
+  bool operator()(const T* rotation, const T* translation, const T* point, T* residuals) const {
+    T params[Model::kNumParams];
+    for (int i = 0; i < Model::kNumParams; ++i) params[i] = T(params_[i]);
+    return ReprojectionCost<Model>(observed_px_)(rotation, translation, point, params, residuals);
+  }
+
+ private:
+  const Eigen::Vector2d observed_px_;
+  const std::vector<double> params_;
 };
 
 // || S d(T, T') ||^2 with d(T, T') = [2 vec(q_rel); t_rel], T_rel = T' * inverse(T) and S the
