@@ -22,7 +22,9 @@ void AddPair(image_t a, image_t b, PairSet* pairs) {
   if (a != b) pairs->insert(std::minmax(a, b));
 }
 
-void SequentialPairs(const std::vector<DatabaseImage>& images, int window, const std::vector<char>& only,
+// Each image with the next `window` in name order; with `involving`, only pairs that include
+// one of those images.
+void SequentialPairs(const std::vector<DatabaseImage>& images, int window, const std::set<image_t>& involving,
                      PairSet* pairs) {
   // Natural name order is acquisition order for numbered file names (img_9 before img_10).
   std::vector<const DatabaseImage*> sorted;
@@ -30,7 +32,8 @@ void SequentialPairs(const std::vector<DatabaseImage>& images, int window, const
   std::sort(sorted.begin(), sorted.end(), [](const auto* a, const auto* b) { return NaturalLess(a->name, b->name); });
   for (std::size_t i = 0; i < sorted.size(); ++i) {
     for (std::size_t k = i + 1; k < sorted.size() && k <= i + window; ++k) {
-      if (only.empty() || only[i] || only[k]) AddPair(sorted[i]->image_id, sorted[k]->image_id, pairs);
+      const image_t a = sorted[i]->image_id, b = sorted[k]->image_id;
+      if (involving.empty() || involving.count(a) || involving.count(b)) AddPair(a, b, pairs);
     }
   }
 }
@@ -150,17 +153,14 @@ std::vector<std::pair<image_t, image_t>> SelectPairs(const PairingOptions& optio
                                                  : 0.6 * 2.0 * altitude * std::tan(std::min(half_diagonal_fov_rad, 1.4));
       SpatialPairs(options, images, priors, radius, &pairs);
       // Images without a prior still get their neighbours in acquisition order.
-      std::vector<char> without_prior;
-      std::size_t count = 0;
-      std::vector<DatabaseImage> sorted = images;
-      std::sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return NaturalLess(a.name, b.name); });
-      for (const DatabaseImage& image : sorted) {
-        without_prior.push_back(!priors.count(image.image_id));
-        count += without_prior.back();
+      std::set<image_t> without_prior;
+      for (const DatabaseImage& image : images) {
+        if (!priors.count(image.image_id)) without_prior.insert(image.image_id);
       }
-      if (count > 0) {
-        spdlog::warn("{} images have no prior: matched with their {} neighbours in name order", count, options.window);
-        SequentialPairs(sorted, options.window, without_prior, &pairs);
+      if (!without_prior.empty()) {
+        spdlog::warn("{} images have no prior: matched with their {} neighbours in name order", without_prior.size(),
+                     options.window);
+        SequentialPairs(images, options.window, without_prior, &pairs);
       }
       break;
     }
