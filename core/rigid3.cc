@@ -30,6 +30,16 @@ Rigid3d Interpolate(const Rigid3d& at_0, const Rigid3d& at_1, double t) {
                  (1.0 - t) * at_0.translation + t * at_1.translation);
 }
 
+Eigen::Matrix3d CrossProductMatrix(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d matrix;
+  matrix << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return matrix;
+}
+
+Eigen::Matrix3d EssentialMatrix(const Rigid3d& cam2_from_cam1) {
+  return CrossProductMatrix(cam2_from_cam1.translation.normalized()) * cam2_from_cam1.rotation.toRotationMatrix();
+}
+
 double RotationDistance(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
   return a.angularDistance(b);
 }

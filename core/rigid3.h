@@ -32,6 +32,13 @@ Rigid3d operator*(const Rigid3d& c_from_b, const Rigid3d& b_from_a);
 // Interpolation between two poses at t in [0, 1]: slerp of the rotation, linear translation.
 Rigid3d Interpolate(const Rigid3d& at_0, const Rigid3d& at_1, double t);
 
+// [v]x: the matrix with [v]x w = v x w.
+Eigen::Matrix3d CrossProductMatrix(const Eigen::Vector3d& v);
+
+// E = [t]x R of a relative pose, with t scaled to unit length: x2^T E x1 = 0 for the bearings
+// x1, x2 of one point in cameras 1 and 2.
+Eigen::Matrix3d EssentialMatrix(const Rigid3d& cam2_from_cam1);
+
 // Rotation angle of a's rotation relative to b's, in radians.
 double RotationDistance(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b);
 

@@ -11,10 +11,7 @@ std::optional<Eigen::Vector3d> TriangulatePoint(const std::vector<BearingObserva
   // Each observation: [b]x [R t] X_h = 0, two independent rows of three.
   Eigen::MatrixXd A(3 * observations.size(), 4);
   for (std::size_t i = 0; i < observations.size(); ++i) {
-    const Eigen::Vector3d& b = observations[i].bearing;
-    Eigen::Matrix3d skew;
-    skew << 0, -b.z(), b.y(), b.z(), 0, -b.x(), -b.y(), b.x(), 0;
-    A.block<3, 4>(3 * i, 0) = skew * observations[i].cam_from_world.ToMatrix();
+    A.block<3, 4>(3 * i, 0) = CrossProductMatrix(observations[i].bearing) * observations[i].cam_from_world.ToMatrix();
   }
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
   const Eigen::Vector4d homogeneous = svd.matrixV().col(3);

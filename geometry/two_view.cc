@@ -15,11 +15,6 @@
 namespace uwsfm {
 namespace {
 
-Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d skew;
-  skew << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return skew;
-}
 
 // The pinhole part of a camera: focal lengths and principal point.
 Eigen::Matrix3d PinholeMatrix(const Camera& camera) {
@@ -105,8 +100,7 @@ TwoViewGeometry EstimateTwoViewGeometry(const Camera& camera1, const FeatureKeyp
   const Eigen::Matrix3d R12 = cam1_from_cam2.leftCols<3>();
   const Eigen::Vector3d t12 = cam1_from_cam2.col(3).normalized();
   geometry.cam2_from_cam1 = Rigid3d(Eigen::Quaterniond(R12.transpose()), -(R12.transpose() * t12));
-  const Eigen::Matrix3d R21 = geometry.cam2_from_cam1.rotation.toRotationMatrix();
-  geometry.E = Skew(geometry.cam2_from_cam1.translation) * R21;
+  geometry.E = EssentialMatrix(geometry.cam2_from_cam1);
   const Eigen::Matrix3d K1 = PinholeMatrix(camera1), K2 = PinholeMatrix(camera2);
   geometry.F = K2.inverse().transpose() * geometry.E * K1.inverse();
   for (const int i : inliers) geometry.inlier_matches.push_back(usable[i]);

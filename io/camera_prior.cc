@@ -9,11 +9,6 @@ namespace {
 
 constexpr double kDegToRad = std::numbers::pi / 180.0;
 
-Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d skew;
-  skew << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return skew;
-}
 
 }  // namespace
 
@@ -50,7 +45,7 @@ PosePrior CameraPriorFromNav(const NavRecord& record, const Rigid3d& body_from_c
   Matrix6d jacobian = Matrix6d::Zero();
   jacobian.topLeftCorner<3, 3>() = cam_from_body;
   jacobian.bottomLeftCorner<3, 3>() =
-      -cam_from_world * world_from_body.rotation.toRotationMatrix() * Skew(body_from_camera.translation);
+      -cam_from_world * world_from_body.rotation.toRotationMatrix() * CrossProductMatrix(body_from_camera.translation);
   jacobian.bottomRightCorner<3, 3>() = cam_from_world;
   prior.covariance = jacobian * noise_covariance * jacobian.transpose();
   return prior;

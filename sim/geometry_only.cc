@@ -143,10 +143,7 @@ GeometryOnlySummary WriteGeometryOnlySurvey(const Terrain& terrain, const Camera
       const Rigid3d cam2_from_cam1 = cams_from_world[j2] * cams_from_world[j1].Inverse();
       geometry.config = TwoViewGeometry::kCalibrated;
       geometry.cam2_from_cam1 = Rigid3d(cam2_from_cam1.rotation, cam2_from_cam1.translation.normalized());
-      Eigen::Matrix3d skew;
-      const Eigen::Vector3d& t = geometry.cam2_from_cam1.translation;
-      skew << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
-      geometry.E = skew * cam2_from_cam1.rotation.toRotationMatrix();
+      geometry.E = EssentialMatrix(cam2_from_cam1);
       const double max_error = std::sin(options.max_epipolar_error_deg * M_PI / 180);
       for (const FeatureMatch& match : matches) {
         const FeatureKeypoint& k1 = a.keypoints[match.point2D_idx1];

@@ -109,10 +109,7 @@ TEST(FeaturesOnSimulatedSurvey, OverlappingPairsAreVerifiedWithCorrectInliers) {
       const auto geometry = database.ReadTwoViewGeometry(images[a].image_id, images[b].image_id);
       const FeatureKeypoints k1 = database.ReadKeypoints(images[a].image_id), k2 = database.ReadKeypoints(images[b].image_id);
       const Rigid3d cam2_from_cam1 = cam2 * cam1.Inverse();
-      const Eigen::Vector3d t = cam2_from_cam1.translation.normalized();
-      Eigen::Matrix3d skew;
-      skew << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
-      const Eigen::Matrix3d essential = skew * cam2_from_cam1.rotation.toRotationMatrix();
+      const Eigen::Matrix3d essential = EssentialMatrix(cam2_from_cam1);
       for (const FeatureMatch& match : geometry->inlier_matches) {
         const auto f1 = camera.CamFromImg(Eigen::Vector2d(k1[match.point2D_idx1].x, k1[match.point2D_idx1].y));
         const auto f2 = camera.CamFromImg(Eigen::Vector2d(k2[match.point2D_idx2].x, k2[match.point2D_idx2].y));

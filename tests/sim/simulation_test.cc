@@ -59,10 +59,7 @@ TEST(Simulation, RenderedImagesAgreeWithGroundTruthPoses) {
     std::vector<std::vector<cv::DMatch>> knn;
     matcher.knnMatch(descriptors[0], descriptors[1], knn, 2);
     const Rigid3d cam2_from_cam1 = next->second * it->second.Inverse();
-    const Eigen::Vector3d t = cam2_from_cam1.translation.normalized();
-    Eigen::Matrix3d skew;
-    skew << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
-    const Eigen::Matrix3d essential = skew * cam2_from_cam1.rotation.toRotationMatrix();
+    const Eigen::Matrix3d essential = EssentialMatrix(cam2_from_cam1);
     int matches = 0;
     for (const auto& candidates : knn) {
       if (candidates.size() < 2 || candidates[0].distance > 0.75 * candidates[1].distance) continue;
