@@ -26,6 +26,11 @@ if(NOT TARGET GeographicLib::GeographicLib)
   target_link_libraries(GeographicLib::GeographicLib INTERFACE ${GeographicLib_LIBRARIES})
 endif()
 
+# Spectra (Debian's libspectra-dev) is header-only and ships no CMake package.
+find_path(SPECTRA_INCLUDE_DIR Spectra/SymEigsSolver.h REQUIRED)
+add_library(Spectra::Spectra INTERFACE IMPORTED)
+target_include_directories(Spectra::Spectra INTERFACE ${SPECTRA_INCLUDE_DIR})
+
 if(UWSFM_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()

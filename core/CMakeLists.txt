@@ -4,6 +4,7 @@ add_library(uwsfm_core
   error.cc
   logging.cc
   pose_prior.cc
+  natural_order.cc
   progress.cc
   reconstruction.cc
   rigid3.cc

@@ -1,5 +1,7 @@
 #include "core/pose_prior.h"
 
+#include "core/pose_error.h"
+
 #include <cmath>
 #include <stdexcept>
 
@@ -8,13 +10,8 @@
 namespace uwsfm {
 
 Vector6d PosePriorError(const Rigid3d& cam_from_world, const Rigid3d& prior_cam_from_world) {
-  const Rigid3d prior_from_cam = prior_cam_from_world * cam_from_world.Inverse();
-  Eigen::Quaterniond rotation = prior_from_cam.rotation;
-  if (rotation.w() < 0) rotation.coeffs() *= -1;  // q and -q are the same rotation
-  Vector6d error;
-  error.head<3>() = 2.0 * rotation.vec();
-  error.tail<3>() = prior_from_cam.translation;
-  return error;
+  return PoseError(cam_from_world.rotation, cam_from_world.translation, prior_cam_from_world.rotation,
+                   prior_cam_from_world.translation);
 }
 
 Matrix6d SqrtInformation(const Matrix6d& covariance) {

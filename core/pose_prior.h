@@ -1,5 +1,7 @@
 #pragma once
 
+#include <optional>
+
 #include <Eigen/Core>
 
 #include "core/rigid3.h"
@@ -23,6 +25,11 @@ using Vector6d = Eigen::Matrix<double, 6, 1>;
 struct PosePrior {
   Rigid3d cam_from_world;
   Matrix6d covariance = Matrix6d::Identity();
+  // The camera's height above the seafloor (m, along the world's up axis) from the vehicle's
+  // altimeter (DVL), where the navigation has one: a metric measurement independent of the
+  // position fixes, which holds a model's scale far better than metre-level fixes can.
+  std::optional<double> altitude_m;
+  double altitude_std_m = 0.1;
 
   bool HasRotation() const { return std::isfinite(covariance(0, 0)); }
   Eigen::Vector3d CentreInWorld() const { return cam_from_world.InverseTranslation(); }

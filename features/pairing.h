@@ -39,7 +39,4 @@ std::vector<std::pair<image_t, image_t>> SelectPairs(const PairingOptions& optio
 
 PairingOptions::Mode PairingModeFromName(const std::string& name);
 
-// Name order with numbers compared by value: "img_9.png" before "img_10.png".
-bool NaturalLess(const std::string& a, const std::string& b);
-
 }  // namespace uwsfm

@@ -1,5 +1,6 @@
 #include "io/camera_prior.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -9,6 +10,10 @@ namespace {
 
 constexpr double kDegToRad = std::numbers::pi / 180.0;
 
+void SetAltitude(double altitude_m, const CameraPriorOptions& options, PosePrior* prior) {
+  prior->altitude_m = altitude_m;
+  prior->altitude_std_m = std::max(options.min_altitude_std_m, options.altitude_std_fraction * altitude_m);
+}
 
 }  // namespace
 
@@ -25,11 +30,15 @@ PosePrior CameraPriorFromNav(const NavRecord& record, const Rigid3d& body_from_c
     prior.covariance.topLeftCorner<3, 3>().diagonal().setConstant(std::numeric_limits<double>::infinity());
     prior.covariance.bottomRightCorner<3, 3>() =
         position_covariance + body_from_camera.translation.squaredNorm() * Eigen::Matrix3d::Identity();
+    if (record.altitude_m) SetAltitude(*record.altitude_m, options, &prior);
     return prior;
   }
 
   const Rigid3d world_from_body = WorldFromBody(record);
   prior.cam_from_world = body_from_camera.Inverse() * world_from_body.Inverse();
+  if (record.altitude_m) {
+    SetAltitude(*record.altitude_m + (prior.CentreInWorld().z() - world_from_body.translation.z()), options, &prior);
+  }
 
   // Navigation noise n = [attitude error about body x, y, z (rad); position error (m, world)].
   const Eigen::Vector3d ypr_std = record.attitude_std_deg.value_or(options.default_attitude_std_deg) * kDegToRad;

@@ -14,6 +14,9 @@ struct CameraPriorOptions {
   // two in heading, less in pitch and roll.
   Eigen::Vector3d default_position_std_m{1.0, 1.0, 0.2};     // east, north, up
   Eigen::Vector3d default_attitude_std_deg{2.0, 0.5, 0.5};   // yaw, pitch, roll
+  // A DVL's altitude is good to about 1% of the range (centimetres at survey altitude).
+  double altitude_std_fraction = 0.01;
+  double min_altitude_std_m = 0.02;
 };
 
 // The camera's prior pose from a navigation record and the rig:
@@ -21,7 +24,8 @@ struct CameraPriorOptions {
 // with the 6x6 covariance of PosePrior's error vector propagated from the navigation's
 // position std (world axes) and attitude std (about the vehicle's axes) through
 // body_from_camera, lever arm included. Without attitude the prior is position-only (see
-// PosePrior), its position variance widened by the unknown lever arm.
+// PosePrior), its position variance widened by the unknown lever arm. The record's altitude
+// becomes the camera's (the lever arm's vertical part taken off where the attitude is known).
 PosePrior CameraPriorFromNav(const NavRecord& record, const Rigid3d& body_from_camera,
                              const CameraPriorOptions& options = {});
 

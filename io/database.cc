@@ -184,7 +184,14 @@ void Database::CreateTables() const {
       "CREATE TABLE IF NOT EXISTS pose_priors (image_id INTEGER PRIMARY KEY NOT NULL,"
       " qw REAL NOT NULL, qx REAL NOT NULL, qy REAL NOT NULL, qz REAL NOT NULL,"
       " tx REAL NOT NULL, ty REAL NOT NULL, tz REAL NOT NULL, covariance BLOB NOT NULL,"
+      " altitude REAL, altitude_std REAL,"
       " FOREIGN KEY(image_id) REFERENCES images(image_id) ON DELETE CASCADE);");
+  // Databases written before the altitude columns existed gain them (empty: no altitude).
+  bool has_altitude = false;
+  Statement& columns = Prepare("PRAGMA table_info(pose_priors)");
+  while (columns.Step()) has_altitude = has_altitude || columns.Text(1) == "altitude";
+  columns.Reset();
+  if (!has_altitude) Execute("ALTER TABLE pose_priors ADD COLUMN altitude REAL; ALTER TABLE pose_priors ADD COLUMN altitude_std REAL;");
 }
 
 camera_t Database::WriteCamera(const Camera& camera, bool use_given_id) {
@@ -306,15 +313,17 @@ void Database::WritePosePrior(image_t image_id, const PosePrior& prior) {
   const Eigen::Vector3d& t = prior.cam_from_world.translation;
   std::array<double, 36> covariance;
   Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(covariance.data()) = prior.covariance;
-  Prepare("INSERT OR REPLACE INTO pose_priors(image_id, qw, qx, qy, qz, tx, ty, tz, covariance)"
-          " VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?)")
+  const double nan = std::nan("");
+  Prepare("INSERT OR REPLACE INTO pose_priors(image_id, qw, qx, qy, qz, tx, ty, tz, covariance, altitude, altitude_std)"
+          " VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
       .Bind(1, static_cast<std::int64_t>(image_id))
       .Bind(2, q.w()).Bind(3, q.x()).Bind(4, q.y()).Bind(5, q.z())
       .Bind(6, t.x()).Bind(7, t.y()).Bind(8, t.z())
       .BindBlob(9, covariance.data(), sizeof(covariance))
+      .Bind(10, prior.altitude_m.value_or(nan))
+      .Bind(11, prior.altitude_m ? prior.altitude_std_m : nan)
       .Run();
   // COLMAP's columns: rotation only where known; position = camera centre in the world frame.
-  const double nan = std::nan("");
   const bool has_rotation = prior.HasRotation();
   const Eigen::Vector3d centre = prior.CentreInWorld();
   Prepare("UPDATE images SET prior_qw=?, prior_qx=?, prior_qy=?, prior_qz=?, prior_tx=?, prior_ty=?, prior_tz=?"
@@ -337,6 +346,10 @@ PosePrior PosePriorFromRow(const Statement& statement) {
   std::array<double, 36> covariance;
   statement.Blob(8, covariance.data(), covariance.size());
   prior.covariance = Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(covariance.data());
+  if (const double altitude = statement.Double(9); std::isfinite(altitude)) {
+    prior.altitude_m = altitude;
+    prior.altitude_std_m = statement.Double(10);
+  }
   return prior;
 }
 
@@ -345,7 +358,7 @@ PosePrior PosePriorFromRow(const Statement& statement) {
 std::optional<PosePrior> Database::ReadPosePrior(image_t image_id) const {
   std::lock_guard lock(mutex_);
   Statement& statement =
-      Prepare("SELECT image_id, qw, qx, qy, qz, tx, ty, tz, covariance FROM pose_priors WHERE image_id=?");
+      Prepare("SELECT image_id, qw, qx, qy, qz, tx, ty, tz, covariance, altitude, altitude_std FROM pose_priors WHERE image_id=?");
   ResetOnExit reset{[&] { statement.Reset(); }};
   statement.Bind(1, static_cast<std::int64_t>(image_id));
   if (!statement.Step()) return std::nullopt;
@@ -354,7 +367,7 @@ std::optional<PosePrior> Database::ReadPosePrior(image_t image_id) const {
 
 std::map<image_t, PosePrior> Database::ReadAllPosePriors() const {
   std::lock_guard lock(mutex_);
-  Statement& statement = Prepare("SELECT image_id, qw, qx, qy, qz, tx, ty, tz, covariance FROM pose_priors");
+  Statement& statement = Prepare("SELECT image_id, qw, qx, qy, qz, tx, ty, tz, covariance, altitude, altitude_std FROM pose_priors");
   ResetOnExit reset{[&] { statement.Reset(); }};
   std::map<image_t, PosePrior> priors;
   while (statement.Step()) priors.emplace(static_cast<image_t>(statement.Int(0)), PosePriorFromRow(statement));

@@ -16,14 +16,16 @@ namespace {
 std::string PriorsCsv(const std::vector<std::pair<std::string, PosePrior>>& priors) {
   std::ostringstream csv;
   csv.precision(17);
-  csv << "image,qw,qx,qy,qz,tx,ty,tz,std_x,std_y,std_z,std_rx,std_ry,std_rz\n";
+  csv << "image,qw,qx,qy,qz,tx,ty,tz,std_x,std_y,std_z,std_rx,std_ry,std_rz,altitude\n";
   for (const auto& [name, prior] : priors) {
     const Eigen::Quaterniond& q = prior.cam_from_world.rotation;
     const Eigen::Vector3d& t = prior.cam_from_world.translation;
     const Eigen::Vector3d centre_std = PriorCentreStd(prior), rotation_std = PriorRotationStdDeg(prior);
     csv << name << "," << q.w() << "," << q.x() << "," << q.y() << "," << q.z() << "," << t.x() << "," << t.y()
         << "," << t.z() << "," << centre_std.x() << "," << centre_std.y() << "," << centre_std.z() << ","
-        << rotation_std.x() << "," << rotation_std.y() << "," << rotation_std.z() << "\n";
+        << rotation_std.x() << "," << rotation_std.y() << "," << rotation_std.z() << ",";
+    if (prior.altitude_m) csv << *prior.altitude_m;  // empty where the navigation has none
+    csv << "\n";
   }
   return csv.str();
 }

@@ -1,5 +1,11 @@
 add_library(uwsfm_mapper
   bundle_adjustment.cc
+  clustering.cc
+  eval_stage.cc
+  evaluation.cc
   incremental_mapper.cc
-  map_stage.cc)
-target_link_libraries(uwsfm_mapper PUBLIC uwsfm_geometry uwsfm_io uwsfm_core PRIVATE Ceres::ceres nlohmann_json::nlohmann_json)
+  map_stage.cc
+  model_merging.cc
+  observation_filter.cc
+  weak_areas.cc)
+target_link_libraries(uwsfm_mapper PUBLIC uwsfm_pgo uwsfm_geometry uwsfm_io uwsfm_core PRIVATE Ceres::ceres Spectra::Spectra nlohmann_json::nlohmann_json)

@@ -1,6 +1,7 @@
 #include "mapper/bundle_adjustment.h"
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <memory>
 
@@ -53,7 +54,8 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
                                            const std::map<image_t, PosePrior>& priors,
                                            Reconstruction* reconstruction,
                                            const std::set<image_t>& constant_images,
-                                           const std::set<image_t>* variable_images) {
+                                           const std::set<image_t>* variable_images,
+                                           RigExtrinsic* rig) {
   const auto start = std::chrono::steady_clock::now();
   BundleAdjustmentReport report;
   // One loss shared by every reprojection residual, owned here (a problem that owned it would
@@ -84,6 +86,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
     }
   }
   std::set<camera_t> used_cameras;
+  const double cos_cone = std::cos(options.altitude_cone_deg * M_PI / 180.0);
   bool any_prior = false;
   for (const image_t image_id : registered) {
     Image& image = reconstruction->GetImage(image_id);
@@ -110,8 +113,38 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
     problem.SetManifold(rotation, new ceres::EigenQuaternionManifold);
     const auto prior = priors.find(image_id);
     if (options.use_pose_priors && prior != priors.end()) {
-      problem.AddResidualBlock(PosePriorCost::Create(prior->second), nullptr, rotation, translation);
+      if (rig && prior->second.HasRotation()) {
+        // T' = inverse(nominal) * body_from_world: the navigation's own pose, then the mounting.
+        const Rigid3d body_from_world = rig->nominal * prior->second.cam_from_world;
+        problem.AddResidualBlock(RigPosePriorCost::Create(body_from_world, prior->second.covariance), nullptr, rotation,
+                                 translation, rig->refined.rotation.coeffs().data(), rig->refined.translation.data());
+      } else {
+        problem.AddResidualBlock(PosePriorCost::Create(prior->second), nullptr, rotation, translation);
+      }
       any_prior = true;
+      if (options.use_altitude_priors && prior->second.altitude_m && !held.count(image_id)) {
+        // The points seen within the cone about the nadir: where the altimeter's beams hit.
+        const Eigen::Vector3d centre = image.CentreInWorld();
+        std::vector<double*> nadir;
+        double height = 0;
+        for (const Point2D& point2D : image.points2D) {
+          if (!point2D.HasPoint3D() || (variable_images && !local_points.count(point2D.point3D_id))) continue;
+          Eigen::Vector3d& xyz = reconstruction->GetPoint3D(point2D.point3D_id).xyz;
+          const Eigen::Vector3d ray = xyz - centre;
+          if (-ray.z() < cos_cone * ray.norm()) continue;
+          nadir.push_back(xyz.data());
+          height -= ray.z();
+        }
+        const double altitude = *prior->second.altitude_m;
+        // An altimeter that lost the bottom for a moment must not bend the model.
+        const bool plausible = std::abs(height / nadir.size() - altitude) <= options.max_altitude_deviation * altitude;
+        if (nadir.size() >= 3 && plausible) {
+          const double std_per_point = prior->second.altitude_std_m * std::sqrt(static_cast<double>(nadir.size()));
+          for (double* point : nadir) {
+            problem.AddResidualBlock(AltitudeCost::Create(altitude, std_per_point), nullptr, rotation, translation, point);
+          }
+        }
+      }
     }
     if (held.count(image_id)) {
       problem.SetParameterBlockConstant(rotation);
@@ -121,6 +154,23 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   if (report.residuals == 0) {
     report.message = "nothing to adjust";
     return report;
+  }
+  if (rig && problem.HasParameterBlock(rig->refined.rotation.coeffs().data())) {
+    problem.SetManifold(rig->refined.rotation.coeffs().data(), new ceres::EigenQuaternionManifold);
+    if (!options.refine_body_from_camera || variable_images) {
+      problem.SetParameterBlockConstant(rig->refined.rotation.coeffs().data());
+      problem.SetParameterBlockConstant(rig->refined.translation.data());
+    } else {
+      // The drawing's value as a prior: a lawnmower at constant attitude cannot see the
+      // lever arm along every axis.
+      PosePrior drawing;
+      drawing.cam_from_world = rig->nominal;
+      drawing.covariance.setZero();
+      drawing.covariance.diagonal().head<3>().setConstant(std::pow(options.rig_rotation_std_deg * M_PI / 180.0, 2));
+      drawing.covariance.diagonal().tail<3>().setConstant(std::pow(options.rig_translation_std_m, 2));
+      problem.AddResidualBlock(PosePriorCost::Create(drawing), nullptr, rig->refined.rotation.coeffs().data(),
+                               rig->refined.translation.data());
+    }
   }
   for (const camera_t camera_id : used_cameras) {
     Camera& camera = const_cast<Camera&>(reconstruction->GetCamera(camera_id));
@@ -144,6 +194,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   }
 
   ceres::Solver::Options solver;
+
   solver.linear_solver_type =
       static_cast<int>(registered.size()) < options.dense_below_images ? ceres::DENSE_SCHUR : ceres::SPARSE_SCHUR;
   solver.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
@@ -161,6 +212,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
     Rigid3d& pose = reconstruction->GetImage(image_id).cam_from_world;
     pose.rotation.normalize();
   }
+  if (rig) rig->refined.rotation.normalize();
   report.initial_cost = summary.initial_cost;
   report.final_cost = summary.final_cost;
   report.iterations = static_cast<int>(summary.iterations.size());

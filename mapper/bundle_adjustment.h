@@ -14,14 +14,32 @@ struct BundleAdjustmentOptions {
   Loss loss = Loss::kCauchy;     // robust loss on the reprojection residuals
   double loss_scale_px = 1.0;
   bool use_pose_priors = true;   // DESIGN.md's pose-prior term, where an image has a prior
+  // The altimeter term (PosePrior::altitude_m): each camera's height above the points it sees
+  // within `altitude_cone_deg` of its nadir, against the DVL's altitude (AltitudeCost). It is
+  // what holds a model's scale to a fraction of a percent (with priors only).
+  bool use_altitude_priors = true;
+  double altitude_cone_deg = 30.0;
+  double max_altitude_deviation = 0.1;  // a reading this far (relative) from the model's height is a dropout
   // Intrinsics refinement per parameter group (off: the calibration is trusted).
   bool refine_focal_length = false;
   bool refine_principal_point = false;
   bool refine_extra_params = false;
+  // The camera's mounting on the vehicle (rig.yaml, from a CAD drawing) as one block shared by
+  // every image with a 6-DoF prior, refined by global bundle adjustment (see RigExtrinsic).
+  bool refine_body_from_camera = false;
+  double rig_rotation_std_deg = 2.0;   // how far the mounting may be from its nominal value,
+  double rig_translation_std_m = 0.05;  // which holds the directions the survey cannot see
   int max_iterations = 100;
   double function_tolerance = 1e-6;
   int dense_below_images = 50;   // dense Schur for smaller problems, sparse Schur (SuiteSparse) above
   int threads = 0;               // 0: all hardware threads
+};
+
+// The camera's mounting on the vehicle: the priors were made with `nominal` (rig.yaml);
+// `refined` starts there and is bundle adjustment's estimate.
+struct RigExtrinsic {
+  Rigid3d nominal;
+  Rigid3d refined;
 };
 
 struct BundleAdjustmentReport {
@@ -39,11 +57,14 @@ struct BundleAdjustmentReport {
 // navigation) the gauge is fixed as COLMAP does: the first image's pose and the largest
 // coordinate of the second image's translation. Images in `constant_images` keep their pose.
 // With `variable_images` (local BA around a new image) only the points those images observe are
-// adjusted, and every other image observing them is held constant.
+// adjusted, and every other image observing them is held constant. With `rig`, the priors are
+// taken relative to its current mounting, which is refined where options ask for it (not in a
+// local adjustment).
 BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& options,
                                            const std::map<image_t, PosePrior>& priors,
                                            Reconstruction* reconstruction,
                                            const std::set<image_t>& constant_images = {},
-                                           const std::set<image_t>* variable_images = nullptr);
+                                           const std::set<image_t>* variable_images = nullptr,
+                                           RigExtrinsic* rig = nullptr);
 
 }  // namespace uwsfm

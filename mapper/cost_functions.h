@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 
 #include "core/camera_models.h"
+#include "core/pose_error.h"
 #include "core/pose_prior.h"
 
 namespace uwsfm {
@@ -71,8 +72,15 @@ class FixedCameraReprojectionCost {
   const std::vector<double> params_;
 };
 
-// || S d(T, T') ||^2 with d(T, T') = [2 vec(q_rel); t_rel], T_rel = T' * inverse(T) and S the
-// square-root information of the prior's covariance (core/pose_prior.h).
+// S d(T, T'), with d of core/pose_error.h.
+template <typename T>
+void WhitenedPriorError(const Eigen::Quaternion<T>& q, const Eigen::Matrix<T, 3, 1>& t, const Eigen::Quaternion<T>& q_prior,
+                        const Eigen::Matrix<T, 3, 1>& t_prior, const Matrix6d& sqrt_information, T* residuals) {
+  Eigen::Map<Eigen::Matrix<T, 6, 1>> weighted(residuals);
+  weighted = sqrt_information.cast<T>() * PoseError<T>(q, t, q_prior, t_prior);
+}
+
+// || S d(T, T') ||^2 with S the square-root information of the prior's covariance.
 class PosePriorCost {
  public:
   explicit PosePriorCost(const PosePrior& prior) : prior_(prior.cam_from_world), sqrt_information_(SqrtInformation(prior.covariance)) {}
@@ -85,21 +93,69 @@ class PosePriorCost {
   bool operator()(const T* rotation, const T* translation, T* residuals) const {
     const Eigen::Map<const Eigen::Quaternion<T>> q(rotation);
     const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t(translation);
-    const Eigen::Quaternion<T> q_prior = prior_.rotation.cast<T>();
-    Eigen::Quaternion<T> q_rel = q_prior * q.conjugate();
-    if (q_rel.w() < T(0)) q_rel.coeffs() = -q_rel.coeffs();  // q and -q: the same rotation
-    const Eigen::Matrix<T, 3, 1> t_rel = prior_.translation.cast<T>() - q_rel * t;
-    Eigen::Matrix<T, 6, 1> error;
-    error.template head<3>() = T(2) * q_rel.vec();
-    error.template tail<3>() = t_rel;
-    Eigen::Map<Eigen::Matrix<T, 6, 1>> weighted(residuals);
-    weighted = sqrt_information_.cast<T>() * error;
+    WhitenedPriorError<T>(q, t, prior_.rotation.cast<T>(), prior_.translation.cast<T>(), sqrt_information_, residuals);
     return true;
   }
 
  private:
   const Rigid3d prior_;
   const Matrix6d sqrt_information_;
+};
+
+// The same with the camera's mounting on the vehicle (body_from_camera, one block shared by all
+// images) refined: the prior is T' = inverse(body_from_camera) * body_from_world, with the
+// navigation's body_from_world fixed and the mounting a parameter.
+class RigPosePriorCost {
+ public:
+  RigPosePriorCost(const Rigid3d& body_from_world, const Matrix6d& covariance)
+      : body_from_world_(body_from_world), sqrt_information_(SqrtInformation(covariance)) {}
+
+  static ceres::CostFunction* Create(const Rigid3d& body_from_world, const Matrix6d& covariance) {
+    return new ceres::AutoDiffCostFunction<RigPosePriorCost, 6, 4, 3, 4, 3>(
+        new RigPosePriorCost(body_from_world, covariance));
+  }
+
+  template <typename T>
+  bool operator()(const T* rotation, const T* translation, const T* body_from_camera_rotation,
+                  const T* body_from_camera_translation, T* residuals) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> q(rotation), q_rig(body_from_camera_rotation);
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t(translation), t_rig(body_from_camera_translation);
+    // inverse(rig) * body_from_world: rotation q_rig^-1 q_bw, translation q_rig^-1 (t_bw - t_rig).
+    const Eigen::Quaternion<T> q_prior = q_rig.conjugate() * body_from_world_.rotation.cast<T>();
+    const Eigen::Matrix<T, 3, 1> t_prior = q_rig.conjugate() * (body_from_world_.translation.cast<T>() - t_rig);
+    WhitenedPriorError<T>(q, t, q_prior, t_prior, sqrt_information_, residuals);
+    return true;
+  }
+
+ private:
+  const Rigid3d body_from_world_;
+  const Matrix6d sqrt_information_;
+};
+
+// The height of a camera above a point it sees near its nadir, against the altimeter:
+// (c_z - X_z - a) / std with c = -R^T t. Each of an image's n nadir points measures the altitude
+// with the seafloor's relief as its noise; the caller gives std = altitude std * sqrt(n), so that
+// together they weigh like one altimeter reading. (The relief's spread v biases the scale by
+// -v / a^2: a tenth of a percent for 0.1 m of relief at 3 m.)
+class AltitudeCost {
+ public:
+  AltitudeCost(double altitude_m, double std_m) : altitude_m_(altitude_m), std_m_(std_m) {}
+
+  static ceres::CostFunction* Create(double altitude_m, double std_m) {
+    return new ceres::AutoDiffCostFunction<AltitudeCost, 1, 4, 3, 3>(new AltitudeCost(altitude_m, std_m));
+  }
+
+  template <typename T>
+  bool operator()(const T* rotation, const T* translation, const T* point, T* residual) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> q(rotation);
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t(translation);
+    const Eigen::Matrix<T, 3, 1> centre = -(q.conjugate() * t);
+    residual[0] = (centre.z() - point[2] - T(altitude_m_)) / T(std_m_);
+    return true;
+  }
+
+ private:
+  const double altitude_m_, std_m_;
 };
 
 }  // namespace uwsfm

@@ -12,6 +12,7 @@
 #include "geometry/alignment.h"
 #include "geometry/triangulation.h"
 #include "io/database.h"
+#include "mapper/observation_filter.h"
 
 namespace uwsfm {
 namespace {
@@ -120,42 +121,9 @@ class MapperState {
     }
   }
 
-  // Removes observations reprojecting worse than the threshold and points with too little
-  // parallax, among the points `images` observe (all points where empty).
   std::size_t Filter(const std::set<image_t>& images) {
-    std::set<point3D_t> points;
-    if (images.empty()) {
-      for (const auto& [id, point] : reconstruction.Points3D()) points.insert(id);
-    } else {
-      for (const image_t image_id : images) {
-        for (const Point2D& point2D : reconstruction.GetImage(image_id).points2D) {
-          if (point2D.HasPoint3D()) points.insert(point2D.point3D_id);
-        }
-      }
-    }
-    std::size_t removed = 0;
-    for (const point3D_t id : points) {
-      if (!reconstruction.HasPoint3D(id)) continue;
-      const Point3D point = reconstruction.GetPoint3D(id);
-      for (const TrackElement& element : point.track) {
-        const Image& image = reconstruction.GetImage(element.image_id);
-        const auto pixel = reconstruction.GetCamera(image.camera_id).ImgFromCam(image.cam_from_world * point.xyz);
-        if (!pixel || (*pixel - image.points2D[element.point2D_idx].xy).norm() > options_.max_reprojection_error_px) {
-          if (!reconstruction.HasPoint3D(id)) break;
-          reconstruction.DeleteObservation(element.image_id, element.point2D_idx);
-          ++removed;
-        }
-      }
-      if (!reconstruction.HasPoint3D(id)) continue;
-      std::vector<Eigen::Vector3d> centres;
-      for (const TrackElement& element : reconstruction.GetPoint3D(id).track) {
-        centres.push_back(reconstruction.GetImage(element.image_id).CentreInWorld());
-      }
-      if (MaxTriangulationAngle(centres, reconstruction.GetPoint3D(id).xyz) < options_.min_triangulation_angle_deg * kDegToRad) {
-        reconstruction.DeletePoint3D(id);
-      }
-    }
-    return removed;
+    return FilterObservations(options_.max_reprojection_error_px, options_.min_triangulation_angle_deg, images,
+                              &reconstruction);
   }
 
   Reconstruction reconstruction;
@@ -226,16 +194,29 @@ std::set<image_t> CovisibleImages(const Reconstruction& reconstruction, image_t 
 
 }  // namespace
 
+double TotalSeconds(const IncrementalMapperReport& report) {
+  double total = 0;
+  for (const auto& [phase, seconds] : report.seconds) total += seconds;
+  return total;
+}
+
 Reconstruction RunIncrementalMapper(const Database& database, const std::map<image_t, PosePrior>& all_priors,
                                     const std::vector<image_t>& images, const IncrementalMapperOptions& options,
-                                    IncrementalMapperReport* report) {
-  using Clock = std::chrono::steady_clock;
-  const auto phase_start = [] { return Clock::now(); };
-  const auto elapsed = [](Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); };
+                                    IncrementalMapperReport* report, RigExtrinsic* rig) {
   IncrementalMapperReport local_report;
   if (!report) report = &local_report;
+  // Adds the wall time of f() to its phase in the report.
+  const auto timed = [&](const char* phase, auto&& f) {
+    const auto start = std::chrono::steady_clock::now();
+    struct Stop {
+      double& total;
+      std::chrono::steady_clock::time_point start;
+      ~Stop() { total += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); }
+    } stop{report->seconds[phase], start};
+    return f();
+  };
 
-  auto start = phase_start();
+  const auto load_start = std::chrono::steady_clock::now();
   MapperState state(database, images, options);
   Reconstruction& reconstruction = state.reconstruction;
   std::map<image_t, PosePrior> priors;
@@ -243,17 +224,18 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
     if (reconstruction.HasImage(id)) priors.emplace(id, prior);
   }
   report->num_images = reconstruction.Images().size();
-  report->seconds["load"] = elapsed(start);
+  report->seconds["load"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - load_start).count();
   BundleAdjustmentOptions ba = options.bundle_adjustment;
   ba.threads = options.threads;
+  BundleAdjustmentOptions local_ba = ba;
+  local_ba.max_iterations = options.local_ba_max_iterations;
 
-  start = phase_start();
-  if (!Initialize(&state, priors, options)) {
+  if (!timed("initialize", [&] { return Initialize(&state, priors, options); })) {
     spdlog::warn("map: no initial pair with {} inliers and {} degrees of parallax", options.min_initial_inliers,
                  options.min_initial_angle_deg);
   } else {
-    RunBundleAdjustment(ba, priors, &reconstruction);
-    state.Filter({});
+    timed("global_ba", [&] { return RunBundleAdjustment(ba, priors, &reconstruction, {}, nullptr, rig); });
+    timed("filter", [&] { return state.Filter({}); });
     std::map<image_t, int> trials;
     std::size_t last_global = reconstruction.NumRegisteredImages();
     Progress progress("map", reconstruction.Images().size(), "images");
@@ -262,6 +244,7 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
       // The unregistered image that sees the most 3D points, with its 2D-3D correspondences.
       image_t best = 0;
       std::vector<std::pair<point2D_t, point3D_t>> best_matches;
+      timed("next_image", [&] {
       for (const auto& [image_id, image] : reconstruction.Images()) {
         if (image.registered || trials[image_id] >= options.max_registration_trials) continue;
         std::vector<std::pair<point2D_t, point3D_t>> matches;
@@ -280,6 +263,7 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
           best_matches = std::move(matches);
         }
       }
+      });
       if (best == 0 || static_cast<int>(best_matches.size()) < options.absolute_pose.min_inliers) break;
       std::vector<Eigen::Vector3d> bearings, points;
       for (const auto& [idx, point3D_id] : best_matches) {
@@ -288,7 +272,7 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
       }
       AbsolutePoseOptions pose_options = options.absolute_pose;
       pose_options.max_error_rad = state.AngularThreshold(best);
-      const auto pose = EstimateAbsolutePose(bearings, points, pose_options);
+      const auto pose = timed("register", [&] { return EstimateAbsolutePose(bearings, points, pose_options); });
       if (!pose) {
         ++trials[best];
         continue;
@@ -303,29 +287,24 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
           reconstruction.AddObservation(point3D_id, {best, idx});
         }
       }
-      state.Triangulate(best);
+      timed("triangulate", [&] { state.Triangulate(best); });
       const std::set<image_t> local = CovisibleImages(reconstruction, best, options.local_ba_images);
-      RunBundleAdjustment(ba, priors, &reconstruction, {}, &local);
-      state.Filter(local);
+      timed("local_ba", [&] { return RunBundleAdjustment(local_ba, priors, &reconstruction, {}, &local, rig); });
+      timed("filter", [&] { return state.Filter(local); });
       if (reconstruction.NumRegisteredImages() >= (1.0 + options.global_ba_growth) * last_global) {
-        RunBundleAdjustment(ba, priors, &reconstruction);
-        state.Filter({});
+        timed("global_ba", [&] { return RunBundleAdjustment(ba, priors, &reconstruction, {}, nullptr, rig); });
+        timed("filter", [&] { return state.Filter({}); });
         last_global = reconstruction.NumRegisteredImages();
       }
       for (auto& [id, count] : trials) count = 0;  // a grown model: failed images get new chances
       progress.Advance();
     }
     progress.Finish();
-    // The final BA runs to full convergence: the scale of a prior-held model is a flat
-    // direction of the cost, which a loose tolerance stops short of.
-    BundleAdjustmentOptions final_options = ba;
-    final_options.function_tolerance = 1e-12;
-    final_options.max_iterations = 300;
-    const BundleAdjustmentReport final_ba = RunBundleAdjustment(final_options, priors, &reconstruction);
-    state.Filter({});
+    const BundleAdjustmentReport final_ba =
+        timed("final_ba", [&] { return RunBundleAdjustment(ba, priors, &reconstruction, {}, nullptr, rig); });
+    timed("filter", [&] { return state.Filter({}); });
     spdlog::info("map: final bundle adjustment: {}", final_ba.message);
   }
-  report->seconds["reconstruct"] = elapsed(start);
 
   reconstruction.UpdatePointErrors();
   report->registered = reconstruction.NumRegisteredImages();

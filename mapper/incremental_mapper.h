@@ -21,6 +21,7 @@ struct IncrementalMapperOptions {
   double min_triangulation_angle_deg = 1.5;
   double max_reprojection_error_px = 4.0;
   int local_ba_images = 8;                // the new image and its most covisible neighbours
+  int local_ba_max_iterations = 25;       // a local BA starts near its optimum
   double global_ba_growth = 0.1;          // global BA each time the model grew by this fraction
   BundleAdjustmentOptions bundle_adjustment;
   int threads = 0;
@@ -30,17 +31,20 @@ struct IncrementalMapperReport {
   std::size_t num_images = 0, registered = 0, points = 0;
   double mean_track_length = 0, mean_reprojection_error_px = 0;
   std::vector<std::string> unregistered;  // named
-  std::map<std::string, double> seconds;  // per phase
+  std::map<std::string, double> seconds;  // per phase (load, initialize, next_image, register, ...)
 };
+
+double TotalSeconds(const IncrementalMapperReport& report);
 
 // Navigation-aided incremental SfM (the paper's INC-NAV and the engine of every cluster): the
 // model starts in the world frame and at metric scale (first camera at its prior, the second
 // from the two-view pose with the unit translation scaled by the prior baseline), images are
 // registered by P3P RANSAC on bearings, points triangulated on bearings, and bundle adjustment
 // with the pose-prior term holds frame and scale. Without priors it builds a model up to a
-// similarity. `images` restricts it to a subset (a cluster job); empty: all.
+// similarity. `images` restricts it to a subset (a cluster job); empty: all. With `rig`, the
+// priors follow its mounting, refined where options.bundle_adjustment asks for it.
 Reconstruction RunIncrementalMapper(const Database& database, const std::map<image_t, PosePrior>& priors,
                                     const std::vector<image_t>& images, const IncrementalMapperOptions& options,
-                                    IncrementalMapperReport* report);
+                                    IncrementalMapperReport* report, RigExtrinsic* rig = nullptr);
 
 }  // namespace uwsfm

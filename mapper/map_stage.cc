@@ -4,6 +4,7 @@
 
 #include "core/error.h"
 #include "io/atomic_file.h"
+#include "io/calibration.h"
 #include "io/colmap_model.h"
 #include "io/database.h"
 
@@ -19,11 +20,19 @@ IncrementalMapperReport RunMap(const MapOptions& options) {
   IncrementalMapperOptions mapper = options.incremental;
   mapper.threads = options.threads;
   IncrementalMapperReport report;
-  const Reconstruction reconstruction = RunIncrementalMapper(database, priors, {}, mapper, &report);
+  std::optional<RigExtrinsic> rig;
+  if (mapper.bundle_adjustment.refine_body_from_camera && !priors.empty()) {
+    if (!std::filesystem::exists(workspace.RigYaml())) {
+      throw InputError(workspace.RigYaml().string() + ": needed to refine body_from_camera, but missing");
+    }
+    const Rigid3d nominal = ReadRigYaml(workspace.RigYaml().string());
+    rig = RigExtrinsic{nominal, nominal};
+  }
+  const Reconstruction reconstruction = RunIncrementalMapper(database, priors, {}, mapper, &report, rig ? &*rig : nullptr);
   WriteModelText(workspace.Sparse(), reconstruction);
   WriteModelBinary(workspace.Sparse(), reconstruction);
   std::filesystem::create_directories(workspace.Reports());
-  const nlohmann::json json = {{"mode", "incremental"},
+  nlohmann::json json = {{"mode", "incremental"},
                                {"images", report.num_images},
                                {"registered", report.registered},
                                {"points", report.points},
@@ -32,6 +41,11 @@ IncrementalMapperReport RunMap(const MapOptions& options) {
                                {"metric", !priors.empty()},
                                {"unregistered", report.unregistered},
                                {"seconds", report.seconds}};
+  if (rig) {
+    const Eigen::Quaterniond& q = rig->refined.rotation;
+    const Eigen::Vector3d& t = rig->refined.translation;
+    json["body_from_camera"] = {{"rotation", {q.w(), q.x(), q.y(), q.z()}}, {"translation", {t.x(), t.y(), t.z()}}};
+  }
   WriteFileAtomically(workspace.Reports() / "map.json", json.dump(2) + "\n");
   return report;
 }

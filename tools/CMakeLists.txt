@@ -2,6 +2,7 @@ add_executable(uwsfm
   extract_command.cc
   main.cc
   map_command.cc
+  eval_command.cc
   match_command.cc
   normalize_command.cc
   priors_command.cc

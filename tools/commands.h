@@ -23,5 +23,6 @@ CommandRunner AddNormalizeCommand(CLI::App& app, const GlobalOptions& global);
 CommandRunner AddExtractCommand(CLI::App& app, const GlobalOptions& global);
 CommandRunner AddMatchCommand(CLI::App& app, const GlobalOptions& global);
 CommandRunner AddMapCommand(CLI::App& app, const GlobalOptions& global);
+CommandRunner AddEvalCommand(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace uwsfm::tools

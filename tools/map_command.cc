@@ -19,6 +19,8 @@ CommandRunner AddMapCommand(CLI::App& app, const GlobalOptions& global) {
   app.add_option("--max-error", mapper.max_reprojection_error_px, "reprojection error to keep an observation, px")
       ->capture_default_str();
   app.add_flag("!--no-priors", options->use_priors, "ignore the navigation: a model up to a similarity");
+  app.add_flag("--refine-rig", mapper.bundle_adjustment.refine_body_from_camera,
+               "refine the camera's mounting (rig.yaml) in global bundle adjustment; written to map.json");
   return [options, workspace, mode, &global] {
     if (*mode != "incremental") throw InputError("--mode " + *mode + ": only 'incremental' is available");
     options->workspace.root = *workspace;
@@ -26,7 +28,7 @@ CommandRunner AddMapCommand(CLI::App& app, const GlobalOptions& global) {
     const IncrementalMapperReport report = RunMap(*options);
     std::printf("map: %zu of %zu images registered, %zu points, track length %.2f, reprojection error %.3f px, in %.1f s\n",
                 report.registered, report.num_images, report.points, report.mean_track_length,
-                report.mean_reprojection_error_px, report.seconds.at("load") + report.seconds.at("reconstruct"));
+                report.mean_reprojection_error_px, TotalSeconds(report));
     if (!report.unregistered.empty()) {
       std::printf("%zu images not registered:", report.unregistered.size());
       for (const std::string& name : report.unregistered) std::printf(" %s", name.c_str());

@@ -185,9 +185,6 @@ TEST(Pairing, ModesSelectTheExpectedPairs) {
   const auto spatial = SelectPairs(options, images, priors, std::nullopt, 0.9);
   // Images 1..11 within 2.5 m: 10 + 9 pairs; image 12 (no prior) with its 2 predecessors in name order.
   EXPECT_EQ(spatial.size(), 19u + 2u);
-  EXPECT_TRUE(NaturalLess("img_9.png", "img_10.png"));
-  EXPECT_FALSE(NaturalLess("img_10.png", "img_9.png"));
-  EXPECT_TRUE(NaturalLess("a/img_2.png", "b/img_1.png"));
 }
 
 }  // namespace

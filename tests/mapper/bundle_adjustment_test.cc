@@ -111,6 +111,72 @@ TEST(BundleAdjustment, RefinesTheFocalLengthWhenAsked) {
   EXPECT_EQ(scene.noisy.GetCamera(1).params[2], 320);  // principal point held
 }
 
+// The spread of the camera centres about their mean: the model's scale.
+double CentreSpread(const Reconstruction& model) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const image_t id : model.RegisteredImageIds()) mean += model.GetImage(id).CentreInWorld();
+  mean /= model.NumRegisteredImages();
+  double spread = 0;
+  for (const image_t id : model.RegisteredImageIds()) spread += (model.GetImage(id).CentreInWorld() - mean).norm();
+  return spread / model.NumRegisteredImages();
+}
+
+TEST(BundleAdjustment, TheAltimeterHoldsTheScaleWherePositionFixesAreOff) {
+  Scene scene = MakeScene(4, 0.3);
+  // Navigation 5% too small about its centre, as a DVL with a scale error leaves it; the
+  // altimeter right: each camera's height above the points seen about its nadir.
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& [id, prior] : scene.priors) mean += prior.CentreInWorld();
+  mean /= scene.priors.size();
+  for (auto& [id, prior] : scene.priors) {
+    const Eigen::Vector3d centre = mean + 0.95 * (prior.CentreInWorld() - mean);
+    prior.cam_from_world.translation = -(prior.cam_from_world.rotation * centre);
+    prior.covariance = Matrix6d::Identity() * 0.0025;  // 5 cm, overconfident as fused navigation is
+    const Image& image = scene.truth.GetImage(id);
+    double height = 0;
+    int count = 0;
+    for (const Point2D& point2D : image.points2D) {
+      const Eigen::Vector3d ray = scene.truth.GetPoint3D(point2D.point3D_id).xyz - image.CentreInWorld();
+      if (-ray.z() < std::cos(30 * M_PI / 180) * ray.norm()) continue;
+      height += -ray.z();
+      ++count;
+    }
+    prior.altitude_m = height / count;
+    prior.altitude_std_m = 0.03;
+  }
+  Scene without = scene;
+  BundleAdjustmentOptions options;
+  RunBundleAdjustment(options, scene.priors, &scene.noisy);
+  options.use_altitude_priors = false;
+  RunBundleAdjustment(options, without.priors, &without.noisy);
+  const double true_spread = CentreSpread(scene.truth);
+  EXPECT_NEAR(CentreSpread(scene.noisy) / true_spread, 1.0, 0.01);
+  EXPECT_LT(CentreSpread(without.noisy) / true_spread, 0.97);  // the fixes' scale, without it
+}
+
+TEST(BundleAdjustment, RefinesTheCameraMountingFromTheNavigationAttitude) {
+  Scene scene = MakeScene(5, 0.3);
+  // The navigation knows each body pose; the drawing's mounting is 1.5 degrees off the truth.
+  const Rigid3d body_from_camera(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ())),
+                                 Eigen::Vector3d(0.4, 0.0, 0.2));
+  RigExtrinsic rig;
+  rig.nominal = Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(1.5 * M_PI / 180, Eigen::Vector3d(1, 1, 0).normalized())) *
+                            body_from_camera.rotation,
+                        body_from_camera.translation);
+  rig.refined = rig.nominal;
+  for (auto& [id, prior] : scene.priors) {
+    const Rigid3d body_from_world = body_from_camera * scene.truth.GetImage(id).cam_from_world;
+    prior.cam_from_world = rig.nominal.Inverse() * body_from_world;
+    prior.covariance = Matrix6d::Identity() * 1e-4;  // 0.6 degrees, 1 cm
+  }
+  BundleAdjustmentOptions options;
+  options.refine_body_from_camera = true;
+  RunBundleAdjustment(options, scene.priors, &scene.noisy, {}, nullptr, &rig);
+  EXPECT_LT(RotationDistance(rig.refined.rotation, body_from_camera.rotation) * 180 / M_PI, 0.2);
+  EXPECT_LT((rig.refined.translation - body_from_camera.translation).norm(), 0.02);
+  EXPECT_LT(MeanCentreError(scene.noisy, scene.truth), 0.02);
+}
+
 TEST(PosePriorCost, IsTheWhitenedPriorError) {
   PosePrior prior;
   prior.cam_from_world = Rigid3d(Eigen::Quaterniond(0.3, 0.9, -0.2, 0.1), Eigen::Vector3d(1, -2, 3));

@@ -1,0 +1,96 @@
+#include "mapper/weak_areas.h"
+
+#include <algorithm>
+#include <numeric>
+
+namespace uwsfm {
+
+std::map<pair_t, int> SharedPointCounts(const std::vector<const Reconstruction*>& sub_models) {
+  std::map<pair_t, int> shared;
+  for (const Reconstruction* model : sub_models) {
+    std::map<pair_t, int> counts;
+    for (const auto& [point_id, point] : model->Points3D()) {
+      std::vector<image_t> seen;
+      for (const TrackElement& element : point.track) seen.push_back(element.image_id);
+      std::sort(seen.begin(), seen.end());
+      seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
+      for (std::size_t a = 0; a < seen.size(); ++a) {
+        for (std::size_t b = a + 1; b < seen.size(); ++b) ++counts[PairId(seen[a], seen[b])];
+      }
+    }
+    for (const auto& [pair_id, count] : counts) shared[pair_id] = std::max(shared[pair_id], count);
+  }
+  return shared;
+}
+
+WeakAreas FindWeakAreas(const ViewGraph& graph, const std::map<pair_t, int>& shared_points,
+                        const std::set<image_t>& registered, const std::vector<image_t>& images,
+                        const WeakAreaOptions& options) {
+  WeakAreas areas;
+  const std::set<image_t> wanted(images.begin(), images.end());
+  std::set<image_t> weak_images;
+  for (const auto& [pair_id, pair] : graph.Pairs()) {
+    if (!wanted.count(pair.image_id1) || !wanted.count(pair.image_id2) || pair.num_inliers <= options.min_matches) continue;
+    const auto shared = shared_points.find(pair_id);
+    const int num_shared = shared == shared_points.end() ? 0 : shared->second;
+    if (num_shared < options.min_shared_fraction * pair.num_inliers) {
+      areas.weak_pairs.push_back(pair);
+      weak_images.insert(pair.image_id1);
+      weak_images.insert(pair.image_id2);
+    }
+  }
+  for (const image_t image_id : images) {
+    if (!registered.count(image_id)) {
+      areas.unregistered.push_back(image_id);
+      weak_images.insert(image_id);
+    }
+  }
+  // Group the weak images that the view graph links directly (union-find).
+  std::map<image_t, image_t> parent;
+  for (const image_t image_id : weak_images) parent[image_id] = image_id;
+  const auto find = [&](image_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (const image_t image_id : weak_images) {
+    for (const image_t other : graph.Neighbours(image_id, options.min_matches)) {
+      if (parent.count(other)) parent[find(image_id)] = find(other);
+    }
+  }
+  std::map<image_t, std::vector<image_t>> groups;
+  for (const image_t image_id : weak_images) groups[find(image_id)].push_back(image_id);
+  for (auto& [root, group] : groups) areas.areas.push_back(std::move(group));
+  std::sort(areas.areas.begin(), areas.areas.end());
+  return areas;
+}
+
+std::vector<std::vector<image_t>> RevisitClusters(const ViewGraph& graph, const WeakAreas& areas,
+                                                  const WeakAreaOptions& options) {
+  const std::size_t limit = static_cast<std::size_t>(options.revisit_cluster_images);
+  std::vector<std::vector<image_t>> clusters;
+  for (const std::vector<image_t>& area : areas.areas) {
+    // A large area is revisited in pieces of half the limit each, leaving room for context.
+    for (std::size_t begin = 0; begin < area.size(); begin += std::max<std::size_t>(1, limit / 2)) {
+      const std::size_t end = std::min(area.size(), begin + std::max<std::size_t>(1, limit / 2));
+      std::vector<image_t> members(area.begin() + begin, area.begin() + end);
+      std::set<image_t> inside(members.begin(), members.end());
+      // Breadth-first around the area, the strongest links first.
+      for (std::size_t k = 0; k < members.size() && members.size() < limit; ++k) {
+        std::vector<std::pair<int, image_t>> ranked;
+        for (const image_t other : graph.Neighbours(members[k])) {
+          if (!inside.count(other)) ranked.push_back({-graph.FindPair(members[k], other)->num_inliers, other});
+        }
+        std::sort(ranked.begin(), ranked.end());
+        for (const auto& [weight, other] : ranked) {
+          if (members.size() >= limit) break;
+          if (inside.insert(other).second) members.push_back(other);
+        }
+      }
+      std::sort(members.begin(), members.end());
+      if (members.size() >= 3) clusters.push_back(std::move(members));
+    }
+  }
+  return clusters;
+}
+
+}  // namespace uwsfm

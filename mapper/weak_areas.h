@@ -1,0 +1,39 @@
+#pragma once
+
+#include <map>
+#include <set>
+#include <vector>
+
+#include "core/reconstruction.h"
+#include "core/view_graph.h"
+
+namespace uwsfm {
+
+struct WeakAreaOptions {
+  double min_shared_fraction = 0.2;  // a pair is weak if its shared 3D points N_p < this * N_m ...
+  int min_matches = 60;              // ... and its verified matches N_m exceed this (the paper's mu)
+  int revisit_cluster_images = 60;   // a weak area and its strongest neighbours, up to this many images
+  int rounds = 2;
+};
+
+// The upgraded view graph: for every image pair, N_p = the 3D points it shares in any sub-model
+// (the largest count over the sub-models, which overlap).
+std::map<pair_t, int> SharedPointCounts(const std::vector<const Reconstruction*>& sub_models);
+
+struct WeakAreas {
+  std::vector<ImagePair> weak_pairs;
+  std::vector<image_t> unregistered;  // in the graph, registered in no sub-model
+  // The images of weak pairs and the unregistered ones, grouped where the view graph links them.
+  std::vector<std::vector<image_t>> areas;
+};
+
+WeakAreas FindWeakAreas(const ViewGraph& graph, const std::map<pair_t, int>& shared_points,
+                        const std::set<image_t>& registered, const std::vector<image_t>& images,
+                        const WeakAreaOptions& options);
+
+// A small cluster centred on each weak area: the area and, breadth-first by the strongest
+// edges, its surrounding images, up to options.revisit_cluster_images.
+std::vector<std::vector<image_t>> RevisitClusters(const ViewGraph& graph, const WeakAreas& areas,
+                                                  const WeakAreaOptions& options);
+
+}  // namespace uwsfm

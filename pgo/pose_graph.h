@@ -1,0 +1,52 @@
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/pose_prior.h"
+#include "core/rigid3.h"
+#include "core/types.h"
+
+namespace uwsfm {
+
+// A relative pose between two images measured by a sub-model: cam2_from_cam1.
+struct RelativePoseEdge {
+  image_t image_id1 = 0, image_id2 = 0;
+  Rigid3d cam2_from_cam1;
+  int shared_points = 0;  // 3D points the two images share in that sub-model
+};
+
+// The global pose graph of the hierarchical mapper (DESIGN.md): every image a vertex, every
+// pair sharing points in a sub-model an edge, a weak absolute prior on every vertex, and a
+// smooth-motion term through vertices no edge reaches.
+struct PoseGraph {
+  std::map<image_t, Rigid3d> cams_from_world;  // initial values in, optimized poses out
+  std::map<image_t, PosePrior> priors;
+  std::vector<RelativePoseEdge> edges;
+  std::vector<image_t> capture_order;  // every vertex, in acquisition order
+};
+
+struct PoseGraphOptions {
+  // The weights of DESIGN.md's PGO cost on d = [2 vec(q); t] (radians and metres).
+  double rho_rel = 1.0;   // relative edges
+  double rho_abs = 0.001; // the absolute prior of every vertex
+  double rho_sm = 2.0;    // constant velocity through vertices without relative edges
+  double loss_scale = 0.1;  // Cauchy scale on the relative edges' residuals (about 5 degrees / 0.1 m)
+  int max_iterations = 200;
+  int threads = 0;
+};
+
+struct PoseGraphReport {
+  std::size_t vertices = 0, relative_edges = 0, smooth_motion_terms = 0;
+  std::vector<image_t> isolated;  // vertices without a relative edge: posed by smooth motion and prior
+  double initial_cost = 0, final_cost = 0;
+  int iterations = 0;
+  double seconds = 0;
+  std::string message;
+};
+
+// Optimizes the vertex poses in place (Ceres, quaternion manifold).
+PoseGraphReport OptimizePoseGraph(const PoseGraphOptions& options, PoseGraph* graph);
+
+}  // namespace uwsfm
