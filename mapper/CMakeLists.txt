@@ -2,6 +2,7 @@ add_library(uwsfm_mapper
   bundle_adjustment.cc
   clustering.cc
   eval_stage.cc
+  hierarchical_mapper.cc
   evaluation.cc
   incremental_mapper.cc
   map_stage.cc

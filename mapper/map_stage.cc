@@ -1,5 +1,7 @@
 #include "mapper/map_stage.h"
 
+#include <sstream>
+
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
@@ -9,45 +11,123 @@
 #include "io/database.h"
 
 namespace uwsfm {
+namespace {
 
-IncrementalMapperReport RunMap(const MapOptions& options) {
+nlohmann::json RigJson(const RigExtrinsic& rig) {
+  const Eigen::Quaterniond& q = rig.refined.rotation;
+  const Eigen::Vector3d& t = rig.refined.translation;
+  return {{"rotation", {q.w(), q.x(), q.y(), q.z()}}, {"translation", {t.x(), t.y(), t.z()}}};
+}
+
+// sparse/interpolated.csv: images without a pose from vision, never part of the COLMAP model.
+std::string InterpolatedCsv(const std::vector<InterpolatedPose>& poses) {
+  std::ostringstream csv;
+  csv.precision(17);
+  csv << "image,qw,qx,qy,qz,tx,ty,tz,reason\n";
+  for (const InterpolatedPose& pose : poses) {
+    const Eigen::Quaterniond& q = pose.cam_from_world.rotation;
+    const Eigen::Vector3d& t = pose.cam_from_world.translation;
+    csv << pose.name << "," << q.w() << "," << q.x() << "," << q.y() << "," << q.z() << "," << t.x() << "," << t.y()
+        << "," << t.z() << ",\"" << pose.reason << "\"\n";
+  }
+  return csv.str();
+}
+
+nlohmann::json HierarchicalJson(const HierarchicalMapperReport& report) {
+  nlohmann::json rounds = nlohmann::json::array();
+  for (const RevisitRound& round : report.rounds) {
+    rounds.push_back({{"clusters", round.clusters},
+                      {"weak_pairs", round.weak_pairs},
+                      {"unregistered", round.unregistered},
+                      {"few_constraints", round.few_constraints}});
+  }
+  std::map<int, int> histogram;  // relative pose-graph edges per image -> images
+  for (const auto& [image_id, count] : report.constraints) ++histogram[count];
+  nlohmann::json constraints = nlohmann::json::object();
+  for (const auto& [count, images] : histogram) constraints[std::to_string(count)] = images;
+  constraints["0"] = report.num_images - report.constraints.size();
+  return {{"clusters", report.clusters.size()},
+          {"failed_clusters", report.failed_clusters},
+          {"rounds", rounds},
+          {"pose_graph",
+           {{"vertices", report.pose_graph.vertices},
+            {"relative_edges", report.pose_graph.relative_edges},
+            {"smooth_motion_terms", report.pose_graph.smooth_motion_terms},
+            {"isolated", report.pose_graph.isolated.size()},
+            {"iterations", report.pose_graph.iterations},
+            {"seconds", report.pose_graph.seconds}}},
+          {"constraints_histogram", constraints},
+          {"interpolated", report.interpolated.size()}};
+}
+
+}  // namespace
+
+MapSummary RunMap(const MapOptions& options) {
   const Workspace& workspace = options.workspace;
+  if (options.mode != "hierarchical" && options.mode != "incremental") {
+    throw InputError("map --mode " + options.mode + ": unknown (hierarchical or incremental)");
+  }
   if (!std::filesystem::exists(workspace.Database())) {
     throw InputError(workspace.Database().string() + ": no database (run extract and match first)");
   }
   const Database database(workspace.Database().string());
   const std::map<image_t, PosePrior> priors = options.use_priors ? database.ReadAllPosePriors() : std::map<image_t, PosePrior>{};
-  IncrementalMapperOptions mapper = options.incremental;
-  mapper.threads = options.threads;
-  IncrementalMapperReport report;
   std::optional<RigExtrinsic> rig;
-  if (mapper.bundle_adjustment.refine_body_from_camera && !priors.empty()) {
+  if (options.incremental.bundle_adjustment.refine_body_from_camera && !priors.empty()) {
     if (!std::filesystem::exists(workspace.RigYaml())) {
       throw InputError(workspace.RigYaml().string() + ": needed to refine body_from_camera, but missing");
     }
     const Rigid3d nominal = ReadRigYaml(workspace.RigYaml().string());
     rig = RigExtrinsic{nominal, nominal};
   }
-  const Reconstruction reconstruction = RunIncrementalMapper(database, priors, {}, mapper, &report, rig ? &*rig : nullptr);
+
+  MapSummary summary;
+  summary.mode = options.mode;
+  nlohmann::json json;
+  Reconstruction reconstruction;
+  std::map<std::string, double> seconds;
+  if (options.mode == "incremental") {
+    IncrementalMapperOptions mapper = options.incremental;
+    mapper.threads = options.threads;
+    IncrementalMapperReport report;
+    reconstruction = RunIncrementalMapper(database, priors, {}, mapper, &report, rig ? &*rig : nullptr);
+    summary.unregistered = report.unregistered;
+    seconds = report.seconds;
+  } else {
+    HierarchicalMapperOptions mapper = options.hierarchical;
+    mapper.local = options.incremental;
+    mapper.global_ba = options.incremental.bundle_adjustment;
+    mapper.threads = options.threads;
+    HierarchicalMapperReport report;
+    std::filesystem::remove_all(workspace.Clusters());  // the jobs of this run only
+    reconstruction = RunHierarchicalMapper(database, priors, mapper, workspace.Clusters(), &report, rig ? &*rig : nullptr);
+    for (const InterpolatedPose& pose : report.interpolated) summary.unregistered.push_back(pose.name);
+    seconds = report.seconds;
+    json["hierarchical"] = HierarchicalJson(report);
+    WriteFileAtomically(workspace.Sparse() / "interpolated.csv", InterpolatedCsv(report.interpolated));
+  }
   WriteModelText(workspace.Sparse(), reconstruction);
   WriteModelBinary(workspace.Sparse(), reconstruction);
+  summary.num_images = database.NumImages();
+  summary.registered = reconstruction.NumRegisteredImages();
+  summary.points = reconstruction.Points3D().size();
+  summary.mean_track_length = reconstruction.MeanTrackLength();
+  summary.mean_reprojection_error_px = reconstruction.MeanReprojectionError();
+  for (const auto& [phase, value] : seconds) summary.seconds += value;
+
   std::filesystem::create_directories(workspace.Reports());
-  nlohmann::json json = {{"mode", "incremental"},
-                               {"images", report.num_images},
-                               {"registered", report.registered},
-                               {"points", report.points},
-                               {"mean_track_length", report.mean_track_length},
-                               {"mean_reprojection_error_px", report.mean_reprojection_error_px},
-                               {"metric", !priors.empty()},
-                               {"unregistered", report.unregistered},
-                               {"seconds", report.seconds}};
-  if (rig) {
-    const Eigen::Quaterniond& q = rig->refined.rotation;
-    const Eigen::Vector3d& t = rig->refined.translation;
-    json["body_from_camera"] = {{"rotation", {q.w(), q.x(), q.y(), q.z()}}, {"translation", {t.x(), t.y(), t.z()}}};
-  }
+  json["mode"] = options.mode;
+  json["images"] = summary.num_images;
+  json["registered"] = summary.registered;
+  json["points"] = summary.points;
+  json["mean_track_length"] = summary.mean_track_length;
+  json["mean_reprojection_error_px"] = summary.mean_reprojection_error_px;
+  json["metric"] = !priors.empty();
+  json["unregistered"] = summary.unregistered;
+  json["seconds"] = seconds;
+  if (rig) json["body_from_camera"] = RigJson(*rig);
   WriteFileAtomically(workspace.Reports() / "map.json", json.dump(2) + "\n");
-  return report;
+  return summary;
 }
 
 }  // namespace uwsfm

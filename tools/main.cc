@@ -36,7 +36,7 @@ int main(int argc, char** argv) {
   add("extract", "SIFT / DSP-SIFT features of every image into the database", tools::AddExtractCommand);
   add("match", "pair selection, descriptor matching and geometric verification: the view graph",
       tools::AddMatchCommand);
-  add("map", "navigation-aided incremental SfM into WS/sparse/", tools::AddMapCommand);
+  add("map", "navigation-aided hierarchical (or incremental) SfM into WS/sparse/", tools::AddMapCommand);
   add("eval", "the paper's evaluation table (N, N_c, L, RE, ATE, T) of one or more models", tools::AddEvalCommand);
 
   try {

@@ -1,0 +1,231 @@
+#include "mapper/hierarchical_mapper.h"
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <memory>
+#include <set>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "core/logging.h"
+#include "core/natural_order.h"
+#include "core/thread_pool.h"
+#include "io/atomic_file.h"
+#include "io/colmap_model.h"
+#include "io/database.h"
+#include "mapper/observation_filter.h"
+
+namespace uwsfm {
+namespace {
+
+struct SubModel {
+  std::vector<image_t> images;
+  std::unique_ptr<Reconstruction> model;  // null: the cluster failed
+};
+
+std::vector<const Reconstruction*> Models(const std::vector<SubModel>& sub_models) {
+  std::vector<const Reconstruction*> models;
+  for (const SubModel& sub_model : sub_models) {
+    if (sub_model.model) models.push_back(sub_model.model.get());
+  }
+  return models;
+}
+
+// One cluster job: the images in, the incremental mapper, the sub-model out (and in its folder).
+void RunClusterJob(const Database& database, const std::map<image_t, PosePrior>& priors,
+                   const std::map<image_t, std::string>& names, const IncrementalMapperOptions& options,
+                   const std::filesystem::path& folder, SubModel* job) {
+  if (!folder.empty()) {
+    std::filesystem::create_directories(folder);
+    std::string list;
+    for (const image_t image_id : job->images) list += names.at(image_id) + "\n";
+    WriteFileAtomically(folder / "images.txt", list);
+  }
+  IncrementalMapperReport report;
+  auto model = std::make_unique<Reconstruction>(RunIncrementalMapper(database, priors, job->images, options, &report));
+  if (model->NumRegisteredImages() < 2) throw std::runtime_error("no initial pair");
+  if (!folder.empty()) {
+    WriteModelText(folder / "sparse", *model);
+    const nlohmann::json json = {{"images", report.num_images},
+                                 {"registered", report.registered},
+                                 {"points", report.points},
+                                 {"mean_track_length", report.mean_track_length},
+                                 {"mean_reprojection_error_px", report.mean_reprojection_error_px},
+                                 {"unregistered", report.unregistered},
+                                 {"seconds", report.seconds}};
+    WriteFileAtomically(folder / "report.json", json.dump(2) + "\n");
+  }
+  job->model = std::move(model);
+}
+
+// The local SfM of every new job, clusters in parallel; a failed cluster is logged and left empty.
+void RunClusterJobs(const Database& database, const std::map<image_t, PosePrior>& priors,
+                    const std::map<image_t, std::string>& names, const HierarchicalMapperOptions& options, const std::filesystem::path& jobs, std::size_t first,
+                    std::vector<SubModel>* sub_models, HierarchicalMapperReport* report) {
+  IncrementalMapperOptions local = options.local;
+  local.threads = 1;
+  std::vector<std::string> failures(sub_models->size());
+  ParallelFor(sub_models->size() - first, options.threads, [&](std::size_t k) {
+    const std::size_t index = first + k;
+    const std::filesystem::path folder = jobs.empty() ? jobs : jobs / fmt::format("{:04d}", index);
+    try {
+      RunClusterJob(database, priors, names, local, folder, &(*sub_models)[index]);
+    } catch (const std::exception& error) {
+      failures[index] = error.what();
+    }
+  });
+  for (std::size_t index = first; index < sub_models->size(); ++index) {
+    if (failures[index].empty()) continue;
+    spdlog::warn("map: cluster {:04d} ({} images) failed: {}; its images go to the weak-area step", index,
+                 (*sub_models)[index].images.size(), failures[index]);
+    report->failed_clusters.push_back(index);
+  }
+}
+
+std::set<image_t> RegisteredAnywhere(const std::vector<SubModel>& sub_models) {
+  std::set<image_t> registered;
+  for (const Reconstruction* model : Models(sub_models)) {
+    for (const image_t image_id : model->RegisteredImageIds()) registered.insert(image_id);
+  }
+  return registered;
+}
+
+std::map<image_t, int> ConstraintsPerImage(const std::vector<RelativePoseEdge>& edges) {
+  std::map<image_t, std::set<image_t>> neighbours;
+  for (const RelativePoseEdge& edge : edges) {
+    neighbours[edge.image_id1].insert(edge.image_id2);
+    neighbours[edge.image_id2].insert(edge.image_id1);
+  }
+  std::map<image_t, int> counts;
+  for (const auto& [image_id, others] : neighbours) counts[image_id] = static_cast<int>(others.size());
+  return counts;
+}
+
+}  // namespace
+
+Reconstruction RunHierarchicalMapper(const Database& database, const std::map<image_t, PosePrior>& priors,
+                                     const HierarchicalMapperOptions& options, const std::filesystem::path& jobs,
+                                     HierarchicalMapperReport* report, RigExtrinsic* rig) {
+  const auto timed = [&](const char* phase, auto&& f) {
+    const auto start = std::chrono::steady_clock::now();
+    struct Stop {
+      double& total;
+      std::chrono::steady_clock::time_point start;
+      ~Stop() { total += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); }
+    } stop{report->seconds[phase], start};
+    return f();
+  };
+  std::vector<DatabaseImage> images = database.ReadAllImages();
+  std::sort(images.begin(), images.end(), [](const DatabaseImage& a, const DatabaseImage& b) {
+    return NaturalLess(a.name, b.name);
+  });
+  std::vector<image_t> capture_order;
+  std::map<image_t, std::string> names;
+  for (const DatabaseImage& image : images) {
+    capture_order.push_back(image.image_id);
+    names[image.image_id] = image.name;
+  }
+  report->num_images = images.size();
+  const ViewGraph graph = database.ReadViewGraph();
+
+  // Clusters, and local SfM on each.
+  std::vector<SubModel> sub_models;
+  timed("cluster", [&] {
+    for (std::vector<image_t>& cluster : ClusterViewGraph(graph, {}, options.clustering)) {
+      sub_models.push_back({std::move(cluster), nullptr});
+    }
+  });
+  spdlog::info("map: {} clusters of at most {} images (+{:.0f}% overlap)", sub_models.size(),
+               options.clustering.max_cluster_images, 100 * options.clustering.overlap);
+  timed("local_sfm", [&] { RunClusterJobs(database, priors, names, options, jobs, 0, &sub_models, report); });
+
+  // Weak areas, revisited.
+  const auto assess = [&](std::size_t clusters) {
+    const std::set<image_t> registered = RegisteredAnywhere(sub_models);
+    const WeakAreas areas = FindWeakAreas(graph, SharedPointCounts(Models(sub_models)), registered, capture_order,
+                                          options.weak_areas);
+    const std::map<image_t, int> constraints = ConstraintsPerImage(RelativeEdges(Models(sub_models), options.min_shared_points));
+    RevisitRound round{clusters, areas.weak_pairs.size(), areas.unregistered.size(), 0};
+    for (const image_t image_id : capture_order) {
+      const auto count = constraints.find(image_id);
+      if (count == constraints.end() || count->second < options.few_constraints) ++round.few_constraints;
+    }
+    report->rounds.push_back(round);
+    spdlog::info("map: after {} clusters: {} weak pairs, {} images registered nowhere, {} with fewer than {} "
+                 "pose-graph constraints",
+                 clusters, round.weak_pairs, round.unregistered, round.few_constraints, options.few_constraints);
+    return areas;
+  };
+  WeakAreas areas = assess(sub_models.size());
+  report->weak_pairs_before = areas.weak_pairs;
+  for (int round = 0; round < options.weak_areas.rounds && !areas.areas.empty(); ++round) {
+    const std::size_t first = sub_models.size();
+    for (std::vector<image_t>& cluster : RevisitClusters(graph, areas, options.weak_areas)) {
+      sub_models.push_back({std::move(cluster), nullptr});
+    }
+    if (sub_models.size() == first) break;
+    timed("revisit", [&] { RunClusterJobs(database, priors, names, options, jobs, first, &sub_models, report); });
+    areas = assess(sub_models.size() - first);
+  }
+  report->weak_pairs_after = areas.weak_pairs;
+  for (const SubModel& sub_model : sub_models) report->clusters.push_back(sub_model.images);
+
+  // The global pose graph over every image.
+  PoseGraph pose_graph;
+  pose_graph.capture_order = capture_order;
+  pose_graph.priors = priors;
+  pose_graph.edges = RelativeEdges(Models(sub_models), options.min_shared_points);
+  report->constraints = ConstraintsPerImage(pose_graph.edges);
+  // A vertex starts at its pose in the sub-model where it has the most observations.
+  std::map<image_t, std::size_t> best_observations;
+  for (const Reconstruction* model : Models(sub_models)) {
+    for (const image_t image_id : model->RegisteredImageIds()) {
+      const std::size_t observations = model->GetImage(image_id).NumPoints3D();
+      if (observations > best_observations[image_id]) {
+        best_observations[image_id] = observations;
+        pose_graph.cams_from_world[image_id] = model->GetImage(image_id).cam_from_world;
+      }
+    }
+  }
+  PoseGraphOptions pose_graph_options = options.pose_graph;
+  pose_graph_options.threads = options.threads;
+  report->pose_graph = timed("pose_graph", [&] { return OptimizePoseGraph(pose_graph_options, &pose_graph); });
+  spdlog::info("map: pose graph of {} vertices, {} relative edges, {} smooth-motion terms: {}",
+               report->pose_graph.vertices, report->pose_graph.relative_edges, report->pose_graph.smooth_motion_terms,
+               report->pose_graph.message);
+
+  // Merge, re-triangulate, and the one global bundle adjustment.
+  Reconstruction merged = timed("merge", [&] { return MergeSubModels(Models(sub_models), pose_graph.cams_from_world, options.merge); });
+  BundleAdjustmentOptions ba = options.global_ba;
+  ba.threads = options.threads;
+  timed("global_ba", [&] {
+    RunBundleAdjustment(ba, priors, &merged, {}, nullptr, rig);
+    FilterObservations(options.merge.max_reprojection_error_px, options.merge.min_triangulation_angle_deg, {}, &merged);
+    const BundleAdjustmentReport final_ba = RunBundleAdjustment(ba, priors, &merged, {}, nullptr, rig);
+    spdlog::info("map: global bundle adjustment: {}", final_ba.message);
+  });
+  for (const image_t image_id : merged.RegisteredImageIds()) {
+    if (merged.GetImage(image_id).NumPoints3D() == 0) merged.DeregisterImage(image_id);
+  }
+
+  // Every image without a pose from vision keeps its pose-graph estimate, flagged.
+  for (const image_t image_id : capture_order) {
+    if (merged.HasImage(image_id) && merged.GetImage(image_id).registered) continue;
+    const auto pose = pose_graph.cams_from_world.find(image_id);
+    if (pose == pose_graph.cams_from_world.end()) continue;
+    const bool in_sub_model = best_observations.count(image_id) > 0;
+    report->interpolated.push_back({names.at(image_id), pose->second,
+                                    in_sub_model ? "registered in a sub-model, no observation survived the merge"
+                                                 : "registered in no sub-model: smooth motion and prior"});
+  }
+  merged.UpdatePointErrors();
+  report->registered = merged.NumRegisteredImages();
+  report->points = merged.Points3D().size();
+  report->mean_track_length = merged.MeanTrackLength();
+  report->mean_reprojection_error_px = merged.MeanReprojectionError();
+  return merged;
+}
+
+}  // namespace uwsfm

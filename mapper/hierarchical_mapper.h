@@ -1,0 +1,63 @@
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "mapper/clustering.h"
+#include "mapper/incremental_mapper.h"
+#include "mapper/model_merging.h"
+#include "mapper/weak_areas.h"
+#include "pgo/pose_graph.h"
+
+namespace uwsfm {
+
+struct HierarchicalMapperOptions {
+  ClusteringOptions clustering;
+  IncrementalMapperOptions local;   // the engine of every cluster (its threads: 1 per cluster)
+  WeakAreaOptions weak_areas;
+  PoseGraphOptions pose_graph;
+  int min_shared_points = 15;       // a pair sharing this many points in a sub-model is a pose-graph edge
+  int few_constraints = 3;          // images with fewer relative edges are counted as weakly constrained
+  MergeOptions merge;
+  BundleAdjustmentOptions global_ba;
+  int threads = 0;                  // clusters in parallel; the global steps use them all
+};
+
+// What the survey looked like after each pass of local SfM (0: the clusters, then each revisit).
+struct RevisitRound {
+  std::size_t clusters = 0, weak_pairs = 0, unregistered = 0, few_constraints = 0;
+};
+
+// An image without a pose from vision: its pose-graph estimate (smooth motion and prior).
+struct InterpolatedPose {
+  std::string name;
+  Rigid3d cam_from_world;
+  std::string reason;
+};
+
+struct HierarchicalMapperReport {
+  std::size_t num_images = 0, registered = 0, points = 0;
+  double mean_track_length = 0, mean_reprojection_error_px = 0;
+  std::vector<std::vector<image_t>> clusters;  // every cluster job, revisits included
+  std::vector<std::size_t> failed_clusters;
+  std::vector<RevisitRound> rounds;
+  std::vector<ImagePair> weak_pairs_before, weak_pairs_after;
+  PoseGraphReport pose_graph;
+  std::map<image_t, int> constraints;  // relative pose-graph edges per image
+  std::vector<InterpolatedPose> interpolated;
+  std::map<std::string, double> seconds;
+};
+
+// The paper's navigation-aided hierarchical SfM: normalized-cut clusters of the view graph,
+// the incremental mapper on each (concurrently, each sub-model in the world frame through its
+// priors), weak-area revisits, a global pose graph over every image, the sub-models' tracks
+// merged and re-triangulated with its poses, and a global bundle adjustment with the priors.
+// Where `jobs` is given, each cluster is written there as a job folder (NNNN/images.txt in,
+// NNNN/sparse/ and NNNN/report.json out).
+Reconstruction RunHierarchicalMapper(const Database& database, const std::map<image_t, PosePrior>& priors,
+                                     const HierarchicalMapperOptions& options, const std::filesystem::path& jobs,
+                                     HierarchicalMapperReport* report, RigExtrinsic* rig = nullptr);
+
+}  // namespace uwsfm
