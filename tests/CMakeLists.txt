@@ -43,6 +43,11 @@ uwsfm_add_test(features_test
   SOURCES features/features_unit_test.cc features/features_stage_test.cc
   LIBS uwsfm_features uwsfm_sim uwsfm_geometry uwsfm_io uwsfm_core opencv_core opencv_imgproc opencv_imgcodecs)
 
+uwsfm_add_test(pgo_test
+  SOURCES pgo/pose_graph_test.cc
+  LIBS uwsfm_pgo uwsfm_core)
+
 uwsfm_add_test(mapper_test
-  SOURCES mapper/bundle_adjustment_test.cc mapper/incremental_mapper_test.cc
+  SOURCES mapper/bundle_adjustment_test.cc mapper/clustering_test.cc mapper/incremental_mapper_test.cc
+          mapper/hierarchical_mapper_test.cc
   LIBS uwsfm_mapper uwsfm_sim uwsfm_io uwsfm_core Ceres::ceres)
