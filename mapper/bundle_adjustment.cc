@@ -5,6 +5,7 @@
 #include <chrono>
 #include <memory>
 
+#include "core/logging.h"
 #include "core/thread_pool.h"
 #include "mapper/cost_functions.h"
 
@@ -219,6 +220,8 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   report.converged = summary.termination_type == ceres::CONVERGENCE;
   report.message = summary.BriefReport();
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  spdlog::debug("bundle adjustment: {} images, {} residuals, {} iterations, {:.3f} s", registered.size(),
+                report.residuals, report.iterations, report.seconds);
   return report;
 }
 

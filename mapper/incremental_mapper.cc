@@ -227,14 +227,18 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
   report->seconds["load"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - load_start).count();
   BundleAdjustmentOptions ba = options.bundle_adjustment;
   ba.threads = options.threads;
+  // The adjustments along the way need not converge as tightly as the final one.
+  BundleAdjustmentOptions growth_ba = ba;
+  growth_ba.function_tolerance = options.local_ba_function_tolerance;
   BundleAdjustmentOptions local_ba = ba;
   local_ba.max_iterations = options.local_ba_max_iterations;
+  local_ba.function_tolerance = options.local_ba_function_tolerance;
 
   if (!timed("initialize", [&] { return Initialize(&state, priors, options); })) {
     spdlog::warn("map: no initial pair with {} inliers and {} degrees of parallax", options.min_initial_inliers,
                  options.min_initial_angle_deg);
   } else {
-    timed("global_ba", [&] { return RunBundleAdjustment(ba, priors, &reconstruction, {}, nullptr, rig); });
+    timed("global_ba", [&] { return RunBundleAdjustment(growth_ba, priors, &reconstruction, {}, nullptr, rig); });
     timed("filter", [&] { return state.Filter({}); });
     std::map<image_t, int> trials;
     std::size_t last_global = reconstruction.NumRegisteredImages();
@@ -292,7 +296,7 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
       timed("local_ba", [&] { return RunBundleAdjustment(local_ba, priors, &reconstruction, {}, &local, rig); });
       timed("filter", [&] { return state.Filter(local); });
       if (reconstruction.NumRegisteredImages() >= (1.0 + options.global_ba_growth) * last_global) {
-        timed("global_ba", [&] { return RunBundleAdjustment(ba, priors, &reconstruction, {}, nullptr, rig); });
+        timed("global_ba", [&] { return RunBundleAdjustment(growth_ba, priors, &reconstruction, {}, nullptr, rig); });
         timed("filter", [&] { return state.Filter({}); });
         last_global = reconstruction.NumRegisteredImages();
       }

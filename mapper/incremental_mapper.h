@@ -20,8 +20,9 @@ struct IncrementalMapperOptions {
   int max_registration_trials = 3;        // an image that fails is tried again later, this often
   double min_triangulation_angle_deg = 1.5;
   double max_reprojection_error_px = 4.0;
-  int local_ba_images = 8;                // the new image and its most covisible neighbours
+  int local_ba_images = 6;                // the new image and its most covisible neighbours
   int local_ba_max_iterations = 25;       // a local BA starts near its optimum
+  double local_ba_function_tolerance = 1e-4;  // and the next refines it again (global BAs along the way too)
   double global_ba_growth = 0.1;          // global BA each time the model grew by this fraction
   BundleAdjustmentOptions bundle_adjustment;
   int threads = 0;
