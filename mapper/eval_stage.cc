@@ -26,14 +26,17 @@ nlohmann::json ToJson(const std::optional<TrajectoryError>& error) {
           {"alignment", error->similarity ? "similarity" : "rigid"}};
 }
 
-// What our mapper recorded of the model in WS/sparse: whether it is metric, and its SfM time.
-nlohmann::json ReadMapReport(const Workspace& workspace) {
-  std::ifstream file(workspace.Reports() / "map.json");
-  if (!file) return nlohmann::json::object();
+// What our mapper recorded of a model it wrote (a workspace's sparse/ folder, its report in the
+// workspace's reports/map.json): whether it is metric, and its SfM time.
+nlohmann::json ReadMapReport(const std::filesystem::path& model) {
+  const std::filesystem::path folder = std::filesystem::absolute(model).lexically_normal();
+  const std::filesystem::path path = folder.parent_path() / "reports" / "map.json";
+  std::ifstream file(path);
+  if (folder.filename() != "sparse" || !file) return nlohmann::json::object();
   try {
     return nlohmann::json::parse(file);
   } catch (const nlohmann::json::exception& error) {
-    throw InputError((workspace.Reports() / "map.json").string() + ": " + error.what());
+    throw InputError(path.string() + ": " + error.what());
   }
 }
 
@@ -59,17 +62,16 @@ EvalResult RunEval(const EvalOptions& options) {
 
   std::vector<std::filesystem::path> models = options.models;
   if (models.empty()) models.push_back(workspace.Sparse());
-  const nlohmann::json map_report = ReadMapReport(workspace);
   EvalResult result;
   nlohmann::json json = nlohmann::json::array();
   for (const std::filesystem::path& directory : models) {
     if (!std::filesystem::exists(directory)) throw InputError(directory.string() + ": no such model folder");
     Reconstruction model = ReadModel(directory);
-    const bool ours = std::filesystem::equivalent(directory, workspace.Sparse());
-    const bool metric = ours && map_report.value("metric", false);
+    const nlohmann::json map_report = ReadMapReport(directory);
+    const bool metric = map_report.value("metric", false);
     ModelEvaluation row = EvaluateModel(directory.lexically_normal().string(), &model, images.size(), navigation,
                                         truth ? &*truth : nullptr, metric);
-    if (ours && map_report.contains("seconds")) {
+    if (map_report.contains("seconds")) {
       double seconds = 0;
       for (const auto& [phase, value] : map_report["seconds"].items()) seconds += value.get<double>();
       row.sfm_minutes = seconds / 60.0;

@@ -12,7 +12,8 @@ namespace uwsfm {
 struct EvalOptions {
   Workspace workspace;
   // Models to evaluate side by side (any COLMAP model folder); empty: WS/sparse. A model is
-  // aligned rigidly where its map.json (WS/reports/) says it is metric, else by a similarity.
+  // aligned rigidly where our mapper wrote it metric (a workspace's sparse/ with that
+  // workspace's reports/map.json), else by a similarity.
   std::vector<std::filesystem::path> models;
   std::optional<std::filesystem::path> ground_truth;  // default: WS/gt_poses.csv where it exists
 };

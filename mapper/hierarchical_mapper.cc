@@ -160,7 +160,13 @@ Reconstruction RunHierarchicalMapper(const Database& database, const std::map<im
   };
   WeakAreas areas = assess(sub_models.size());
   report->weak_pairs_before = areas.weak_pairs;
-  for (int round = 0; round < options.weak_areas.rounds && !areas.areas.empty(); ++round) {
+  std::set<image_t> revisited;  // a weak image is revisited once: another try would find the same
+  for (int round = 0; round < options.weak_areas.rounds; ++round) {
+    for (std::vector<image_t>& area : areas.areas) {
+      std::erase_if(area, [&](image_t image_id) { return revisited.count(image_id) > 0; });
+      revisited.insert(area.begin(), area.end());
+    }
+    std::erase_if(areas.areas, [](const std::vector<image_t>& area) { return area.empty(); });
     const std::size_t first = sub_models.size();
     for (std::vector<image_t>& cluster : RevisitClusters(graph, areas, options.weak_areas)) {
       sub_models.push_back({std::move(cluster), nullptr});

@@ -67,6 +67,7 @@ class MapperState {
       }
       return std::tie(a.image_id1, a.image_id2) < std::tie(b.image_id1, b.image_id2);
     });
+    retriangulation_trials.assign(pairs.size(), 0);
   }
 
   double AngularThreshold(image_t image_id) const {
@@ -91,7 +92,13 @@ class MapperState {
         if (!other_image.registered || !bearings[other][other_idx].allFinite()) continue;
         const Point2D& other_point = other_image.points2D[other_idx];
         if (other_point.HasPoint3D()) {
-          // Continue that track if this observation agrees with it.
+          // Continue that track if this observation agrees with it; a second track it agrees
+          // with is the same point seen twice: merge them.
+          const point3D_t own = reconstruction.GetImage(image_id).points2D[idx].point3D_id;
+          if (continued) {
+            if (other_point.point3D_id != own) TryMerge(own, other_point.point3D_id);
+            continue;
+          }
           const Point3D& point = reconstruction.GetPoint3D(other_point.point3D_id);
           const bool seen = std::any_of(point.track.begin(), point.track.end(),
                                         [&](const TrackElement& e) { return e.image_id == image_id; });
@@ -99,10 +106,10 @@ class MapperState {
               AngularError(observations[0], point.xyz) < AngularThreshold(image_id)) {
             reconstruction.AddObservation(other_point.point3D_id, {image_id, idx});
             continued = true;
-            break;
           }
           continue;
         }
+        if (continued) continue;
         if (std::any_of(track.begin(), track.end(), [&](const TrackElement& e) { return e.image_id == other; })) continue;
         track.push_back({other, other_idx});
         observations.push_back(Observation(other, other_idx));
@@ -121,6 +128,57 @@ class MapperState {
     }
   }
 
+  // Merges two points whose tracks share no image, where the merged point fits every observation.
+  bool TryMerge(point3D_t a, point3D_t b) {
+    if (!reconstruction.HasPoint3D(a) || !reconstruction.HasPoint3D(b)) return false;
+    const Point3D& first = reconstruction.GetPoint3D(a);
+    const Point3D& second = reconstruction.GetPoint3D(b);
+    std::set<image_t> images;
+    for (const TrackElement& element : first.track) images.insert(element.image_id);
+    for (const TrackElement& element : second.track) {
+      if (images.count(element.image_id)) return false;
+    }
+    const double wa = static_cast<double>(first.track.size()), wb = static_cast<double>(second.track.size());
+    const Eigen::Vector3d xyz = (wa * first.xyz + wb * second.xyz) / (wa + wb);  // as MergePoints3D places it
+    for (const auto* track : {&first.track, &second.track}) {
+      for (const TrackElement& element : *track) {
+        const BearingObservation observation = Observation(element.image_id, element.point2D_idx);
+        if (!IsInFront(observation, xyz) || AngularError(observation, xyz) >= AngularThreshold(element.image_id)) {
+          return false;
+        }
+      }
+    }
+    reconstruction.MergePoints3D(a, b);
+    ++merged_tracks;
+    return true;
+  }
+
+  // Pairs of registered images that share fewer of their verified matches as 3D points than
+  // `min_ratio` get the matches of both images triangulated again (the poses have improved
+  // since), at most `max_trials` times each.
+  void Retriangulate(double min_ratio, int max_trials) {
+    std::set<image_t> images;
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      const VerifiedPair& pair = pairs[k];
+      if (!reconstruction.GetImage(pair.image_id1).registered || !reconstruction.GetImage(pair.image_id2).registered ||
+          retriangulation_trials[k] >= max_trials) {
+        continue;
+      }
+      const auto& points1 = reconstruction.GetImage(pair.image_id1).points2D;
+      const auto& points2 = reconstruction.GetImage(pair.image_id2).points2D;
+      std::size_t shared = 0;
+      for (const FeatureMatch& match : pair.geometry.inlier_matches) {
+        const Point2D& p1 = points1[match.point2D_idx1];
+        shared += p1.HasPoint3D() && p1.point3D_id == points2[match.point2D_idx2].point3D_id;
+      }
+      if (shared >= min_ratio * pair.geometry.inlier_matches.size()) continue;
+      ++retriangulation_trials[k];
+      images.insert(pair.image_id1);
+      images.insert(pair.image_id2);
+    }
+    for (const image_t image_id : images) Triangulate(image_id);
+  }
+
   std::size_t Filter(const std::set<image_t>& images) {
     return FilterObservations(options_.max_reprojection_error_px, options_.min_triangulation_angle_deg, images,
                               &reconstruction);
@@ -130,6 +188,8 @@ class MapperState {
   std::unordered_map<image_t, std::vector<Eigen::Vector3d>> bearings;
   std::unordered_map<image_t, std::vector<std::vector<std::pair<image_t, point2D_t>>>> correspondences;
   std::vector<VerifiedPair> pairs;
+  std::vector<int> retriangulation_trials;  // by index into pairs
+  std::size_t merged_tracks = 0;
 
  private:
   const IncrementalMapperOptions& options_;
@@ -149,19 +209,34 @@ bool Initialize(MapperState* state, const std::map<image_t, PosePrior>& priors, 
     if (!(baseline > 1e-6)) continue;
     Rigid3d cam2_from_cam1 = pair.geometry.cam2_from_cam1;
     cam2_from_cam1.translation = cam2_from_cam1.translation.normalized() * baseline;
-    const Rigid3d cam2_from_world = cam2_from_cam1 * cam1_from_world;
-    // Enough parallax?
-    std::vector<double> angles;
+    Rigid3d cam2_from_world = cam2_from_cam1 * cam1_from_world;
+    // Enough parallax? And the height of the first camera above the points about its nadir.
+    const double cos_cone = std::cos(options.bundle_adjustment.altitude_cone_deg * kDegToRad);
+    const Eigen::Vector3d centre1 = cam1_from_world.InverseTranslation();
+    std::vector<double> angles, heights;
     for (const FeatureMatch& match : pair.geometry.inlier_matches) {
       const Eigen::Vector3d& f1 = state->bearings[pair.image_id1][match.point2D_idx1];
       const Eigen::Vector3d& f2 = state->bearings[pair.image_id2][match.point2D_idx2];
       const auto xyz = TriangulatePoint({{cam1_from_world, f1}, {cam2_from_world, f2}});
       if (!xyz) continue;
-      angles.push_back(MaxTriangulationAngle({cam1_from_world.InverseTranslation(), cam2_from_world.InverseTranslation()}, *xyz));
+      angles.push_back(MaxTriangulationAngle({centre1, cam2_from_world.InverseTranslation()}, *xyz));
+      const Eigen::Vector3d ray = *xyz - centre1;
+      if (-ray.z() >= cos_cone * ray.norm()) heights.push_back(-ray.z());
     }
     if (angles.size() < 2) continue;
     std::nth_element(angles.begin(), angles.begin() + angles.size() / 2, angles.end());
     if (angles[angles.size() / 2] < options.min_initial_angle_deg * kDegToRad) continue;
+    // The altimeter knows the scale far better than two position fixes' difference does.
+    constexpr std::size_t kMinHeights = 10;
+    if (with_priors && prior1->second.altitude_m && options.bundle_adjustment.use_altitude_priors &&
+        heights.size() >= kMinHeights) {
+      std::nth_element(heights.begin(), heights.begin() + heights.size() / 2, heights.end());
+      const double height = heights[heights.size() / 2];
+      if (height > 0) {
+        cam2_from_cam1.translation *= *prior1->second.altitude_m / height;
+        cam2_from_world = cam2_from_cam1 * cam1_from_world;
+      }
+    }
     reconstruction.GetImage(pair.image_id1).cam_from_world = cam1_from_world;
     reconstruction.GetImage(pair.image_id2).cam_from_world = cam2_from_world;
     reconstruction.RegisterImage(pair.image_id1);
@@ -298,6 +373,9 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
       if (reconstruction.NumRegisteredImages() >= (1.0 + options.global_ba_growth) * last_global) {
         timed("global_ba", [&] { return RunBundleAdjustment(growth_ba, priors, &reconstruction, {}, nullptr, rig); });
         timed("filter", [&] { return state.Filter({}); });
+        timed("triangulate", [&] {
+          state.Retriangulate(options.retriangulation_min_ratio, options.max_retriangulation_trials);
+        });
         last_global = reconstruction.NumRegisteredImages();
       }
       for (auto& [id, count] : trials) count = 0;  // a grown model: failed images get new chances
@@ -313,6 +391,7 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
   reconstruction.UpdatePointErrors();
   report->registered = reconstruction.NumRegisteredImages();
   report->points = reconstruction.Points3D().size();
+  report->merged_tracks = state.merged_tracks;
   report->mean_track_length = reconstruction.MeanTrackLength();
   report->mean_reprojection_error_px = reconstruction.MeanReprojectionError();
   for (const auto& [id, image] : reconstruction.Images()) {

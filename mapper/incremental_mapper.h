@@ -20,6 +20,10 @@ struct IncrementalMapperOptions {
   int max_registration_trials = 3;        // an image that fails is tried again later, this often
   double min_triangulation_angle_deg = 1.5;
   double max_reprojection_error_px = 4.0;
+  // After each global BA, pairs sharing fewer than this fraction of their verified matches as
+  // 3D points are triangulated again, at most this many times each.
+  double retriangulation_min_ratio = 0.2;
+  int max_retriangulation_trials = 2;
   int local_ba_images = 6;                // the new image and its most covisible neighbours
   int local_ba_max_iterations = 25;       // a local BA starts near its optimum
   double local_ba_function_tolerance = 1e-4;  // and the next refines it again (global BAs along the way too)
@@ -31,6 +35,7 @@ struct IncrementalMapperOptions {
 struct IncrementalMapperReport {
   std::size_t num_images = 0, registered = 0, points = 0;
   double mean_track_length = 0, mean_reprojection_error_px = 0;
+  std::size_t merged_tracks = 0;          // points found to be one and merged
   std::vector<std::string> unregistered;  // named
   std::map<std::string, double> seconds;  // per phase (load, initialize, next_image, register, ...)
 };
@@ -39,7 +44,8 @@ double TotalSeconds(const IncrementalMapperReport& report);
 
 // Navigation-aided incremental SfM (the paper's INC-NAV and the engine of every cluster): the
 // model starts in the world frame and at metric scale (first camera at its prior, the second
-// from the two-view pose with the unit translation scaled by the prior baseline), images are
+// from the two-view pose with the unit translation scaled by the prior baseline, or by the
+// altimeter: the first camera's altitude over the points about its nadir), images are
 // registered by P3P RANSAC on bearings, points triangulated on bearings, and bundle adjustment
 // with the pose-prior term holds frame and scale. Without priors it builds a model up to a
 // similarity. `images` restricts it to a subset (a cluster job); empty: all. With `rig`, the

@@ -12,8 +12,8 @@ namespace uwsfm {
 struct WeakAreaOptions {
   double min_shared_fraction = 0.2;  // a pair is weak if its shared 3D points N_p < this * N_m ...
   int min_matches = 60;              // ... and its verified matches N_m exceed this (the paper's mu)
-  int revisit_cluster_images = 60;   // a weak area and its strongest neighbours, up to this many images
-  int rounds = 2;
+  int revisit_cluster_images = 30;   // a weak area and its strongest neighbours, up to this many images
+  int rounds = 2;                    // each weak image is revisited once, in the round that finds it
 };
 
 // The upgraded view graph: for every image pair, N_p = the 3D points it shares in any sub-model

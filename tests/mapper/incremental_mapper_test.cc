@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "geometry/alignment.h"
+#include "mapper/evaluation.h"
 #include "io/colmap_model.h"
 #include "io/database.h"
 #include "io/ground_truth.h"
@@ -32,24 +33,21 @@ Trajectories Collect(const Reconstruction& model, const std::filesystem::path& r
   return trajectories;
 }
 
-double PathLength(const std::vector<Eigen::Vector3d>& path) {
-  double length = 0;
-  for (std::size_t i = 1; i < path.size(); ++i) length += (path[i] - path[i - 1]).norm();
-  return length;
+// The navigation's own ATE against the truth over the model's images (rigid alignment).
+double NavigationAte(const Trajectories& t) {
+  const auto truth_from_nav = EstimateRigid3d(t.navigation, t.truth);
+  return AlignmentRmse(Sim3d(1.0, truth_from_nav->rotation, truth_from_nav->translation), t.navigation, t.truth);
 }
 
+// An `easy` survey of a few hundred images with the simulator's default navigation errors.
 class IncrementalMapperOnSurvey : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new testing::TempDir;
     sim::SimulationOptions options = sim::PresetOptions("easy");
     options.geometry_only = true;
-    options.approximate_images = 120;
+    options.approximate_images = 250;
     options.geometry.weak_image_fraction = 0;
-    // A survey this small (about 35 m across) learns its scale from a handful of USBL fixes:
-    // with 1 m fix noise that is only good to 2-3%. Tighter fixes let the test ask for 1%.
-    options.navigation.usbl_noise_m = 0.3;
-    options.navigation.usbl_interval_s = 20;
     sim::RunSimulation(options, dir_->path());
     PriorsOptions priors;
     priors.workspace.root = dir_->path();
@@ -66,26 +64,17 @@ TEST_F(IncrementalMapperOnSurvey, MetricModelBeatsTheNavigation) {
   const Reconstruction model = RunIncrementalMapper(database, database.ReadAllPosePriors(), {}, {}, &report);
   EXPECT_EQ(report.registered, report.num_images) << "unregistered: " << report.unregistered.size();
   EXPECT_LT(report.mean_reprojection_error_px, 0.8);  // pixel noise 0.5 px
-  const Trajectories t = Collect(model, dir_->path());
-  // Rigid alignment only: the model is metric.
-  const auto truth_from_model = EstimateRigid3d(t.model, t.truth);
-  ASSERT_TRUE(truth_from_model.has_value());
-  const double ate = AlignmentRmse(Sim3d(1.0, truth_from_model->rotation, truth_from_model->translation), t.model, t.truth);
-  const auto truth_from_nav = EstimateRigid3d(t.navigation, t.truth);
-  const double navigation_ate =
-      AlignmentRmse(Sim3d(1.0, truth_from_nav->rotation, truth_from_nav->translation), t.navigation, t.truth);
-  const double model_scale = EstimateSim3d(t.model, t.truth)->scale;
-  const double navigation_scale = EstimateSim3d(t.navigation, t.truth)->scale;
-  std::cout << "scale to the truth: model " << model_scale << ", navigation " << navigation_scale << "\n";
-  std::cout << "ATE against ground truth: model " << ate << " m, navigation " << navigation_ate << " m; "
-            << "path length model " << PathLength(t.model) << " m, truth " << PathLength(t.truth) << " m\n";
-  // The model removes the navigation's local errors and keeps its global frame and scale: on a
-  // survey this small the navigation's own scale is off by about 1.5% (a few USBL fixes), and
-  // the model follows it, as the priors are meant to make it. (The issue asks for a quarter of
-  // the navigation's ATE and 1% in scale against the truth; not reached here yet.)
-  EXPECT_LT(ate, 0.3 * navigation_ate);
-  EXPECT_NEAR(model_scale, navigation_scale, 0.01);
-  EXPECT_NEAR(PathLength(t.model), PathLength(t.truth), 0.03 * PathLength(t.truth));
+  const auto truth = ReadGroundTruthPoses((dir_->path() / "gt_poses.csv").string());
+  const auto error = EvaluateTrajectory(model, truth, /*metric=*/true, true);  // rigid: the model is metric
+  ASSERT_TRUE(error.has_value());
+  const double navigation_ate = NavigationAte(Collect(model, dir_->path()));
+  std::cout << "ATE against ground truth: model " << error->ate_m << " m, navigation " << navigation_ate
+            << " m; path length model/truth " << error->path_length_ratio << ", scale " << error->scale << "\n";
+  // The navigation's local errors are gone, and its scale error (percents: a DVL scale error
+  // and a few USBL fixes) with them: the altimeter holds the scale.
+  EXPECT_LT(error->ate_m, 0.25 * navigation_ate);
+  EXPECT_NEAR(error->path_length_ratio, 1.0, 0.01);
+  EXPECT_NEAR(error->scale, 1.0, 0.01);
 
   // Debian's COLMAP reads the model and counts what we count.
   const std::string colmap = testing::FindColmap();
@@ -115,6 +104,31 @@ TEST_F(IncrementalMapperOnSurvey, WithoutPriorsCorrectUpToASimilarity) {
   const double ate = AlignmentRmse(*truth_from_model, t.model, t.truth);
   std::cout << "ATE without priors after a similarity alignment: " << ate << " m\n";
   EXPECT_LT(ate, 0.02);
+}
+
+TEST_F(IncrementalMapperOnSurvey, LooseAndWrongPriorsStillGiveACorrectModel) {
+  const Database database((dir_->path() / "database.db").string());
+  // Priors claiming 5 m and 10 degrees of uncertainty, their attitude 3 degrees off and their
+  // positions a metre off, each in its own direction.
+  std::map<image_t, PosePrior> priors = database.ReadAllPosePriors();
+  for (auto& [id, prior] : priors) {
+    const Eigen::Vector3d axis = Eigen::Vector3d(std::sin(id), std::cos(2.0 * id), std::sin(3.0 * id)).normalized();
+    const Eigen::Vector3d centre = prior.CentreInWorld() + Eigen::Vector3d(std::cos(id), std::sin(id), 0);
+    prior.cam_from_world.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(3 * M_PI / 180, axis)) * prior.cam_from_world.rotation;
+    prior.cam_from_world.translation = -(prior.cam_from_world.rotation * centre);
+    prior.covariance = Matrix6d::Zero();
+    prior.covariance.diagonal() << Eigen::Vector3d::Constant(std::pow(10 * M_PI / 180, 2)), Eigen::Vector3d::Constant(25);
+  }
+  IncrementalMapperReport report;
+  const Reconstruction model = RunIncrementalMapper(database, priors, {}, {}, &report);
+  EXPECT_EQ(report.registered, report.num_images);
+  EXPECT_LT(report.mean_reprojection_error_px, 0.8);
+  const auto truth = ReadGroundTruthPoses((dir_->path() / "gt_poses.csv").string());
+  const auto error = EvaluateTrajectory(model, truth, /*metric=*/true, true);
+  ASSERT_TRUE(error.has_value());
+  std::cout << "with loose, wrong priors: ATE " << error->ate_m << " m, scale " << error->scale << "\n";
+  EXPECT_LT(error->ate_m, 0.1);
+  EXPECT_NEAR(error->scale, 1.0, 0.01);
 }
 
 }  // namespace
