@@ -6,7 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 preset=${1:-medium}; images=${2:-1000}; threads=${3:-0}
-uwsfm="$(pwd)/${UWSFM_BUILD_DIR:-build}/bin/uwsfm"
+uwsfm=${UWSFM_BIN:-"$(pwd)/${UWSFM_BUILD_DIR:-build}/bin/uwsfm"}
 work=${UWSFM_BENCHMARK_DIR:-$(mktemp -d)}
 echo "workspace: $work"
 seconds() { local start=$1; echo "$(date +%s.%N) - $start" | bc; }
