@@ -2,6 +2,7 @@
 
 #include <fstream>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
@@ -89,8 +90,21 @@ EvalResult RunEval(const EvalOptions& options) {
     result.rows.push_back(std::move(row));
   }
   result.table = EvaluationTable(result.rows);
+  // The ablation our hierarchical mapper kept (map --ablation), for the workspace's model.
+  nlohmann::json ablation = nullptr;
+  const nlohmann::json ours = ReadMapReport(workspace.Sparse());
+  if (ours.contains("hierarchical") && !ours["hierarchical"].value("ablation", nlohmann::json::array()).empty()) {
+    std::string table = "\n| ablation (before the global BA) | N_c | points | L | RE (px) |\n|---|---:|---:|---:|---:|\n";
+    for (const auto& row : ours["hierarchical"]["ablation"]) {
+      table += fmt::format("| {} | {} | {} | {:.2f} | {:.3f} |\n", row["method"].get<std::string>(),
+                           row["registered"].get<std::size_t>(), row["points"].get<std::size_t>(),
+                           row["mean_track_length"].get<double>(), row["mean_reprojection_error_px"].get<double>());
+    }
+    result.table += table;
+    ablation = ours["hierarchical"]["ablation"];
+  }
   std::filesystem::create_directories(workspace.Reports());
-  WriteFileAtomically(workspace.Reports() / "eval.json", nlohmann::json{{"models", json}}.dump(2) + "\n");
+  WriteFileAtomically(workspace.Reports() / "eval.json", nlohmann::json{{"models", json}, {"ablation", ablation}}.dump(2) + "\n");
   return result;
 }
 

@@ -103,6 +103,44 @@ std::map<image_t, int> ConstraintsPerImage(const std::vector<RelativePoseEdge>& 
   return counts;
 }
 
+AblationRow Summarize(const std::string& method, Reconstruction* model) {
+  model->UpdatePointErrors();
+  return {method, model->NumRegisteredImages(), model->Points3D().size(), model->MeanTrackLength(),
+          model->MeanReprojectionError()};
+}
+
+// DT, PGO and PGO-inlier (HierarchicalMapperOptions::ablation).
+std::vector<AblationRow> Ablation(const Database& database, const ViewGraph& graph,
+                                  const std::vector<const Reconstruction*>& models,
+                                  const std::map<image_t, PosePrior>& priors,
+                                  const std::map<image_t, Rigid3d>& pose_graph_poses, const MergeOptions& options) {
+  std::map<image_t, Rigid3d> prior_poses;
+  for (const auto& [image_id, pose] : pose_graph_poses) {
+    if (const auto prior = priors.find(image_id); prior != priors.end()) prior_poses[image_id] = prior->second.cam_from_world;
+  }
+  Reconstruction posed = PosedImages(models, pose_graph_poses);
+  TrackBuilder matches;
+  for (const auto& [pair_id, pair] : graph.Pairs()) {
+    if (!posed.HasImage(pair.image_id1) || !posed.HasImage(pair.image_id2)) continue;
+    const auto geometry = database.ReadTwoViewGeometry(pair.image_id1, pair.image_id2);
+    if (!geometry) continue;
+    for (const FeatureMatch& match : geometry->inlier_matches) {
+      matches.Link({pair.image_id1, match.point2D_idx1}, {pair.image_id2, match.point2D_idx2});
+    }
+  }
+  const std::vector<std::vector<TrackElement>> all_tracks = matches.Tracks();
+  std::vector<AblationRow> rows;
+  Reconstruction direct = PosedImages(models, prior_poses);
+  TriangulateTracks(all_tracks, options, &direct);
+  rows.push_back(Summarize("DT", &direct));
+  TriangulateTracks(all_tracks, options, &posed);
+  rows.push_back(Summarize("PGO", &posed));
+  Reconstruction inlier = PosedImages(models, pose_graph_poses);
+  TriangulateTracks(SubModelTracks(models), options, &inlier);
+  rows.push_back(Summarize("PGO-inlier", &inlier));
+  return rows;
+}
+
 }  // namespace
 
 Reconstruction RunHierarchicalMapper(const Database& database, const std::map<image_t, PosePrior>& priors,
@@ -201,6 +239,14 @@ Reconstruction RunHierarchicalMapper(const Database& database, const std::map<im
   spdlog::info("map: pose graph of {} vertices, {} relative edges, {} smooth-motion terms: {}",
                report->pose_graph.vertices, report->pose_graph.relative_edges, report->pose_graph.smooth_motion_terms,
                report->pose_graph.message);
+
+  if (options.ablation) {
+    MergeOptions loose = options.merge;
+    loose.max_reprojection_error_px = options.ablation_max_error_px;
+    report->ablation = timed("ablation", [&] {
+      return Ablation(database, graph, Models(sub_models), priors, pose_graph.cams_from_world, loose);
+    });
+  }
 
   // Merge, re-triangulate, and the one global bundle adjustment.
   Reconstruction merged = timed("merge", [&] { return MergeSubModels(Models(sub_models), pose_graph.cams_from_world, options.merge); });

@@ -22,7 +22,18 @@ struct HierarchicalMapperOptions {
   int few_constraints = 3;          // images with fewer relative edges are counted as weakly constrained
   MergeOptions merge;
   BundleAdjustmentOptions global_ba;
+  // The paper's ablation before the global BA: direct triangulation of all verified matches at
+  // the prior poses (DT), at the pose-graph poses (PGO), and of the sub-models' inlier tracks
+  // at the pose-graph poses (PGO-inlier); observations beyond ablation_max_error_px dropped.
+  bool ablation = false;
+  double ablation_max_error_px = 20.0;
   int threads = 0;                  // clusters in parallel; the global steps use them all
+};
+
+struct AblationRow {
+  std::string method;  // DT, PGO, PGO-inlier
+  std::size_t registered = 0, points = 0;
+  double mean_track_length = 0, mean_reprojection_error_px = 0;
 };
 
 // What the survey looked like after each pass of local SfM (0: the clusters, then each revisit).
@@ -47,6 +58,7 @@ struct HierarchicalMapperReport {
   PoseGraphReport pose_graph;
   std::map<image_t, int> constraints;  // relative pose-graph edges per image
   std::vector<InterpolatedPose> interpolated;
+  std::vector<AblationRow> ablation;  // with options.ablation
   std::map<std::string, double> seconds;
 };
 

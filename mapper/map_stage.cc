@@ -46,7 +46,16 @@ nlohmann::json HierarchicalJson(const HierarchicalMapperReport& report) {
   nlohmann::json constraints = nlohmann::json::object();
   for (const auto& [count, images] : histogram) constraints[std::to_string(count)] = images;
   constraints["0"] = report.num_images - report.constraints.size();
+  nlohmann::json ablation = nlohmann::json::array();
+  for (const AblationRow& row : report.ablation) {
+    ablation.push_back({{"method", row.method},
+                        {"registered", row.registered},
+                        {"points", row.points},
+                        {"mean_track_length", row.mean_track_length},
+                        {"mean_reprojection_error_px", row.mean_reprojection_error_px}});
+  }
   return {{"clusters", report.clusters.size()},
+          {"ablation", ablation},
           {"failed_clusters", report.failed_clusters},
           {"rounds", rounds},
           {"pose_graph",

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <unordered_map>
 
 #include "geometry/triangulation.h"
 
@@ -10,30 +9,6 @@ namespace uwsfm {
 namespace {
 
 std::uint64_t ObservationKey(image_t image_id, point2D_t idx) { return (std::uint64_t{image_id} << 32) | idx; }
-
-class UnionFind {
- public:
-  std::uint64_t Find(std::uint64_t x) {
-    std::uint64_t root = x;
-    for (auto it = parent_.find(root); it != parent_.end() && it->second != root; it = parent_.find(root)) {
-      root = it->second;
-    }
-    while (x != root) {  // path compression
-      const std::uint64_t next = parent_[x];
-      parent_[x] = root;
-      x = next;
-    }
-    return root;
-  }
-  void Union(std::uint64_t a, std::uint64_t b) {
-    a = Find(a);
-    b = Find(b);
-    if (a != b) parent_[std::max(a, b)] = std::min(a, b);  // the smaller key as root: deterministic
-  }
-
- private:
-  std::unordered_map<std::uint64_t, std::uint64_t> parent_;
-};
 
 }  // namespace
 
@@ -61,84 +36,121 @@ std::vector<RelativePoseEdge> RelativeEdges(const std::vector<const Reconstructi
   return edges;
 }
 
-Reconstruction MergeSubModels(const std::vector<const Reconstruction*>& sub_models,
-                              const std::map<image_t, Rigid3d>& poses, const MergeOptions& options) {
-  Reconstruction merged;
-  UnionFind tracks;
-  for (const Reconstruction* model : sub_models) {
-    for (const auto& [camera_id, camera] : model->Cameras()) {
-      if (!merged.HasCamera(camera_id)) merged.AddCamera(camera);
-    }
-    for (const image_t image_id : model->RegisteredImageIds()) {
-      if (merged.HasImage(image_id) || !poses.count(image_id)) continue;
-      Image image = model->GetImage(image_id);
-      for (Point2D& point2D : image.points2D) point2D.point3D_id = kInvalidPoint3DId;
-      image.registered = false;
-      image.cam_from_world = poses.at(image_id);
-      merged.AddImage(std::move(image));
-      merged.RegisterImage(image_id);
-    }
-    for (const auto& [point_id, point] : model->Points3D()) {
-      for (std::size_t k = 1; k < point.track.size(); ++k) {
-        tracks.Union(ObservationKey(point.track[0].image_id, point.track[0].point2D_idx),
-                     ObservationKey(point.track[k].image_id, point.track[k].point2D_idx));
-      }
-    }
+void TrackBuilder::Link(const TrackElement& a, const TrackElement& b) {
+  const std::uint64_t root_a = Find(ObservationKey(a.image_id, a.point2D_idx));
+  const std::uint64_t root_b = Find(ObservationKey(b.image_id, b.point2D_idx));
+  // The smaller key as root: deterministic.
+  if (root_a != root_b) parent_[std::max(root_a, root_b)] = std::min(root_a, root_b);
+}
+
+std::uint64_t TrackBuilder::Find(std::uint64_t key) {
+  parent_.try_emplace(key, key);  // every observation seen is listed, roots too
+  std::uint64_t root = key;
+  for (auto it = parent_.find(root); it != parent_.end() && it->second != root; it = parent_.find(root)) root = it->second;
+  while (key != root) {  // path compression
+    const std::uint64_t next = parent_[key];
+    parent_[key] = root;
+    key = next;
   }
-  // Gather each merged track once (ordered by its root: deterministic), one keypoint per image.
-  std::map<std::uint64_t, std::vector<TrackElement>> merged_tracks;
-  for (const Reconstruction* model : sub_models) {
-    for (const auto& [point_id, point] : model->Points3D()) {
-      for (const TrackElement& element : point.track) {
-        if (!merged.HasImage(element.image_id)) continue;
-        merged_tracks[tracks.Find(ObservationKey(element.image_id, element.point2D_idx))].push_back(element);
-      }
-    }
+  return root;
+}
+
+std::vector<std::vector<TrackElement>> TrackBuilder::Tracks() {
+  std::map<std::uint64_t, std::vector<TrackElement>> groups;
+  std::vector<std::uint64_t> keys;
+  for (const auto& [key, parent] : parent_) keys.push_back(key);
+  for (const std::uint64_t key : keys) {
+    groups[Find(key)].push_back({static_cast<image_t>(key >> 32), static_cast<point2D_t>(key & 0xffffffffu)});
   }
-  for (auto& [root, track] : merged_tracks) {
+  std::vector<std::vector<TrackElement>> tracks;
+  for (auto& [root, track] : groups) {
     std::sort(track.begin(), track.end(), [](const TrackElement& a, const TrackElement& b) {
       return std::tie(a.image_id, a.point2D_idx) < std::tie(b.image_id, b.point2D_idx);
     });
-    track.erase(std::unique(track.begin(), track.end()), track.end());
-    // An image seen at two keypoints in one track: keep neither (which is right is unknown).
     std::vector<TrackElement> unique;
     for (std::size_t k = 0; k < track.size(); ++k) {
       const bool repeated = (k > 0 && track[k - 1].image_id == track[k].image_id) ||
                             (k + 1 < track.size() && track[k + 1].image_id == track[k].image_id);
       if (!repeated) unique.push_back(track[k]);
     }
+    if (unique.size() >= 2) tracks.push_back(std::move(unique));
+  }
+  return tracks;
+}
+
+std::vector<std::vector<TrackElement>> SubModelTracks(const std::vector<const Reconstruction*>& sub_models) {
+  TrackBuilder builder;
+  for (const Reconstruction* model : sub_models) {
+    for (const auto& [point_id, point] : model->Points3D()) {
+      for (std::size_t k = 1; k < point.track.size(); ++k) builder.Link(point.track[0], point.track[k]);
+    }
+  }
+  return builder.Tracks();
+}
+
+Reconstruction PosedImages(const std::vector<const Reconstruction*>& sub_models, const std::map<image_t, Rigid3d>& poses) {
+  Reconstruction posed;
+  for (const Reconstruction* model : sub_models) {
+    for (const auto& [camera_id, camera] : model->Cameras()) {
+      if (!posed.HasCamera(camera_id)) posed.AddCamera(camera);
+    }
+    for (const image_t image_id : model->RegisteredImageIds()) {
+      if (posed.HasImage(image_id) || !poses.count(image_id)) continue;
+      Image image = model->GetImage(image_id);
+      for (Point2D& point2D : image.points2D) point2D.point3D_id = kInvalidPoint3DId;
+      image.registered = false;
+      image.cam_from_world = poses.at(image_id);
+      posed.AddImage(std::move(image));
+      posed.RegisterImage(image_id);
+    }
+  }
+  return posed;
+}
+
+void TriangulateTracks(const std::vector<std::vector<TrackElement>>& tracks, const MergeOptions& options,
+                       Reconstruction* model) {
+  for (const std::vector<TrackElement>& all : tracks) {
+    std::vector<TrackElement> track;
+    for (const TrackElement& element : all) {
+      if (model->HasImage(element.image_id) && model->GetImage(element.image_id).registered) track.push_back(element);
+    }
     // Triangulate, drop what does not fit, and once more without it.
-    for (int pass = 0; pass < 2 && unique.size() >= 2; ++pass) {
+    for (int pass = 0; pass < 2 && track.size() >= 2; ++pass) {
       std::vector<BearingObservation> observations;
-      for (const TrackElement& element : unique) {
-        const Image& image = merged.GetImage(element.image_id);
-        const auto bearing = merged.GetCamera(image.camera_id).CamFromImg(image.points2D[element.point2D_idx].xy);
+      for (const TrackElement& element : track) {
+        const Image& image = model->GetImage(element.image_id);
+        const auto bearing = model->GetCamera(image.camera_id).CamFromImg(image.points2D[element.point2D_idx].xy);
         observations.push_back({image.cam_from_world, bearing.value_or(Eigen::Vector3d::Constant(NAN))});
       }
       const auto xyz = TriangulatePoint(observations);
       if (!xyz || !xyz->allFinite()) break;
       std::vector<TrackElement> fitting;
       std::vector<Eigen::Vector3d> centres;
-      for (std::size_t k = 0; k < unique.size(); ++k) {
-        const Image& image = merged.GetImage(unique[k].image_id);
-        const Camera& camera = merged.GetCamera(image.camera_id);
-        const auto pixel = camera.ImgFromCam(image.cam_from_world * *xyz);
+      for (std::size_t k = 0; k < track.size(); ++k) {
+        const Image& image = model->GetImage(track[k].image_id);
+        const auto pixel = model->GetCamera(image.camera_id).ImgFromCam(image.cam_from_world * *xyz);
         if (!observations[k].bearing.allFinite() || !IsInFront(observations[k], *xyz) || !pixel ||
-            (*pixel - image.points2D[unique[k].point2D_idx].xy).norm() > options.max_reprojection_error_px) {
+            (*pixel - image.points2D[track[k].point2D_idx].xy).norm() > options.max_reprojection_error_px) {
           continue;
         }
-        fitting.push_back(unique[k]);
+        fitting.push_back(track[k]);
         centres.push_back(image.CentreInWorld());
       }
-      if (fitting.size() == unique.size()) {
+      if (fitting.size() == track.size()) {
         if (MaxTriangulationAngle(centres, *xyz) >= options.min_triangulation_angle_deg * M_PI / 180.0) {
-          merged.AddPoint3D(*xyz, unique);
+          model->AddPoint3D(*xyz, track);
         }
         break;
       }
-      unique = std::move(fitting);
+      track = std::move(fitting);
     }
   }
+}
+
+Reconstruction MergeSubModels(const std::vector<const Reconstruction*>& sub_models,
+                              const std::map<image_t, Rigid3d>& poses, const MergeOptions& options) {
+  Reconstruction merged = PosedImages(sub_models, poses);
+  TriangulateTracks(SubModelTracks(sub_models), options, &merged);
   return merged;
 }
 

@@ -1,7 +1,9 @@
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <set>
+#include <unordered_map>
 #include <vector>
 
 #include "core/reconstruction.h"
@@ -14,16 +16,40 @@ namespace uwsfm {
 std::vector<RelativePoseEdge> RelativeEdges(const std::vector<const Reconstruction*>& sub_models,
                                             int min_shared_points);
 
+// Feature tracks as the connected components of linked observations (union-find on image and
+// keypoint): from sub-models' tracks, or from verified matches.
+class TrackBuilder {
+ public:
+  void Link(const TrackElement& a, const TrackElement& b);
+  // Each track once, sorted, ordered by its smallest observation (deterministic); an image seen
+  // at two keypoints of one track keeps neither (which of them is right is unknown).
+  std::vector<std::vector<TrackElement>> Tracks();
+
+ private:
+  std::uint64_t Find(std::uint64_t key);
+  std::unordered_map<std::uint64_t, std::uint64_t> parent_;
+};
+
+// The tracks of all sub-models, merged through their shared observations.
+std::vector<std::vector<TrackElement>> SubModelTracks(const std::vector<const Reconstruction*>& sub_models);
+
 struct MergeOptions {
   double max_reprojection_error_px = 4.0;
   double min_triangulation_angle_deg = 1.5;
 };
 
-// One model from the sub-models: each image registered in any of them, at `poses` (the pose
-// graph's), and the sub-models' tracks merged through their feature observations (union-find on
-// image and keypoint), re-triangulated with those poses on bearings. Observations that do not
-// fit (behind the camera, reprojecting worse than the threshold) leave their track, which is
-// triangulated again without them.
+// A model of the images registered in any sub-model (cameras and keypoints from there) posed at
+// `poses`, without points.
+Reconstruction PosedImages(const std::vector<const Reconstruction*>& sub_models, const std::map<image_t, Rigid3d>& poses);
+
+// Triangulates each track on bearings into `model`, whose images hold the poses: observations
+// that do not fit (behind the camera, reprojecting worse than the threshold) leave their track,
+// which is triangulated again without them; points with too little parallax are dropped.
+void TriangulateTracks(const std::vector<std::vector<TrackElement>>& tracks, const MergeOptions& options,
+                       Reconstruction* model);
+
+// One model from the sub-models: their images at `poses` (the pose graph's) and their tracks
+// merged and re-triangulated there.
 Reconstruction MergeSubModels(const std::vector<const Reconstruction*>& sub_models,
                               const std::map<image_t, Rigid3d>& poses, const MergeOptions& options);
 

@@ -28,6 +28,8 @@ CommandRunner AddMapCommand(CLI::App& app, const GlobalOptions& global) {
   app.add_option("--weak-min-matches", hierarchical.weak_areas.min_matches,
                  "verified matches above which a pair sharing few 3D points is weak (mu)")
       ->capture_default_str();
+  app.add_flag("--ablation", hierarchical.ablation,
+               "also triangulate DT, PGO and PGO-inlier before the global BA (the paper's ablation, in map.json and eval)");
   app.add_flag("!--no-priors", options->use_priors, "ignore the navigation: a model up to a similarity");
   app.add_flag("--refine-rig", mapper.bundle_adjustment.refine_body_from_camera,
                "refine the camera's mounting (rig.yaml) in global bundle adjustment; written to map.json");

@@ -39,6 +39,7 @@ TEST_F(HierarchicalMapperOnSurvey, RegistersAsManyAsIncrementalAsAccuratelyAndPo
   Reconstruction incremental = RunIncrementalMapper(database, priors, {}, IncrementalMapperOptions{}, &incremental_report);
   HierarchicalMapperOptions options;
   options.clustering.max_cluster_images = 50;
+  options.ablation = true;
   HierarchicalMapperReport report;
   Reconstruction hierarchical = RunHierarchicalMapper(database, priors, options, dir_->path() / "clusters", &report);
 
@@ -66,6 +67,15 @@ TEST_F(HierarchicalMapperOnSurvey, RegistersAsManyAsIncrementalAsAccuratelyAndPo
               after.unregistered);
   EXPECT_LT(after.weak_pairs, before.weak_pairs);
   EXPECT_LE(after.few_constraints, before.few_constraints);
+
+  // The paper's ablation: triangulating at the prior poses is far worse than at the pose graph's.
+  ASSERT_EQ(report.ablation.size(), 3u);
+  for (const AblationRow& row : report.ablation) {
+    std::printf("%s: %zu points, track length %.2f, reprojection error %.3f px\n", row.method.c_str(), row.points,
+                row.mean_track_length, row.mean_reprojection_error_px);
+  }
+  EXPECT_GT(report.ablation[0].mean_reprojection_error_px, 2 * report.ablation[2].mean_reprojection_error_px);
+  EXPECT_LT(report.ablation[2].mean_reprojection_error_px, 1.0);
 
   // Every cluster is a job folder: image list in, sub-model out.
   EXPECT_TRUE(std::filesystem::exists(dir_->path() / "clusters" / "0000" / "images.txt"));
