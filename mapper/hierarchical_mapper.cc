@@ -253,10 +253,16 @@ Reconstruction RunHierarchicalMapper(const Database& database, const std::map<im
   BundleAdjustmentOptions ba = options.global_ba;
   ba.threads = options.threads;
   timed("global_ba", [&] {
-    RunBundleAdjustment(ba, priors, &merged, {}, nullptr, rig);
-    FilterObservations(options.merge.max_reprojection_error_px, options.merge.min_triangulation_angle_deg, {}, &merged);
-    const BundleAdjustmentReport final_ba = RunBundleAdjustment(ba, priors, &merged, {}, nullptr, rig);
-    spdlog::info("map: global bundle adjustment: {}", final_ba.message);
+    const BundleAdjustmentReport first = RunBundleAdjustment(ba, priors, &merged, {}, nullptr, rig);
+    spdlog::info("map: global bundle adjustment: {}", first.message);
+    const std::size_t observations = merged.NumObservations();
+    const std::size_t removed = FilterObservations(options.merge.max_reprojection_error_px,
+                                                   options.merge.min_triangulation_angle_deg, {}, &merged);
+    // Once more only where the filter changed the problem noticeably.
+    if (removed > 0.01 * observations) {
+      spdlog::info("map: global bundle adjustment after filtering: {}",
+                   RunBundleAdjustment(ba, priors, &merged, {}, nullptr, rig).message);
+    }
   });
   for (const image_t image_id : merged.RegisteredImageIds()) {
     if (merged.GetImage(image_id).NumPoints3D() == 0) merged.DeregisterImage(image_id);

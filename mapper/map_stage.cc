@@ -94,6 +94,7 @@ MapSummary RunMap(const MapOptions& options) {
   summary.mode = options.mode;
   nlohmann::json json;
   Reconstruction reconstruction;
+  std::vector<InterpolatedPose> interpolated;
   std::map<std::string, double> seconds;
   if (options.mode == "incremental") {
     IncrementalMapperOptions mapper = options.incremental;
@@ -113,10 +114,13 @@ MapSummary RunMap(const MapOptions& options) {
     for (const InterpolatedPose& pose : report.interpolated) summary.unregistered.push_back(pose.name);
     seconds = report.seconds;
     json["hierarchical"] = HierarchicalJson(report);
-    WriteFileAtomically(workspace.Sparse() / "interpolated.csv", InterpolatedCsv(report.interpolated));
+    interpolated = report.interpolated;
   }
   WriteModelText(workspace.Sparse(), reconstruction);
   WriteModelBinary(workspace.Sparse(), reconstruction);
+  if (options.mode == "hierarchical") {
+    WriteFileAtomically(workspace.Sparse() / "interpolated.csv", InterpolatedCsv(interpolated));
+  }
   summary.num_images = database.NumImages();
   summary.registered = reconstruction.NumRegisteredImages();
   summary.points = reconstruction.Points3D().size();

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <numeric>
+#include <set>
 
 namespace uwsfm {
 
@@ -64,14 +65,42 @@ WeakAreas FindWeakAreas(const ViewGraph& graph, const std::map<pair_t, int>& sha
   return areas;
 }
 
+namespace {
+
+// The images of an area breadth-first from its first, the strongest links first: consecutive
+// pieces of this order are compact patches holding both images of their weak pairs.
+std::vector<image_t> BreadthFirst(const ViewGraph& graph, const std::vector<image_t>& area) {
+  const std::set<image_t> inside(area.begin(), area.end());
+  std::set<image_t> seen;
+  std::vector<image_t> order;
+  for (const image_t start : area) {
+    if (!seen.insert(start).second) continue;
+    order.push_back(start);
+    for (std::size_t k = order.size() - 1; k < order.size(); ++k) {
+      std::vector<std::pair<int, image_t>> ranked;
+      for (const image_t other : graph.Neighbours(order[k])) {
+        if (inside.count(other) && !seen.count(other)) ranked.push_back({-graph.FindPair(order[k], other)->num_inliers, other});
+      }
+      std::sort(ranked.begin(), ranked.end());
+      for (const auto& [weight, other] : ranked) {
+        if (seen.insert(other).second) order.push_back(other);
+      }
+    }
+  }
+  return order;
+}
+
+}  // namespace
+
 std::vector<std::vector<image_t>> RevisitClusters(const ViewGraph& graph, const WeakAreas& areas,
                                                   const WeakAreaOptions& options) {
   const std::size_t limit = static_cast<std::size_t>(options.revisit_cluster_images);
   std::vector<std::vector<image_t>> clusters;
-  for (const std::vector<image_t>& area : areas.areas) {
-    // A large area is revisited in pieces of half the limit each, leaving room for context.
-    for (std::size_t begin = 0; begin < area.size(); begin += std::max<std::size_t>(1, limit / 2)) {
-      const std::size_t end = std::min(area.size(), begin + std::max<std::size_t>(1, limit / 2));
+  for (const std::vector<image_t>& unordered : areas.areas) {
+    const std::vector<image_t> area = BreadthFirst(graph, unordered);
+    // A large area is revisited in pieces of the limit (its images are each other's context).
+    for (std::size_t begin = 0; begin < area.size(); begin += std::max<std::size_t>(1, limit)) {
+      const std::size_t end = std::min(area.size(), begin + std::max<std::size_t>(1, limit));
       std::vector<image_t> members(area.begin() + begin, area.begin() + end);
       std::set<image_t> inside(members.begin(), members.end());
       // Breadth-first around the area, the strongest links first.

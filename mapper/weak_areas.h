@@ -31,8 +31,8 @@ WeakAreas FindWeakAreas(const ViewGraph& graph, const std::map<pair_t, int>& sha
                         const std::set<image_t>& registered, const std::vector<image_t>& images,
                         const WeakAreaOptions& options);
 
-// A small cluster centred on each weak area: the area and, breadth-first by the strongest
-// edges, its surrounding images, up to options.revisit_cluster_images.
+// A small cluster centred on each weak area: the area (a large one in pieces) and, breadth-first
+// by the strongest edges, its surrounding images, up to options.revisit_cluster_images.
 std::vector<std::vector<image_t>> RevisitClusters(const ViewGraph& graph, const WeakAreas& areas,
                                                   const WeakAreaOptions& options);
 
