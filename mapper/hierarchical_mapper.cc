@@ -1,7 +1,6 @@
 #include "mapper/hierarchical_mapper.h"
 
 #include <algorithm>
-#include <chrono>
 #include <fstream>
 #include <memory>
 #include <set>
@@ -10,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/logging.h"
+#include "core/phase_timer.h"
 #include "core/natural_order.h"
 #include "core/thread_pool.h"
 #include "io/atomic_file.h"
@@ -146,15 +146,7 @@ std::vector<AblationRow> Ablation(const Database& database, const ViewGraph& gra
 Reconstruction RunHierarchicalMapper(const Database& database, const std::map<image_t, PosePrior>& priors,
                                      const HierarchicalMapperOptions& options, const std::filesystem::path& jobs,
                                      HierarchicalMapperReport* report, RigExtrinsic* rig) {
-  const auto timed = [&](const char* phase, auto&& f) {
-    const auto start = std::chrono::steady_clock::now();
-    struct Stop {
-      double& total;
-      std::chrono::steady_clock::time_point start;
-      ~Stop() { total += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); }
-    } stop{report->seconds[phase], start};
-    return f();
-  };
+  const auto timed = [&](const char* phase, auto&& f) { return Timed(report->seconds, phase, f); };
   std::vector<DatabaseImage> images = database.ReadAllImages();
   std::sort(images.begin(), images.end(), [](const DatabaseImage& a, const DatabaseImage& b) {
     return NaturalLess(a.name, b.name);

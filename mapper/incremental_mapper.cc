@@ -1,13 +1,13 @@
 #include "mapper/incremental_mapper.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <numeric>
 #include <set>
 #include <unordered_map>
 
 #include "core/logging.h"
+#include "core/phase_timer.h"
 #include "core/progress.h"
 #include "geometry/alignment.h"
 #include "geometry/triangulation.h"
@@ -280,26 +280,15 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
                                     IncrementalMapperReport* report, RigExtrinsic* rig) {
   IncrementalMapperReport local_report;
   if (!report) report = &local_report;
-  // Adds the wall time of f() to its phase in the report.
-  const auto timed = [&](const char* phase, auto&& f) {
-    const auto start = std::chrono::steady_clock::now();
-    struct Stop {
-      double& total;
-      std::chrono::steady_clock::time_point start;
-      ~Stop() { total += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); }
-    } stop{report->seconds[phase], start};
-    return f();
-  };
+  const auto timed = [&](const char* phase, auto&& f) { return Timed(report->seconds, phase, f); };
 
-  const auto load_start = std::chrono::steady_clock::now();
-  MapperState state(database, images, options);
+  MapperState state = timed("load", [&] { return MapperState(database, images, options); });
   Reconstruction& reconstruction = state.reconstruction;
   std::map<image_t, PosePrior> priors;
   for (const auto& [id, prior] : all_priors) {
     if (reconstruction.HasImage(id)) priors.emplace(id, prior);
   }
   report->num_images = reconstruction.Images().size();
-  report->seconds["load"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - load_start).count();
   BundleAdjustmentOptions ba = options.bundle_adjustment;
   ba.threads = options.threads;
   // The adjustments along the way need not converge as tightly as the final one.

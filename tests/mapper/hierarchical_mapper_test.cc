@@ -82,13 +82,15 @@ TEST_F(HierarchicalMapperOnSurvey, RegistersAsManyAsIncrementalAsAccuratelyAndPo
   EXPECT_TRUE(std::filesystem::exists(dir_->path() / "clusters" / "0000" / "sparse" / "images.txt"));
 }
 
+// Bit for bit on one thread. (On more, Ceres' multi-threaded Schur elimination adds the cameras'
+// blocks in the order its threads finish: poses then agree to about 1e-9 m, not to the bit.)
 TEST_F(HierarchicalMapperOnSurvey, SameResultRunToRun) {
   const Database database((dir_->path() / "database.db").string());
   const auto priors = database.ReadAllPosePriors();
   HierarchicalMapperOptions options;
   options.clustering.max_cluster_images = 50;
   options.weak_areas.rounds = 1;
-  options.threads = 2;
+  options.threads = 1;
   HierarchicalMapperReport first_report, second_report;
   const Reconstruction first = RunHierarchicalMapper(database, priors, options, {}, &first_report);
   const Reconstruction second = RunHierarchicalMapper(database, priors, options, {}, &second_report);

@@ -166,5 +166,39 @@ TEST(CliFeatures, NormalizeExtractMatchOnASimulatedSurvey) {
   EXPECT_EQ(bad.output, "uwsfm: error: unknown pairing mode 'nearby' (spatial, sequential, exhaustive, file)\n");
 }
 
+TEST(CliMap, HierarchicalThenIncrementalThenEvalOfBoth) {
+  testing::TempDir dir;
+  const std::string ws = dir.path().string();
+  ASSERT_EQ(testing::RunCommand(kUwsfm + " simulate --geometry-only --images 80 --out " + ws).exit_code, 0);
+  ASSERT_EQ(testing::RunCommand(kUwsfm + " priors --workspace " + ws).exit_code, 0);
+  const auto hierarchical = testing::RunCommand(kUwsfm + " map --workspace " + ws + " --cluster-size 30 --ablation");
+  ASSERT_EQ(hierarchical.exit_code, 0) << hierarchical.output;
+  EXPECT_NE(hierarchical.output.find("map (hierarchical): "), std::string::npos) << hierarchical.output;
+  for (const char* file : {"cameras.txt", "images.bin", "points3D.txt", "interpolated.csv"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir.path() / "sparse" / file)) << file;
+  }
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "clusters" / "0000" / "report.json"));
+  const std::string map_json = ReadText(dir.path() / "reports" / "map.json");
+  EXPECT_NE(map_json.find("\"constraints_histogram\""), std::string::npos);
+
+  // INC-NAV into a second workspace on the same database, then one table for both models.
+  testing::TempDir other;
+  std::filesystem::copy(dir.path() / "database.db", other.path() / "database.db");
+  const auto incremental = testing::RunCommand(kUwsfm + " map --mode incremental --workspace " + other.path().string());
+  ASSERT_EQ(incremental.exit_code, 0) << incremental.output;
+  const auto eval = testing::RunCommand(kUwsfm + " eval --workspace " + ws + " --model " + ws + "/sparse --model " +
+                                        other.path().string() + "/sparse");
+  ASSERT_EQ(eval.exit_code, 0) << eval.output;
+  EXPECT_NE(eval.output.find("| model | N | N_c |"), std::string::npos) << eval.output;
+  EXPECT_NE(eval.output.find("| PGO-inlier |"), std::string::npos) << eval.output;
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "reports" / "eval.json"));
+
+  const auto unknown = testing::RunCommand(kUwsfm + " map --workspace " + ws + " --mode global");
+  EXPECT_NE(unknown.exit_code, 0);
+  const auto missing = testing::RunCommand(kUwsfm + " eval --workspace " + ws + " --model " + ws + "/nothing");
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_EQ(missing.output, "uwsfm: error: " + ws + "/nothing: no such model folder\n");
+}
+
 }  // namespace
 }  // namespace uwsfm
