@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "geometry/triangulation.h"
+#include "mapper/weak_areas.h"
 
 namespace uwsfm {
 namespace {
@@ -16,17 +17,7 @@ std::vector<RelativePoseEdge> RelativeEdges(const std::vector<const Reconstructi
                                             int min_shared_points) {
   std::vector<RelativePoseEdge> edges;
   for (const Reconstruction* model : sub_models) {
-    std::map<std::pair<image_t, image_t>, int> shared;
-    for (const auto& [point_id, point] : model->Points3D()) {
-      std::vector<image_t> seen;
-      for (const TrackElement& element : point.track) seen.push_back(element.image_id);
-      std::sort(seen.begin(), seen.end());
-      seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
-      for (std::size_t a = 0; a < seen.size(); ++a) {
-        for (std::size_t b = a + 1; b < seen.size(); ++b) ++shared[{seen[a], seen[b]}];
-      }
-    }
-    for (const auto& [pair, count] : shared) {
+    for (const auto& [pair, count] : SharedPointsPerPair(*model)) {
       if (count < min_shared_points) continue;
       const Rigid3d& cam1 = model->GetImage(pair.first).cam_from_world;
       const Rigid3d& cam2 = model->GetImage(pair.second).cam_from_world;

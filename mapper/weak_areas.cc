@@ -6,20 +6,27 @@
 
 namespace uwsfm {
 
+std::map<std::pair<image_t, image_t>, int> SharedPointsPerPair(const Reconstruction& model) {
+  std::map<std::pair<image_t, image_t>, int> shared;
+  for (const auto& [point_id, point] : model.Points3D()) {
+    std::vector<image_t> seen;
+    for (const TrackElement& element : point.track) seen.push_back(element.image_id);
+    std::sort(seen.begin(), seen.end());
+    seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
+    for (std::size_t a = 0; a < seen.size(); ++a) {
+      for (std::size_t b = a + 1; b < seen.size(); ++b) ++shared[{seen[a], seen[b]}];
+    }
+  }
+  return shared;
+}
+
 std::map<pair_t, int> SharedPointCounts(const std::vector<const Reconstruction*>& sub_models) {
   std::map<pair_t, int> shared;
   for (const Reconstruction* model : sub_models) {
-    std::map<pair_t, int> counts;
-    for (const auto& [point_id, point] : model->Points3D()) {
-      std::vector<image_t> seen;
-      for (const TrackElement& element : point.track) seen.push_back(element.image_id);
-      std::sort(seen.begin(), seen.end());
-      seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
-      for (std::size_t a = 0; a < seen.size(); ++a) {
-        for (std::size_t b = a + 1; b < seen.size(); ++b) ++counts[PairId(seen[a], seen[b])];
-      }
+    for (const auto& [pair, count] : SharedPointsPerPair(*model)) {
+      int& most = shared[PairId(pair.first, pair.second)];
+      most = std::max(most, count);
     }
-    for (const auto& [pair_id, count] : counts) shared[pair_id] = std::max(shared[pair_id], count);
   }
   return shared;
 }

@@ -16,6 +16,9 @@ struct WeakAreaOptions {
   int rounds = 2;                    // each weak image is revisited once, in the round that finds it
 };
 
+// The 3D points each pair of images (smaller id first) shares in one model.
+std::map<std::pair<image_t, image_t>, int> SharedPointsPerPair(const Reconstruction& model);
+
 // The upgraded view graph: for every image pair, N_p = the 3D points it shares in any sub-model
 // (the largest count over the sub-models, which overlap).
 std::map<pair_t, int> SharedPointCounts(const std::vector<const Reconstruction*>& sub_models);

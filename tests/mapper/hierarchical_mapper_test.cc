@@ -4,9 +4,8 @@
 
 #include "io/database.h"
 #include "io/ground_truth.h"
-#include "io/priors_stage.h"
 #include "mapper/evaluation.h"
-#include "sim/simulation.h"
+#include "tests/mapper/survey_fixture.h"
 #include "tests/test_utils.h"
 
 namespace uwsfm {
@@ -18,12 +17,8 @@ class HierarchicalMapperOnSurvey : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = new testing::TempDir;
     sim::SimulationOptions options = sim::PresetOptions("medium");
-    options.geometry_only = true;
     options.approximate_images = 200;
-    sim::RunSimulation(options, dir_->path());
-    PriorsOptions priors;
-    priors.workspace.root = dir_->path();
-    RunPriors(priors);
+    testing::SimulateSurveyWithPriors(options, dir_->path());
   }
   static void TearDownTestSuite() { delete dir_; }
   static testing::TempDir* dir_;

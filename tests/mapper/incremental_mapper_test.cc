@@ -5,12 +5,11 @@
 #include <gtest/gtest.h>
 
 #include "geometry/alignment.h"
-#include "mapper/evaluation.h"
 #include "io/colmap_model.h"
 #include "io/database.h"
 #include "io/ground_truth.h"
-#include "io/priors_stage.h"
-#include "sim/simulation.h"
+#include "mapper/evaluation.h"
+#include "tests/mapper/survey_fixture.h"
 #include "tests/test_utils.h"
 
 namespace uwsfm {
@@ -45,13 +44,9 @@ class IncrementalMapperOnSurvey : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = new testing::TempDir;
     sim::SimulationOptions options = sim::PresetOptions("easy");
-    options.geometry_only = true;
     options.approximate_images = 250;
     options.geometry.weak_image_fraction = 0;
-    sim::RunSimulation(options, dir_->path());
-    PriorsOptions priors;
-    priors.workspace.root = dir_->path();
-    RunPriors(priors);
+    testing::SimulateSurveyWithPriors(options, dir_->path());
   }
   static void TearDownTestSuite() { delete dir_; }
   static testing::TempDir* dir_;
