@@ -250,6 +250,27 @@ bool Initialize(MapperState* state, const std::map<image_t, PosePrior>& priors, 
   return false;
 }
 
+// How many and how spread over the frame an image's 2D points with a 3D point are: the cells
+// they occupy in grids of 2x2, 4x4 and 8x8 cells, a finer grid's cells weighing more (COLMAP's
+// visibility pyramid). Well-spread points give a well-conditioned absolute pose.
+double VisibilityScore(const Camera& camera, const Image& image,
+                       const std::vector<std::pair<point2D_t, point3D_t>>& matches) {
+  double score = 0;
+  for (int level = 1; level <= 3; ++level) {
+    const int cells = 1 << level;
+    std::set<int> occupied;
+    for (const auto& [idx, point3D_id] : matches) {
+      const Eigen::Vector2d& xy = image.points2D[idx].xy;
+      const int cx = std::clamp(static_cast<int>(xy.x() * cells / camera.width), 0, cells - 1);
+      const int cy = std::clamp(static_cast<int>(xy.y() * cells / camera.height), 0, cells - 1);
+      occupied.insert(cy * cells + cx);
+    }
+    score += static_cast<double>(occupied.size()) * cells;
+  }
+  // Between images that cover the same cells, more points win.
+  return score + 1e-6 * static_cast<double>(matches.size());
+}
+
 // The images sharing the most 3D points with `image_id`.
 std::set<image_t> CovisibleImages(const Reconstruction& reconstruction, image_t image_id, int count) {
   std::map<image_t, int> shared;
@@ -309,8 +330,10 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
     Progress progress("map", reconstruction.Images().size(), "images");
     progress.Advance(2);
     for (;;) {
-      // The unregistered image that sees the most 3D points, with its 2D-3D correspondences.
+      // The unregistered image that sees the most 3D points, spread the widest over its frame,
+      // with its 2D-3D correspondences.
       image_t best = 0;
+      double best_score = 0;
       std::vector<std::pair<point2D_t, point3D_t>> best_matches;
       timed("next_image", [&] {
       for (const auto& [image_id, image] : reconstruction.Images()) {
@@ -326,13 +349,16 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
             }
           }
         }
-        if (matches.size() > best_matches.size()) {
+        if (static_cast<int>(matches.size()) < options.absolute_pose.min_inliers) continue;
+        const double score = VisibilityScore(reconstruction.GetCamera(image.camera_id), image, matches);
+        if (score > best_score) {
           best = image_id;
+          best_score = score;
           best_matches = std::move(matches);
         }
       }
       });
-      if (best == 0 || static_cast<int>(best_matches.size()) < options.absolute_pose.min_inliers) break;
+      if (best == 0) break;
       std::vector<Eigen::Vector3d> bearings, points;
       for (const auto& [idx, point3D_id] : best_matches) {
         bearings.push_back(state.bearings[best][idx]);

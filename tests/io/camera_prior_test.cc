@@ -37,6 +37,18 @@ TEST(CameraPrior, CameraRotated90AboutBodyZ) {
   EXPECT_LT((prior.cam_from_world.translation - Eigen::Vector3d(20, 10.5, -5.2)).norm(), 1e-12);
 }
 
+TEST(CameraPrior, AltitudeIsTheCamerasWithTheLeverArmsVerticalPart) {
+  NavRecord record = HeadingEastRecord();
+  EXPECT_FALSE(CameraPriorFromNav(record, PaperRig()).altitude_m.has_value());
+  record.altitude_m = 3.0;
+  const PosePrior prior = CameraPriorFromNav(record, PaperRig());
+  ASSERT_TRUE(prior.altitude_m.has_value());
+  EXPECT_NEAR(*prior.altitude_m, 2.8, 1e-12);  // the camera is 0.2 m below the reference point
+  EXPECT_NEAR(prior.altitude_std_m, 0.028, 1e-12);  // 1% of the altitude
+  record.yaw_pitch_roll_deg.reset();  // position-only: the lever arm's direction is unknown
+  EXPECT_NEAR(*CameraPriorFromNav(record, PaperRig()).altitude_m, 3.0, 1e-12);
+}
+
 TEST(CameraPrior, StdIncludesTheLeverArm) {
   const PosePrior prior = CameraPriorFromNav(HeadingEastRecord(), PaperRig());
   const double s2 = std::pow(M_PI / 180, 2);  // (1 degree)^2

@@ -58,6 +58,8 @@ TEST(Database, CamerasImagesAndPriorsRoundTrip) {
   prior.cam_from_world = Rigid3d(Eigen::Quaterniond(0, 1, 0, 0), Eigen::Vector3d(1, 2, 3));
   Eigen::Matrix<double, 6, 6> a6 = Eigen::Matrix<double, 6, 6>::Random();
   prior.covariance = a6 * a6.transpose();
+  prior.altitude_m = 2.8;
+  prior.altitude_std_m = 0.028;
   database.WritePosePrior(a, prior);
   PosePrior position_only;
   position_only.cam_from_world = Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(-4, -5, 6));
@@ -68,6 +70,9 @@ TEST(Database, CamerasImagesAndPriorsRoundTrip) {
   EXPECT_EQ(priors.at(a).covariance, prior.covariance);
   EXPECT_EQ(priors.at(a).cam_from_world.translation, prior.cam_from_world.translation);
   EXPECT_FALSE(priors.at(b).HasRotation());
+  EXPECT_EQ(priors.at(a).altitude_m, 2.8);
+  EXPECT_EQ(priors.at(a).altitude_std_m, 0.028);
+  EXPECT_FALSE(priors.at(b).altitude_m.has_value());  // no altimeter
   database.DeletePosePrior(b);
   EXPECT_FALSE(database.ReadPosePrior(b).has_value());
 }

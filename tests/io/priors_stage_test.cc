@@ -56,7 +56,7 @@ TEST(RunPriors, WritesPriorsCsvAndDatabaseForAKnownNavigation) {
   // half-turn about (1, -1, 0)/sqrt(2), and t = -R c with c = (10.5, 20, -5.2).
   const CsvTable csv = CsvTable::Read(options.workspace.PriorsCsv().string());
   EXPECT_EQ(csv.Header(), (std::vector<std::string>{"image", "qw", "qx", "qy", "qz", "tx", "ty", "tz", "std_x", "std_y",
-                                                    "std_z", "std_rx", "std_ry", "std_rz"}));
+                                                    "std_z", "std_rx", "std_ry", "std_rz", "altitude"}));
   ASSERT_EQ(csv.Rows().size(), 2u);
   const CsvTable::Row& a = csv.Rows()[0];
   EXPECT_EQ(csv.Text(a, 0), "a.png");
