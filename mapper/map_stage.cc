@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/logging.h"
 #include "io/atomic_file.h"
 #include "io/calibration.h"
 #include "io/colmap_model.h"
@@ -92,11 +93,18 @@ MapSummary RunMap(const MapOptions& options) {
 
   MapSummary summary;
   summary.mode = options.mode;
+  if (summary.mode == "hierarchical" && priors.empty()) {
+    // Sub-models without navigation each have a frame and scale of their own, which the pose
+    // graph cannot join; the incremental mapper builds one model up to a similarity.
+    spdlog::warn("map: no navigation priors{}: the hierarchical mapper needs them, running the incremental one",
+                 options.use_priors ? " in the database" : " (--no-priors)");
+    summary.mode = "incremental";
+  }
   nlohmann::json json;
   Reconstruction reconstruction;
   std::vector<InterpolatedPose> interpolated;
   std::map<std::string, double> seconds;
-  if (options.mode == "incremental") {
+  if (summary.mode == "incremental") {
     IncrementalMapperOptions mapper = options.incremental;
     mapper.threads = options.threads;
     IncrementalMapperReport report;
@@ -118,7 +126,7 @@ MapSummary RunMap(const MapOptions& options) {
   }
   WriteModelText(workspace.Sparse(), reconstruction);
   WriteModelBinary(workspace.Sparse(), reconstruction);
-  if (options.mode == "hierarchical") {
+  if (summary.mode == "hierarchical") {
     WriteFileAtomically(workspace.Sparse() / "interpolated.csv", InterpolatedCsv(interpolated));
   }
   summary.num_images = database.NumImages();
@@ -129,7 +137,7 @@ MapSummary RunMap(const MapOptions& options) {
   for (const auto& [phase, value] : seconds) summary.seconds += value;
 
   std::filesystem::create_directories(workspace.Reports());
-  json["mode"] = options.mode;
+  json["mode"] = summary.mode;
   json["images"] = summary.num_images;
   json["registered"] = summary.registered;
   json["points"] = summary.points;
