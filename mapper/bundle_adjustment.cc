@@ -96,9 +96,20 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
     double* translation = image.cam_from_world.translation.data();
     bool has_observation = false;
     const bool fixed_camera = ConstantIntrinsics(camera, options).size() == camera.params.size();
+    // The points seen within the cone about the nadir, where the altimeter's beams hit, and
+    // their mean depth below the camera.
+    const Eigen::Vector3d centre = image.CentreInWorld();
+    std::vector<double*> nadir;
+    double nadir_height = 0;
     for (Point2D& point2D : image.points2D) {
       if (!point2D.HasPoint3D() || (variable_images && !local_points.count(point2D.point3D_id))) continue;
-      double* point = reconstruction->GetPoint3D(point2D.point3D_id).xyz.data();
+      Eigen::Vector3d& xyz = reconstruction->GetPoint3D(point2D.point3D_id).xyz;
+      double* point = xyz.data();
+      const Eigen::Vector3d ray = xyz - centre;
+      if (-ray.z() >= cos_cone * ray.norm()) {
+        nadir.push_back(point);
+        nadir_height -= ray.z();
+      }
       if (fixed_camera) {
         problem.AddResidualBlock(MakeFixedCameraReprojectionCost(camera, point2D.xy), loss.get(), rotation, translation,
                                  point);
@@ -124,21 +135,10 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
       }
       any_prior = true;
       if (options.use_altitude_priors && prior->second.altitude_m && !held.count(image_id)) {
-        // The points seen within the cone about the nadir: where the altimeter's beams hit.
-        const Eigen::Vector3d centre = image.CentreInWorld();
-        std::vector<double*> nadir;
-        double height = 0;
-        for (const Point2D& point2D : image.points2D) {
-          if (!point2D.HasPoint3D() || (variable_images && !local_points.count(point2D.point3D_id))) continue;
-          Eigen::Vector3d& xyz = reconstruction->GetPoint3D(point2D.point3D_id).xyz;
-          const Eigen::Vector3d ray = xyz - centre;
-          if (-ray.z() < cos_cone * ray.norm()) continue;
-          nadir.push_back(xyz.data());
-          height -= ray.z();
-        }
         const double altitude = *prior->second.altitude_m;
         // An altimeter that lost the bottom for a moment must not bend the model.
-        const bool plausible = std::abs(height / nadir.size() - altitude) <= options.max_altitude_deviation * altitude;
+        const bool plausible =
+            std::abs(nadir_height / nadir.size() - altitude) <= options.max_altitude_deviation * altitude;
         if (nadir.size() >= 3 && plausible) {
           const double std_per_point = prior->second.altitude_std_m * std::sqrt(static_cast<double>(nadir.size()));
           for (double* point : nadir) {

@@ -171,16 +171,19 @@ Reconstruction RunHierarchicalMapper(const Database& database, const std::map<im
                options.clustering.max_cluster_images, 100 * options.clustering.overlap);
   timed("local_sfm", [&] { RunClusterJobs(database, priors, names, options, jobs, 0, &sub_models, report); });
 
-  // Weak areas, revisited.
+  // Weak areas, revisited. Each assessment also finds the pose graph's relative edges of the
+  // sub-models so far: the last one's are the graph's.
+  std::vector<RelativePoseEdge> edges;
   const auto assess = [&](std::size_t clusters) {
     const std::set<image_t> registered = RegisteredAnywhere(sub_models);
     const WeakAreas areas = FindWeakAreas(graph, SharedPointCounts(Models(sub_models)), registered, capture_order,
                                           options.weak_areas);
-    const std::map<image_t, int> constraints = ConstraintsPerImage(RelativeEdges(Models(sub_models), options.min_shared_points));
+    edges = RelativeEdges(Models(sub_models), options.min_shared_points);
+    report->constraints = ConstraintsPerImage(edges);
     RevisitRound round{clusters, areas.weak_pairs.size(), areas.unregistered.size(), 0};
     for (const image_t image_id : capture_order) {
-      const auto count = constraints.find(image_id);
-      if (count == constraints.end() || count->second < options.few_constraints) ++round.few_constraints;
+      const auto count = report->constraints.find(image_id);
+      if (count == report->constraints.end() || count->second < options.few_constraints) ++round.few_constraints;
     }
     report->rounds.push_back(round);
     spdlog::info("map: after {} clusters: {} weak pairs, {} images registered nowhere, {} with fewer than {} "
@@ -189,7 +192,6 @@ Reconstruction RunHierarchicalMapper(const Database& database, const std::map<im
     return areas;
   };
   WeakAreas areas = assess(sub_models.size());
-  report->weak_pairs_before = areas.weak_pairs;
   std::set<image_t> revisited;  // a weak image is revisited once: another try would find the same
   for (int round = 0; round < options.weak_areas.rounds; ++round) {
     for (std::vector<image_t>& area : areas.areas) {
@@ -205,15 +207,13 @@ Reconstruction RunHierarchicalMapper(const Database& database, const std::map<im
     timed("revisit", [&] { RunClusterJobs(database, priors, names, options, jobs, first, &sub_models, report); });
     areas = assess(sub_models.size() - first);
   }
-  report->weak_pairs_after = areas.weak_pairs;
   for (const SubModel& sub_model : sub_models) report->clusters.push_back(sub_model.images);
 
   // The global pose graph over every image.
   PoseGraph pose_graph;
   pose_graph.capture_order = capture_order;
   pose_graph.priors = priors;
-  pose_graph.edges = RelativeEdges(Models(sub_models), options.min_shared_points);
-  report->constraints = ConstraintsPerImage(pose_graph.edges);
+  pose_graph.edges = std::move(edges);
   // A vertex starts at its pose in the sub-model where it has the most observations.
   std::map<image_t, std::size_t> best_observations;
   for (const Reconstruction* model : Models(sub_models)) {

@@ -54,7 +54,6 @@ struct HierarchicalMapperReport {
   std::vector<std::vector<image_t>> clusters;  // every cluster job, revisits included
   std::vector<std::size_t> failed_clusters;
   std::vector<RevisitRound> rounds;
-  std::vector<ImagePair> weak_pairs_before, weak_pairs_after;
   PoseGraphReport pose_graph;
   std::map<image_t, int> constraints;  // relative pose-graph edges per image
   std::vector<InterpolatedPose> interpolated;

@@ -2,14 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 #include <set>
 #include <unordered_map>
 
 #include "core/logging.h"
 #include "core/phase_timer.h"
 #include "core/progress.h"
-#include "geometry/alignment.h"
 #include "geometry/triangulation.h"
 #include "io/database.h"
 #include "mapper/observation_filter.h"
@@ -289,12 +287,6 @@ std::set<image_t> CovisibleImages(const Reconstruction& reconstruction, image_t 
 }
 
 }  // namespace
-
-double TotalSeconds(const IncrementalMapperReport& report) {
-  double total = 0;
-  for (const auto& [phase, seconds] : report.seconds) total += seconds;
-  return total;
-}
 
 Reconstruction RunIncrementalMapper(const Database& database, const std::map<image_t, PosePrior>& all_priors,
                                     const std::vector<image_t>& images, const IncrementalMapperOptions& options,

@@ -40,8 +40,6 @@ struct IncrementalMapperReport {
   std::map<std::string, double> seconds;  // per phase (load, initialize, next_image, register, ...)
 };
 
-double TotalSeconds(const IncrementalMapperReport& report);
-
 // Navigation-aided incremental SfM (the paper's INC-NAV and the engine of every cluster): the
 // model starts in the world frame and at metric scale (first camera at its prior, the second
 // from the two-view pose with the unit translation scaled by the prior baseline, or by the

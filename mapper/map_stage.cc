@@ -111,6 +111,7 @@ MapSummary RunMap(const MapOptions& options) {
     reconstruction = RunIncrementalMapper(database, priors, {}, mapper, &report, rig ? &*rig : nullptr);
     summary.unregistered = report.unregistered;
     seconds = report.seconds;
+    json["merged_tracks"] = report.merged_tracks;
   } else {
     HierarchicalMapperOptions mapper = options.hierarchical;
     mapper.local = options.incremental;
