@@ -28,6 +28,7 @@ add_subdirectory(io)
 add_subdirectory(features)
 add_subdirectory(pgo)
 add_subdirectory(mapper)
+add_subdirectory(pipeline)
 add_subdirectory(sim)
 add_subdirectory(tools)
 

@@ -3,6 +3,7 @@
 # where installed, Debian's COLMAP 3.8 mapper, on one simulated geometry-only survey (the same
 # database for all), measured in the same run. Prints uwsfm eval's table for the three models.
 # Usage: benchmarks/mappers.sh [preset=medium] [images=1000] [threads=0]
+# UWSFM_SKIP_COLMAP=1 leaves COLMAP out (its mapper takes hours on 1,000+ images).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 preset=${1:-medium}; images=${2:-1000}; threads=${3:-0}
@@ -23,7 +24,7 @@ start=$(date +%s.%N)
 "$uwsfm" --threads "$threads" map --workspace "$work/hierarchical" 2>"$work/hierarchical.log" | head -1
 t_hierarchical=$(seconds "$start")
 models=(--model "$work/hierarchical/sparse" --model "$work/incremental/sparse")
-if command -v colmap >/dev/null; then
+if [ "${UWSFM_SKIP_COLMAP:-0}" != 1 ] && command -v colmap >/dev/null; then
   mkdir -p "$work/colmap"
   cp "$work/hierarchical/database.db" "$work/colmap/database.db"
   start=$(date +%s.%N)

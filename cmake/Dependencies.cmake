@@ -16,6 +16,7 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(Threads REQUIRED)
+find_package(GDAL CONFIG REQUIRED)  # GeoTIFF products (DEM, orthomosaic)
 
 # GeographicLib ships only an off-path Find module that sets variables: wrap them in a target.
 list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)

@@ -2,17 +2,21 @@ add_library(uwsfm_io
   atomic_file.cc
   calibration.cc
   camera_prior.cc
+  color_ramp.cc
   colmap_binary.cc
   colmap_model_checks.cc
   colmap_text.cc
   csv_table.cc
   ground_truth.cc
   database.cc
+  geo_frame.cc
+  geotiff.cc
   image_list.cc
   image_reader.cc
   navigation.cc
+  plot_canvas.cc
   ply.cc
   priors_stage.cc
   workspace_images.cc)
 target_link_libraries(uwsfm_io PUBLIC uwsfm_core
-  PRIVATE SQLite::SQLite3 GeographicLib::GeographicLib opencv_core opencv_imgcodecs)
+  PRIVATE SQLite::SQLite3 GeographicLib::GeographicLib GDAL::GDAL opencv_core opencv_imgcodecs opencv_imgproc spdlog::spdlog)

@@ -185,7 +185,10 @@ void Database::CreateTables() const {
       " qw REAL NOT NULL, qx REAL NOT NULL, qy REAL NOT NULL, qz REAL NOT NULL,"
       " tx REAL NOT NULL, ty REAL NOT NULL, tz REAL NOT NULL, covariance BLOB NOT NULL,"
       " altitude REAL, altitude_std REAL,"
-      " FOREIGN KEY(image_id) REFERENCES images(image_id) ON DELETE CASCADE);");
+      " FOREIGN KEY(image_id) REFERENCES images(image_id) ON DELETE CASCADE);"
+      // Ours: the geodetic origin of the world (ENU) frame, one row; none for a local x,y,z frame.
+      "CREATE TABLE IF NOT EXISTS world_origin (id INTEGER PRIMARY KEY CHECK (id = 1), lat REAL NOT NULL,"
+      " lon REAL NOT NULL);");
   // Databases written before the altitude columns existed gain them (empty: no altitude).
   bool has_altitude = false;
   Statement& columns = Prepare("PRAGMA table_info(pose_priors)");
@@ -381,6 +384,21 @@ void Database::DeletePosePrior(image_t image_id) {
           " prior_ty=NULL, prior_tz=NULL WHERE image_id=?")
       .Bind(1, static_cast<std::int64_t>(image_id))
       .Run();
+}
+
+void Database::WriteWorldOrigin(const std::optional<GeodeticOrigin>& origin) {
+  std::lock_guard lock(mutex_);
+  Prepare("DELETE FROM world_origin").Run();
+  if (!origin) return;
+  Prepare("INSERT INTO world_origin(id, lat, lon) VALUES(1, ?, ?)").Bind(1, origin->lat_deg).Bind(2, origin->lon_deg).Run();
+}
+
+std::optional<GeodeticOrigin> Database::ReadWorldOrigin() const {
+  std::lock_guard lock(mutex_);
+  Statement& statement = Prepare("SELECT lat, lon FROM world_origin WHERE id=1");
+  ResetOnExit reset{[&] { statement.Reset(); }};
+  if (!statement.Step()) return std::nullopt;
+  return GeodeticOrigin{statement.Double(0), statement.Double(1)};
 }
 
 void Database::WriteKeypoints(image_t image_id, const FeatureKeypoints& keypoints) {

@@ -19,6 +19,11 @@ struct sqlite3_stmt;
 
 namespace uwsfm {
 
+// The world frame's origin on the WGS84 ellipsoid (DESIGN.md: ENU at the sea surface, h = 0).
+struct GeodeticOrigin {
+  double lat_deg = 0, lon_deg = 0;
+};
+
 // One row of the images table: what the database knows of an image before reconstruction.
 struct DatabaseImage {
   image_t image_id = 0;
@@ -59,6 +64,10 @@ class Database {
   std::optional<PosePrior> ReadPosePrior(image_t image_id) const;
   std::map<image_t, PosePrior> ReadAllPosePriors() const;
   void DeletePosePrior(image_t image_id);
+
+  // Written by the priors stage; empty where the navigation is in a local x,y,z frame.
+  void WriteWorldOrigin(const std::optional<GeodeticOrigin>& origin);
+  std::optional<GeodeticOrigin> ReadWorldOrigin() const;
 
   void WriteKeypoints(image_t image_id, const FeatureKeypoints& keypoints);
   FeatureKeypoints ReadKeypoints(image_t image_id) const;

@@ -92,6 +92,11 @@ PriorsSummary RunPriors(const PriorsOptions& options) {
     }
     summary.with_prior = priors.size();
     summary.navigation_without_image = navigation.records.size() - matched_records;
+    if (navigation.origin_lat_deg) {
+      database.WriteWorldOrigin(GeodeticOrigin{*navigation.origin_lat_deg, *navigation.origin_lon_deg});
+    } else {
+      database.WriteWorldOrigin(std::nullopt);
+    }
     WriteFileAtomically(workspace.PriorsCsv(), PriorsCsv(priors));
     transaction.Commit();
   }

@@ -104,7 +104,7 @@ EvalResult RunEval(const EvalOptions& options) {
     ablation = ours["hierarchical"]["ablation"];
   }
   std::filesystem::create_directories(workspace.Reports());
-  WriteFileAtomically(workspace.Reports() / "eval.json", nlohmann::json{{"models", json}, {"ablation", ablation}}.dump(2) + "\n");
+  WriteFileAtomically(workspace.Reports() / "eval.json", nlohmann::json{{"models", json}, {"ablation", ablation}, {"table", result.table}}.dump(2) + "\n");
   return result;
 }
 

@@ -180,7 +180,7 @@ Reconstruction RunHierarchicalMapper(const Database& database, const std::map<im
                                           options.weak_areas);
     edges = RelativeEdges(Models(sub_models), options.min_shared_points);
     report->constraints = ConstraintsPerImage(edges);
-    RevisitRound round{clusters, areas.weak_pairs.size(), areas.unregistered.size(), 0};
+    RevisitRound round{clusters, areas.weak_pairs.size(), areas.unregistered.size(), 0, areas.areas, areas.unregistered};
     for (const image_t image_id : capture_order) {
       const auto count = report->constraints.find(image_id);
       if (count == report->constraints.end() || count->second < options.few_constraints) ++round.few_constraints;
@@ -208,6 +208,11 @@ Reconstruction RunHierarchicalMapper(const Database& database, const std::map<im
     areas = assess(sub_models.size() - first);
   }
   for (const SubModel& sub_model : sub_models) report->clusters.push_back(sub_model.images);
+  report->cluster_rounds.assign(report->clusters.size(), 0);
+  for (std::size_t round = 1, first = report->rounds[0].clusters; round < report->rounds.size(); ++round) {
+    for (std::size_t i = first; i < first + report->rounds[round].clusters; ++i) report->cluster_rounds[i] = round;
+    first += report->rounds[round].clusters;
+  }
 
   // The global pose graph over every image.
   PoseGraph pose_graph;

@@ -39,6 +39,8 @@ struct AblationRow {
 // What the survey looked like after each pass of local SfM (0: the clusters, then each revisit).
 struct RevisitRound {
   std::size_t clusters = 0, weak_pairs = 0, unregistered = 0, few_constraints = 0;
+  std::vector<std::vector<image_t>> weak_areas;  // as found after this pass (WeakAreas::areas)
+  std::vector<image_t> unregistered_images;
 };
 
 // An image without a pose from vision: its pose-graph estimate (smooth motion and prior).
@@ -52,6 +54,7 @@ struct HierarchicalMapperReport {
   std::size_t num_images = 0, registered = 0, points = 0;
   double mean_track_length = 0, mean_reprojection_error_px = 0;
   std::vector<std::vector<image_t>> clusters;  // every cluster job, revisits included
+  std::vector<int> cluster_rounds;             // of each: 0 the normalized cut, then each revisit
   std::vector<std::size_t> failed_clusters;
   std::vector<RevisitRound> rounds;
   PoseGraphReport pose_graph;

@@ -2,10 +2,13 @@
 
 #include <sstream>
 
+#include <cblas.h>
+
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
 #include "core/logging.h"
+#include "core/thread_pool.h"
 #include "io/atomic_file.h"
 #include "io/calibration.h"
 #include "io/colmap_model.h"
@@ -34,13 +37,26 @@ std::string InterpolatedCsv(const std::vector<InterpolatedPose>& poses) {
   return csv.str();
 }
 
-nlohmann::json HierarchicalJson(const HierarchicalMapperReport& report) {
+nlohmann::json HierarchicalJson(const HierarchicalMapperReport& report, const std::map<image_t, std::string>& names) {
+  const auto named = [&](const std::vector<image_t>& image_ids) {
+    nlohmann::json list = nlohmann::json::array();
+    for (const image_t image_id : image_ids) list.push_back(names.at(image_id));
+    return list;
+  };
   nlohmann::json rounds = nlohmann::json::array();
   for (const RevisitRound& round : report.rounds) {
+    nlohmann::json areas = nlohmann::json::array();
+    for (const std::vector<image_t>& area : round.weak_areas) areas.push_back(named(area));
     rounds.push_back({{"clusters", round.clusters},
                       {"weak_pairs", round.weak_pairs},
                       {"unregistered", round.unregistered},
-                      {"few_constraints", round.few_constraints}});
+                      {"few_constraints", round.few_constraints},
+                      {"weak_areas", areas},
+                      {"unregistered_images", named(round.unregistered_images)}});
+  }
+  nlohmann::json clusters = nlohmann::json::array();
+  for (std::size_t i = 0; i < report.clusters.size(); ++i) {
+    clusters.push_back({{"round", report.cluster_rounds[i]}, {"images", named(report.clusters[i])}});
   }
   std::map<int, int> histogram;  // relative pose-graph edges per image -> images
   for (const auto& [image_id, count] : report.constraints) ++histogram[count];
@@ -56,6 +72,7 @@ nlohmann::json HierarchicalJson(const HierarchicalMapperReport& report) {
                         {"mean_reprojection_error_px", row.mean_reprojection_error_px}});
   }
   return {{"clusters", report.clusters.size()},
+          {"cluster_images", clusters},
           {"ablation", ablation},
           {"failed_clusters", report.failed_clusters},
           {"rounds", rounds},
@@ -80,6 +97,10 @@ MapSummary RunMap(const MapOptions& options) {
   if (!std::filesystem::exists(workspace.Database())) {
     throw InputError(workspace.Database().string() + ": no database (run extract and match first)");
   }
+  // The sparse Cholesky factorizations of bundle adjustment run on BLAS: as many BLAS threads
+  // as the stage has, set here, so that the result depends on the thread count only (not on
+  // what ran before in the process: `match` leaves BLAS on one thread).
+  openblas_set_num_threads(EffectiveNumThreads(options.threads));
   const Database database(workspace.Database().string());
   const std::map<image_t, PosePrior> priors = options.use_priors ? database.ReadAllPosePriors() : std::map<image_t, PosePrior>{};
   std::optional<RigExtrinsic> rig;
@@ -122,7 +143,9 @@ MapSummary RunMap(const MapOptions& options) {
     reconstruction = RunHierarchicalMapper(database, priors, mapper, workspace.Clusters(), &report, rig ? &*rig : nullptr);
     for (const InterpolatedPose& pose : report.interpolated) summary.unregistered.push_back(pose.name);
     seconds = report.seconds;
-    json["hierarchical"] = HierarchicalJson(report);
+    std::map<image_t, std::string> names;
+    for (const DatabaseImage& image : database.ReadAllImages()) names[image.image_id] = image.name;
+    json["hierarchical"] = HierarchicalJson(report, names);
     interpolated = report.interpolated;
   }
   WriteModelText(workspace.Sparse(), reconstruction);

@@ -51,3 +51,8 @@ uwsfm_add_test(mapper_test
   SOURCES mapper/bundle_adjustment_test.cc mapper/clustering_test.cc mapper/incremental_mapper_test.cc
           mapper/hierarchical_mapper_test.cc mapper/model_merging_test.cc
   LIBS uwsfm_mapper uwsfm_sim uwsfm_io uwsfm_core Ceres::ceres)
+
+uwsfm_add_test(pipeline_test
+  SOURCES pipeline/pipeline_fixture.cc pipeline/run_config_test.cc pipeline/run_pipeline_test.cc
+          pipeline/export_test.cc pipeline/report_test.cc
+  LIBS uwsfm_pipeline uwsfm_sim uwsfm_io uwsfm_core GDAL::GDAL opencv_core opencv_imgproc opencv_imgcodecs)

@@ -24,5 +24,8 @@ CommandRunner AddExtractCommand(CLI::App& app, const GlobalOptions& global);
 CommandRunner AddMatchCommand(CLI::App& app, const GlobalOptions& global);
 CommandRunner AddMapCommand(CLI::App& app, const GlobalOptions& global);
 CommandRunner AddEvalCommand(CLI::App& app, const GlobalOptions& global);
+CommandRunner AddReportCommand(CLI::App& app, const GlobalOptions& global);
+CommandRunner AddExportCommand(CLI::App& app, const GlobalOptions& global);
+CommandRunner AddRunCommand(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace uwsfm::tools

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   auto add = [&](const char* name, const char* description, auto add_command) {
     CLI::App* command = app.add_subcommand(name, description);
     runners[command] = add_command(*command, global);
+    if (std::string_view(name) == "report") command->alias("plot");
   };
   add("priors", "navigation -> camera prior poses with covariance, into the database and priors.csv",
       tools::AddPriorsCommand);
@@ -38,6 +39,10 @@ int main(int argc, char** argv) {
       tools::AddMatchCommand);
   add("map", "navigation-aided hierarchical (or incremental) SfM into WS/sparse/", tools::AddMapCommand);
   add("eval", "the paper's evaluation table (N, N_c, L, RE, ATE, T) of one or more models", tools::AddEvalCommand);
+  add("report", "top-view plots (SVG, PNG) and WS/reports/report.html (alias: plot)", tools::AddReportCommand);
+  add("export", "COLMAP model, PLY, trajectory (CSV, GeoJSON), OpenMVS workspace, DEM and orthomosaic GeoTIFF",
+      tools::AddExportCommand);
+  add("run", "the whole pipeline on a workspace, resumable, with one config file", tools::AddRunCommand);
 
   try {
     app.parse(argc, argv);

@@ -1,7 +1,13 @@
 // The `uwsfm` command as a user meets it: help, version, summaries, and one-line errors with a
 // non-zero exit that leave earlier output intact.
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <regex>
+#include <thread>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -198,6 +204,103 @@ TEST(CliMap, HierarchicalThenIncrementalThenEvalOfBoth) {
   const auto missing = testing::RunCommand(kUwsfm + " eval --workspace " + ws + " --model " + ws + "/nothing");
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_EQ(missing.output, "uwsfm: error: " + ws + "/nothing: no such model folder\n");
+}
+
+// Starts `uwsfm run` on `workspace` and kills it (SIGKILL) as soon as reports/run_state.json
+// records `stage`, `delay` later: a kill in the middle of the stage after it.
+void RunAndKillAfter(const std::filesystem::path& workspace, const std::string& stage, std::chrono::milliseconds delay) {
+  const pid_t child = fork();
+  if (child == 0) {
+    std::freopen("/dev/null", "w", stdout);
+    std::freopen("/dev/null", "w", stderr);
+    execl(kUwsfm.c_str(), kUwsfm.c_str(), "--threads", "1", "run", "--workspace", workspace.c_str(), nullptr);
+    _exit(127);
+  }
+  ASSERT_GT(child, 0);
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::minutes(5);
+  while (std::chrono::steady_clock::now() < give_up) {
+    const std::filesystem::path state = workspace / "reports" / "run_state.json";
+    if (std::filesystem::exists(state) && ReadText(state).find("\"" + stage + "\": {") != std::string::npos) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  std::this_thread::sleep_for(delay);
+  kill(child, SIGKILL);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the run ended before it was killed after " << stage;
+}
+
+TEST(CliRun, KilledMidStageTwiceThenResumedGivesTheUninterruptedModel) {
+  TempDir dir;
+  const std::filesystem::path whole = dir / "whole", killed = dir / "killed";
+  ASSERT_EQ(RunCommand(kUwsfm + " simulate --images 40 --width 320 --height 240 --out " + whole.string()).exit_code, 0);
+  std::filesystem::copy(whole, killed, std::filesystem::copy_options::recursive);
+
+  const auto run = RunCommand(kUwsfm + " --threads 1 run --workspace " + whole.string());
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  for (const char* line : {"priors    done", "normalize done", "extract   done", "match     done", "map       done",
+                           "eval      done", "report    done", "export    done"}) {
+    EXPECT_NE(run.output.find(line), std::string::npos) << line << "\n" << run.output;
+  }
+  const auto again = RunCommand(kUwsfm + " --threads 1 run --workspace " + whole.string());
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_NE(again.output.find("run: nothing to do"), std::string::npos) << again.output;
+
+  // Killed while extracting features (normalize finished), then while mapping (match finished).
+  RunAndKillAfter(killed, "normalize", std::chrono::milliseconds(300));
+  EXPECT_FALSE(std::filesystem::exists(killed / "sparse"));
+  RunAndKillAfter(killed, "match", std::chrono::milliseconds(1500));
+  const auto resumed = RunCommand(kUwsfm + " --threads 1 run --workspace " + killed.string());
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("extract   skipped"), std::string::npos) << resumed.output;
+  EXPECT_NE(resumed.output.find("map       done"), std::string::npos) << resumed.output;
+  for (const char* file : {"sparse/cameras.txt", "sparse/images.txt", "sparse/points3D.txt", "sparse/images.bin",
+                           "sparse/interpolated.csv", "export/trajectory.csv"}) {
+    EXPECT_EQ(ReadText(killed / file), ReadText(whole / file)) << file;
+  }
+  EXPECT_EQ(std::filesystem::file_size(killed / "export/dem.tif"), std::filesystem::file_size(whole / "export/dem.tif"));
+}
+
+TEST(CliRun, PrintsItsConfigAndNamesAMistakeInOne) {
+  const auto printed = RunCommand(kUwsfm + " run --print-config");
+  ASSERT_EQ(printed.exit_code, 0) << printed.output;
+  for (const char* key : {"\"priors\"", "\"normalize\"", "\"max_features\"", "\"rho_sm\"", "\"formats\""}) {
+    EXPECT_NE(printed.output.find(key), std::string::npos) << key;
+  }
+  TempDir dir;
+  WriteText(dir / "config.json", R"({"map": {"hierarchical": {"clusterng": {}}}})");
+  const auto bad = RunCommand(kUwsfm + " run --workspace " + dir.path().string() + " --config " + (dir / "config.json").string());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_EQ(bad.output, "uwsfm: error: " + (dir / "config.json").string() +
+                            ": map.hierarchical: unknown option 'clusterng'\n");
+  const auto no_workspace = RunCommand(kUwsfm + " run --workspace " + (dir / "none").string());
+  EXPECT_EQ(no_workspace.exit_code, 2);
+  EXPECT_EQ(no_workspace.output, "uwsfm: error: " + (dir / "none").string() + ": no such workspace folder\n");
+}
+
+TEST(CliEval, OurModelAndColmapsOfTheSameSurveyInOneTable) {
+  const std::string colmap = testing::FindColmap();
+  if (colmap.empty()) GTEST_SKIP() << "Debian's colmap is not installed (scripts/test.sh installs it)";
+  TempDir dir;
+  const std::string ws = dir.path().string();
+  ASSERT_EQ(RunCommand(kUwsfm + " simulate --geometry-only --images 60 --out " + ws).exit_code, 0);
+  ASSERT_EQ(RunCommand(kUwsfm + " priors --workspace " + ws).exit_code, 0);
+  // COLMAP first, on a copy of the database as the simulator and priors left it.
+  std::filesystem::create_directories(dir / "colmap");
+  std::filesystem::copy(dir / "database.db", dir / "colmap" / "database.db");
+  const auto mapped = RunCommand(colmap + " mapper --database_path " + ws + "/colmap/database.db --image_path " + ws +
+                                 " --output_path " + ws + "/colmap --Mapper.num_threads 2 2>&1");
+  ASSERT_EQ(mapped.exit_code, 0) << mapped.output;
+  ASSERT_EQ(RunCommand(kUwsfm + " map --workspace " + ws).exit_code, 0);
+  const auto eval = RunCommand(kUwsfm + " eval --workspace " + ws + " --model " + ws + "/sparse --model " + ws + "/colmap/0");
+  ASSERT_EQ(eval.exit_code, 0) << eval.output;
+  EXPECT_NE(eval.output.find("| model | N | N_c |"), std::string::npos) << eval.output;
+  EXPECT_NE(eval.output.find("| " + ws + "/sparse | 55 | 55 |"), std::string::npos) << eval.output;
+  EXPECT_NE(eval.output.find("| " + ws + "/colmap/0 | 55 | "), std::string::npos) << eval.output;
+  // Ours is metric and aligned rigidly; COLMAP's has no scale of its own: a similarity.
+  const std::string json = ReadText(dir / "reports" / "eval.json");
+  EXPECT_NE(json.find("\"alignment\": \"rigid\""), std::string::npos) << json;
+  EXPECT_NE(json.find("\"alignment\": \"similarity\""), std::string::npos) << json;
 }
 
 }  // namespace

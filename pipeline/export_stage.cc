@@ -1,0 +1,108 @@
+#include "pipeline/export_stage.h"
+
+#include <spdlog/fmt/fmt.h>
+
+#include "core/error.h"
+#include "core/logging.h"
+#include "io/calibration.h"
+#include "io/colmap_model.h"
+#include "io/database.h"
+#include "io/ground_truth.h"
+#include "io/ply.h"
+#include "pipeline/point_colors.h"
+#include "pipeline/raster_products.h"
+#include "pipeline/trajectory_export.h"
+#include "pipeline/undistorted_workspace.h"
+
+namespace uwsfm {
+namespace {
+
+const std::vector<std::string> kFormats{"colmap", "ply", "trajectory", "openmvs", "geotiff"};
+
+// The images the products are made of: colour-normalized where they exist.
+std::optional<std::filesystem::path> ImageRoot(const Workspace& workspace) {
+  if (std::filesystem::is_directory(workspace.Normalized())) return workspace.Normalized();
+  if (std::filesystem::is_directory(workspace.Images())) return workspace.Images();
+  return std::nullopt;
+}
+
+}  // namespace
+
+ExportSummary RunExport(const Workspace& workspace, const ExportOptions& options, int threads) {
+  for (const std::string& format : options.formats) {
+    if (std::find(kFormats.begin(), kFormats.end(), format) == kFormats.end()) {
+      throw InputError("export format '" + format + "': unknown (colmap, ply, trajectory, openmvs, geotiff)");
+    }
+  }
+  if (!std::filesystem::exists(workspace.Sparse() / "cameras.txt") &&
+      !std::filesystem::exists(workspace.Sparse() / "cameras.bin")) {
+    throw InputError(workspace.Sparse().string() + ": no model (run map first)");
+  }
+  Reconstruction model = ReadModel(workspace.Sparse());
+  const std::filesystem::path out = workspace.root / "export";
+  std::filesystem::create_directories(out);
+  const std::optional<std::filesystem::path> image_root = ImageRoot(workspace);
+  const auto wants = [&](const char* format) {
+    return std::find(options.formats.begin(), options.formats.end(), format) != options.formats.end();
+  };
+  std::optional<GeodeticOrigin> origin;
+  if (std::filesystem::exists(workspace.Database())) origin = Database(workspace.Database().string()).ReadWorldOrigin();
+
+  ExportSummary summary;
+  std::vector<std::string> notes;
+  if (wants("colmap")) {
+    if (options.colmap_binary) WriteModelBinary(out / "colmap", model);
+    else WriteModelText(out / "colmap", model);
+    summary.written.push_back("export/colmap");
+  }
+  if (wants("ply")) {
+    if (image_root) ColorPointsFromImages(*image_root, threads, &model);
+    else ColorPointsByHeight(&model);
+    WritePly(out / "points.ply", model);
+    summary.written.push_back("export/points.ply");
+  }
+  if (wants("trajectory")) {
+    const std::filesystem::path interpolated_csv = workspace.Sparse() / "interpolated.csv";
+    const std::map<std::string, Rigid3d> interpolated = std::filesystem::exists(interpolated_csv)
+                                                            ? ReadGroundTruthPoses(interpolated_csv.string())
+                                                            : std::map<std::string, Rigid3d>{};
+    const Rigid3d body_from_camera =
+        std::filesystem::exists(workspace.RigYaml()) ? ReadRigYaml(workspace.RigYaml().string()) : Rigid3d();
+    ExportTrajectory(model, interpolated, body_from_camera, origin, out);
+    summary.written.push_back("export/trajectory.csv");
+    if (origin) summary.written.push_back("export/trajectory.geojson");
+    else notes.push_back("no geodetic origin: trajectory in local x,y,z, no GeoJSON");
+  }
+  if (wants("openmvs")) {
+    if (image_root) {
+      const std::size_t images = ExportUndistortedWorkspace(model, *image_root, options.fisheye_balance, out / "openmvs", threads);
+      summary.written.push_back("export/openmvs");
+      notes.push_back(fmt::format("{} undistorted images", images));
+    } else {
+      notes.push_back("no images: no undistorted workspace");
+    }
+  }
+  if (wants("geotiff")) {
+    if (origin) {
+      const RasterOptions raster{options.dem_cell_m, options.orthomosaic_cell_m, options.max_raster_side};
+      const RasterReport report = ExportRasters(model, *origin, image_root, raster, out, threads);
+      summary.written.push_back("export/dem.tif");
+      notes.push_back(fmt::format("DEM {}x{} cells of {:.3f} m (EPSG:{})", report.dem.cols, report.dem.rows,
+                                  report.dem.cell, report.dem.epsg));
+      if (image_root) {
+        summary.written.push_back("export/orthomosaic.tif");
+        notes.push_back(fmt::format("orthomosaic {}x{} cells of {:.4f} m", report.orthomosaic.cols,
+                                    report.orthomosaic.rows, report.orthomosaic.cell));
+      } else {
+        notes.push_back("no images: no orthomosaic");
+      }
+    } else {
+      notes.push_back("no geodetic origin (navigation in x,y,z): no GeoTIFF");
+    }
+  }
+  summary.summary = fmt::format("{}", fmt::join(summary.written, ", "));
+  if (!notes.empty()) summary.summary += fmt::format(" ({})", fmt::join(notes, "; "));
+  return summary;
+}
+
+}  // namespace uwsfm

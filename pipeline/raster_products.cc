@@ -1,0 +1,215 @@
+#include "pipeline/raster_products.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include <flann/flann.hpp>
+#include <gdal_alg.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/logging.h"
+#include "core/progress.h"
+#include "core/thread_pool.h"
+#include "io/geo_frame.h"
+#include "io/image_reader.h"
+
+namespace uwsfm {
+namespace {
+
+constexpr float kNoData = -32767.f;
+
+// A grid over [west, east] x [south, north] with cells of `cell` m, coarser where too large.
+RasterGrid GridOver(double west, double east, double south, double north, double cell, int max_side, int epsg) {
+  cell = std::max({cell, (east - west) / max_side, (north - south) / max_side, 1e-4});
+  RasterGrid grid;
+  grid.cell = cell;
+  grid.west = std::floor(west / cell) * cell;
+  grid.north = std::ceil(north / cell) * cell;
+  grid.cols = std::max(1, static_cast<int>(std::ceil((east - grid.west) / cell)));
+  grid.rows = std::max(1, static_cast<int>(std::ceil((grid.north - south) / cell)));
+  grid.epsg = epsg;
+  return grid;
+}
+
+// The DEM's height at (easting, northing), bilinear between cell centres; nullopt off the data.
+std::optional<double> SampleDem(const RasterGrid& grid, const std::vector<float>& dem, double easting, double northing) {
+  const double x = (easting - grid.west) / grid.cell - 0.5, y = (grid.north - northing) / grid.cell - 0.5;
+  const int col = static_cast<int>(std::floor(x)), row = static_cast<int>(std::floor(y));
+  double sum = 0, weights = 0;
+  for (int dy = 0; dy <= 1; ++dy) {
+    for (int dx = 0; dx <= 1; ++dx) {
+      const int c = std::clamp(col + dx, 0, grid.cols - 1), r = std::clamp(row + dy, 0, grid.rows - 1);
+      const float value = dem[static_cast<std::size_t>(r) * grid.cols + c];
+      if (value == kNoData) continue;
+      const double weight = (dx ? x - col : 1 - (x - col)) * (dy ? y - row : 1 - (y - row));
+      sum += weight * value;
+      weights += weight;
+    }
+  }
+  if (weights < 1e-6) return std::nullopt;
+  return sum / weights;
+}
+
+std::vector<float> InterpolateDem(const std::vector<Eigen::Vector3d>& utm_points, const RasterGrid& grid,
+                                  int fill_cells) {
+  std::vector<double> x, y, z;
+  for (const Eigen::Vector3d& point : utm_points) {
+    x.push_back(point.x());
+    y.push_back(point.y());
+    z.push_back(point.z());
+  }
+  GDALGridLinearOptions linear{};
+  linear.nSizeOfStructure = sizeof(linear);
+  linear.dfRadius = 0;  // outside every triangle: no data
+  linear.dfNoDataValue = kNoData;
+  std::vector<float> dem(static_cast<std::size_t>(grid.cols) * grid.rows, kNoData);
+  // North first (row 0 at the top): GDAL's grid steps from its "min" to its "max" y.
+  const double south = grid.north - grid.rows * grid.cell, east = grid.west + grid.cols * grid.cell;
+  if (GDALGridCreate(GGA_Linear, &linear, static_cast<GUInt32>(x.size()), x.data(), y.data(), z.data(), grid.west,
+                     east, grid.north, south, grid.cols, grid.rows, GDT_Float32, dem.data(), nullptr,
+                     nullptr) != CE_None) {
+    throw std::runtime_error(std::string("GDAL grid interpolation failed: ") + CPLGetLastErrorMsg());
+  }
+  // Only near the points: a triangle across an unsurveyed gap is no measurement.
+  cv::Mat near(grid.rows, grid.cols, CV_8U, cv::Scalar(0));
+  for (const Eigen::Vector3d& point : utm_points) {
+    const int col = static_cast<int>((point.x() - grid.west) / grid.cell);
+    const int row = static_cast<int>((grid.north - point.y()) / grid.cell);
+    if (col >= 0 && col < grid.cols && row >= 0 && row < grid.rows) near.at<std::uint8_t>(row, col) = 255;
+  }
+  cv::dilate(near, near, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * fill_cells + 1, 2 * fill_cells + 1}));
+  for (int row = 0; row < grid.rows; ++row) {
+    for (int col = 0; col < grid.cols; ++col) {
+      if (near.at<std::uint8_t>(row, col) == 0) dem[static_cast<std::size_t>(row) * grid.cols + col] = kNoData;
+    }
+  }
+  return dem;
+}
+
+// Where an orthomosaic cell is seen: the image (index into the registered images) and the pixel.
+struct CellView {
+  std::uint32_t image;
+  std::uint32_t cell;
+  float u, v;
+};
+
+}  // namespace
+
+RasterReport ExportRasters(const Reconstruction& model, const GeodeticOrigin& origin,
+                           const std::optional<std::filesystem::path>& image_root, const RasterOptions& options,
+                           const std::filesystem::path& directory, int threads) {
+  const GeoFrame frame(origin);
+  std::vector<Eigen::Vector3d> utm_points;
+  utm_points.reserve(model.Points3D().size());
+  for (const auto& [point3D_id, point] : model.Points3D()) utm_points.push_back(frame.UtmFromWorld(point.xyz));
+  if (utm_points.size() < 3) throw std::runtime_error("geotiff: fewer than 3 points in the model");
+  Eigen::Vector3d low = utm_points.front(), high = utm_points.front();
+  for (const Eigen::Vector3d& point : utm_points) low = low.cwiseMin(point), high = high.cwiseMax(point);
+  const double spacing = std::sqrt((high.x() - low.x()) * (high.y() - low.y()) / utm_points.size());
+  RasterReport report;
+  report.dem = GridOver(low.x(), high.x(), low.y(), high.y(), options.dem_cell_m > 0 ? options.dem_cell_m : 2 * spacing,
+                        options.max_raster_side, frame.UtmEpsg());
+  const std::vector<float> dem = InterpolateDem(utm_points, report.dem, options.fill_cells);
+  report.dem_cells = std::count_if(dem.begin(), dem.end(), [](float value) { return value != kNoData; });
+  std::filesystem::create_directories(directory);
+  WriteGeoTiffFloat(directory / "dem.tif", report.dem, dem, kNoData);
+  if (!image_root) return report;
+
+  // The orthomosaic's cell: the median ground sampling distance of the images.
+  const std::vector<image_t> image_ids = model.RegisteredImageIds();
+  std::vector<double> gsd;
+  const double seafloor = std::accumulate(utm_points.begin(), utm_points.end(), 0.0,
+                                          [](double sum, const Eigen::Vector3d& p) { return sum + p.z(); }) /
+                          utm_points.size();
+  for (const image_t image_id : image_ids) {
+    const Image& image = model.GetImage(image_id);
+    const double height = frame.UtmFromWorld(image.CentreInWorld()).z() - seafloor;
+    gsd.push_back(std::abs(height) / model.GetCamera(image.camera_id).MeanFocalLength());
+  }
+  std::nth_element(gsd.begin(), gsd.begin() + gsd.size() / 2, gsd.end());
+  const double ortho_cell = options.orthomosaic_cell_m > 0 ? options.orthomosaic_cell_m : gsd[gsd.size() / 2];
+  const double east = report.dem.west + report.dem.cols * report.dem.cell;
+  const double south = report.dem.north - report.dem.rows * report.dem.cell;
+  report.orthomosaic = GridOver(report.dem.west, east, south, report.dem.north, ortho_cell, options.max_raster_side,
+                                frame.UtmEpsg());
+  const RasterGrid& grid = report.orthomosaic;
+
+  // Camera centres on the ground plane, for the nearest-above search (exact k-d tree).
+  std::vector<float> centres;
+  for (const image_t image_id : image_ids) {
+    const Eigen::Vector3d utm = frame.UtmFromWorld(model.GetImage(image_id).CentreInWorld());
+    centres.push_back(static_cast<float>(utm.x() - grid.west));
+    centres.push_back(static_cast<float>(grid.north - utm.y()));
+  }
+  flann::Matrix<float> dataset(centres.data(), image_ids.size(), 2);
+  flann::Index<flann::L2<float>> index(dataset, flann::KDTreeSingleIndexParams(8));
+  index.buildIndex();
+  const int candidates = std::min<int>(6, image_ids.size());
+
+  // Each row of cells: the first of the nearest images that sees the cell's DEM point.
+  std::vector<std::vector<CellView>> views_of_row(grid.rows);
+  Progress rows_progress("orthomosaic rows", grid.rows, "rows");
+  ParallelFor(grid.rows, threads, [&](std::size_t row) {
+    std::vector<CellView>& views = views_of_row[row];
+    std::vector<float> query(2);
+    std::vector<std::vector<std::size_t>> indices;
+    std::vector<std::vector<float>> distances;
+    for (int col = 0; col < grid.cols; ++col) {
+      const double easting = grid.west + (col + 0.5) * grid.cell, northing = grid.north - (row + 0.5) * grid.cell;
+      const std::optional<double> height = SampleDem(report.dem, dem, easting, northing);
+      if (!height) continue;
+      const Eigen::Vector3d world = frame.WorldFromUtm({easting, northing, *height});
+      query = {static_cast<float>(easting - grid.west), static_cast<float>(grid.north - northing)};
+      index.knnSearch(flann::Matrix<float>(query.data(), 1, 2), indices, distances, candidates, flann::SearchParams());
+      for (const std::size_t candidate : indices[0]) {
+        const Image& image = model.GetImage(image_ids[candidate]);
+        const Camera& camera = model.GetCamera(image.camera_id);
+        const std::optional<Eigen::Vector2d> pixel = camera.ImgFromCam(image.cam_from_world * world);
+        if (!pixel || pixel->x() < 1 || pixel->y() < 1 || pixel->x() > camera.width - 1 ||
+            pixel->y() > camera.height - 1) {
+          continue;
+        }
+        views.push_back({static_cast<std::uint32_t>(candidate), static_cast<std::uint32_t>(row * grid.cols + col),
+                         static_cast<float>(pixel->x()), static_cast<float>(pixel->y())});
+        break;
+      }
+    }
+    rows_progress.Advance();
+  });
+  rows_progress.Finish();
+
+  // Then each image once, sampling its cells.
+  std::vector<std::vector<CellView>> views_of_image(image_ids.size());
+  for (std::vector<CellView>& views : views_of_row) {
+    for (const CellView& view : views) views_of_image[view.image].push_back(view);
+    std::vector<CellView>().swap(views);
+  }
+  std::vector<std::uint8_t> rgba(static_cast<std::size_t>(grid.cols) * grid.rows * 4, 0);
+  Progress images_progress("orthomosaic images", image_ids.size(), "images");
+  ParallelFor(image_ids.size(), threads, [&](std::size_t candidate) {
+    if (!views_of_image[candidate].empty()) {
+      std::string error;
+      const cv::Mat pixels = ReadImage(*image_root / model.GetImage(image_ids[candidate]).name, cv::IMREAD_COLOR, &error);
+      if (pixels.empty()) {
+        spdlog::warn("orthomosaic: {}", error);
+      } else {
+        for (const CellView& view : views_of_image[candidate]) {
+          cv::Mat patch;
+          cv::getRectSubPix(pixels, {1, 1}, {view.u - 0.5f, view.v - 0.5f}, patch);
+          const cv::Vec3b bgr = patch.at<cv::Vec3b>(0, 0);
+          std::uint8_t* out = &rgba[4 * static_cast<std::size_t>(view.cell)];
+          out[0] = bgr[2], out[1] = bgr[1], out[2] = bgr[0], out[3] = 255;
+        }
+      }
+    }
+    images_progress.Advance();
+  });
+  images_progress.Finish();
+  for (std::size_t cell = 0; cell < rgba.size() / 4; ++cell) report.orthomosaic_cells += rgba[4 * cell + 3] > 0;
+  WriteGeoTiffRgba(directory / "orthomosaic.tif", grid, rgba);
+  return report;
+}
+
+}  // namespace uwsfm

@@ -1,0 +1,174 @@
+#include "pipeline/run_pipeline.h"
+
+#include <chrono>
+#include <ctime>
+
+#include <nlohmann/json.hpp>
+#include <spdlog/fmt/fmt.h>
+
+#include "core/error.h"
+#include "core/logging.h"
+#include "pipeline/export_stage.h"
+#include "pipeline/peak_memory.h"
+#include "pipeline/report_stage.h"
+#include "pipeline/run_state.h"
+
+namespace uwsfm {
+namespace {
+
+std::string UtcNow() {
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char text[32];
+  std::strftime(text, sizeof(text), "%Y-%m-%dT%H:%M:%SZ", &utc);
+  return text;
+}
+
+std::string FailedList(const std::vector<std::string>& failed) {
+  return failed.empty() ? "" : fmt::format(", {} skipped (first: {})", failed.size(), failed.front());
+}
+
+// One stage's work on the workspace; `redo` where earlier results must not be kept.
+std::string RunStage(std::string_view stage, const RunOptions& options, bool redo) {
+  const RunConfig& config = options.config;
+  const Workspace& workspace = options.workspace;
+  if (stage == "priors") {
+    PriorsOptions priors = config.priors;
+    priors.workspace = workspace;
+    const PriorsSummary summary = RunPriors(priors);
+    return fmt::format("{} images, {} with a prior ({} with attitude), {} without", summary.num_images,
+                       summary.with_prior, summary.with_attitude, summary.images_without_prior.size());
+  }
+  if (stage == "normalize") {
+    NormalizeOptions normalize = config.normalize;
+    normalize.workspace = workspace;
+    normalize.threads = options.threads;
+    normalize.overwrite |= redo;
+    const NormalizeSummary summary = RunNormalize(normalize);
+    return fmt::format("{} images, {} written, {} kept{}; non-uniformity {:.3f} -> {:.3f}", summary.num_images,
+                       summary.written, summary.already_done, FailedList(summary.failed), summary.uniformity_before,
+                       summary.uniformity_after);
+  }
+  if (stage == "extract") {
+    ExtractOptions extract = config.extract;
+    extract.workspace = workspace;
+    extract.threads = options.threads;
+    extract.overwrite |= redo;
+    // Normalized images where the normalize stage applies (it ran before this one).
+    extract.use_normalized &= std::filesystem::exists(workspace.Normalized());
+    const ExtractSummary summary = RunExtract(extract);
+    return fmt::format("{} images, {} extracted ({:.0f} features each), {} kept{}", summary.num_images,
+                       summary.extracted, summary.mean_features, summary.already_done, FailedList(summary.failed));
+  }
+  if (stage == "match") {
+    MatchOptions match = config.match;
+    match.workspace = workspace;
+    match.threads = options.threads;
+    match.overwrite |= redo;
+    const MatchSummary summary = RunMatch(match);
+    return fmt::format("{} pairs, {} matched, {} kept, {} verified ({:.0f} inliers each); {} images without a "
+                       "verified pair",
+                       summary.pairs, summary.matched, summary.already_done, summary.verified, summary.mean_inliers,
+                       summary.images_without_verified_pair.size());
+  }
+  if (stage == "map") {
+    MapOptions map = config.map;
+    map.workspace = workspace;
+    map.threads = options.threads;
+    const MapSummary summary = RunMap(map);
+    return fmt::format("{}: {} of {} images registered, {} points, L {:.2f}, RE {:.3f} px", summary.mode,
+                       summary.registered, summary.num_images, summary.points, summary.mean_track_length,
+                       summary.mean_reprojection_error_px);
+  }
+  if (stage == "eval") {
+    EvalOptions eval = config.eval;
+    eval.workspace = workspace;
+    const EvalResult result = RunEval(eval);
+    if (result.rows.empty()) return "no model";
+    const ModelEvaluation& row = result.rows.front();
+    std::string line = fmt::format("N_c {} of {}", row.registered, row.num_images);
+    if (row.vs_navigation) line += fmt::format(", ATE against the navigation {:.3f} m", row.vs_navigation->ate_m);
+    if (row.vs_truth) line += fmt::format(", against the truth {:.3f} m", row.vs_truth->ate_m);
+    return line;
+  }
+  if (stage == "report") return RunReport(workspace, config.report).summary;
+  if (stage == "export") return RunExport(workspace, config.exports, options.threads).summary;
+  throw std::logic_error("unknown stage");
+}
+
+// Why a stage cannot apply to this workspace, or empty.
+std::string NotApplicable(std::string_view stage, const Workspace& workspace) {
+  const bool images_stage = stage == "normalize" || stage == "extract" || stage == "match";
+  if (images_stage && !std::filesystem::is_directory(workspace.Images())) {
+    return "no images/ folder: the database's features and matches are used";
+  }
+  if (stage == "priors" && !std::filesystem::exists(workspace.Navigation())) {
+    return "no nav.csv: the model will be up to a similarity";
+  }
+  return "";
+}
+
+}  // namespace
+
+bool RunSummary::NothingToDo() const {
+  for (const StageOutcome& stage : stages) {
+    if (stage.status == StageOutcome::Status::kRan) return false;
+  }
+  return true;
+}
+
+RunSummary RunPipeline(const RunOptions& options, const std::function<void(const StageOutcome&)>& on_stage) {
+  const Workspace& workspace = options.workspace;
+  if (!std::filesystem::is_directory(workspace.root)) {
+    throw InputError(workspace.root.string() + ": no such workspace folder");
+  }
+  if (options.from &&
+      std::find(kRunStages.begin(), kRunStages.end(), std::string_view(*options.from)) == kRunStages.end()) {
+    throw InputError("--from " + *options.from + ": unknown stage (priors, normalize, extract, match, map, eval, "
+                     "report, export)");
+  }
+  const nlohmann::json config = RunConfigToJson(options.config);
+  RunState state = ReadRunState(workspace);
+  RunSummary summary;
+  bool redo = false;  // an earlier stage ran again (or --from reached): every later one redoes its work
+  for (const std::string_view stage_name : kRunStages) {
+    const std::string stage(stage_name);
+    if (options.from && *options.from == stage) redo = true;
+    StageOutcome outcome;
+    outcome.stage = stage;
+    const auto record = state.stages.find(stage);
+    const bool finished = record != state.stages.end();
+    const bool same_options = finished && record->second.config == config.at(stage);
+    if (const std::string reason = NotApplicable(stage, workspace); !reason.empty()) {
+      outcome.status = StageOutcome::Status::kNotApplicable;
+      outcome.summary = reason;
+      if (finished) state.stages.erase(stage);
+    } else if (finished && same_options && !redo) {
+      outcome.status = StageOutcome::Status::kSkipped;
+      outcome.summary = "finished " + record->second.finished + ": " + record->second.summary;
+      outcome.seconds = record->second.seconds;
+      outcome.peak_memory_mb = record->second.peak_memory_mb;
+    } else {
+      // Other options than last time: nothing of the last time is kept.
+      redo = redo || finished;
+      state.stages.erase(stage);
+      WriteRunState(workspace, state);
+      spdlog::info("run: {} ...", stage);
+      ResetPeakMemory();
+      const auto start = std::chrono::steady_clock::now();
+      outcome.summary = RunStage(stage, options, redo);
+      outcome.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      outcome.peak_memory_mb = PeakMemoryMb();
+      state.stages[stage] = {config.at(stage), UtcNow(), outcome.seconds, outcome.peak_memory_mb, outcome.summary};
+      WriteRunState(workspace, state);
+      WriteStageLog(workspace, state);
+      redo = true;  // what follows used this stage's output
+    }
+    if (on_stage) on_stage(outcome);
+    summary.stages.push_back(outcome);
+  }
+  return summary;
+}
+
+}  // namespace uwsfm

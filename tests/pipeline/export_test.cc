@@ -1,0 +1,234 @@
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include <gdal_priv.h>
+#include <ogr_spatialref.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/rigid3.h"
+#include "io/calibration.h"
+#include "io/camera_prior.h"
+#include "io/colmap_model.h"
+#include "io/geo_frame.h"
+#include "io/navigation.h"
+#include "pipeline/raster_products.h"
+#include "tests/pipeline/pipeline_fixture.h"
+#include "tests/test_utils.h"
+
+namespace uwsfm {
+namespace {
+
+const GeodeticOrigin kOrigin{54.33, 10.18};
+
+struct Raster {
+  int cols = 0, rows = 0, bands = 0;
+  double transform[6] = {};
+  std::string epsg;
+  std::vector<std::vector<float>> values;  // per band, row-major
+  std::optional<double> nodata;
+};
+
+Raster ReadRaster(const std::filesystem::path& path) {
+  GDALAllRegister();
+  GDALDataset* dataset = static_cast<GDALDataset*>(GDALOpen(path.c_str(), GA_ReadOnly));
+  if (dataset == nullptr) throw std::runtime_error("GDAL cannot open " + path.string());
+  Raster raster;
+  raster.cols = dataset->GetRasterXSize();
+  raster.rows = dataset->GetRasterYSize();
+  raster.bands = dataset->GetRasterCount();
+  dataset->GetGeoTransform(raster.transform);
+  const OGRSpatialReference* crs = dataset->GetSpatialRef();
+  if (crs && crs->GetAuthorityCode(nullptr)) raster.epsg = crs->GetAuthorityCode(nullptr);
+  int has_nodata = 0;
+  const double nodata = dataset->GetRasterBand(1)->GetNoDataValue(&has_nodata);
+  if (has_nodata) raster.nodata = nodata;
+  for (int band = 1; band <= raster.bands; ++band) {
+    std::vector<float> values(static_cast<std::size_t>(raster.cols) * raster.rows);
+    if (dataset->GetRasterBand(band)->RasterIO(GF_Read, 0, 0, raster.cols, raster.rows, values.data(), raster.cols,
+                                               raster.rows, GDT_Float32, 0, 0) != CE_None) {
+      throw std::runtime_error("GDAL cannot read " + path.string());
+    }
+    raster.values.push_back(std::move(values));
+  }
+  GDALClose(dataset);
+  return raster;
+}
+
+// A model of points on a tilted plane, for a DEM whose every cell is known.
+TEST(Rasters, TheDemOfATiltedPlaneHoldsThePlaneAtEveryCellCentreInUtm) {
+  const auto plane = [](const Eigen::Vector2d& east_north) { return -20.0 + 0.05 * east_north.x() + 0.02 * east_north.y(); };
+  Reconstruction model;
+  std::mt19937 random(3);
+  std::uniform_real_distribution<double> east(-15, 25), north(-10, 10);
+  for (int i = 0; i < 4000; ++i) {
+    const Eigen::Vector2d xy(east(random), north(random));
+    model.AddPoint3D(Eigen::Vector3d(xy.x(), xy.y(), plane(xy)), {});
+  }
+  testing::TempDir dir;
+  RasterOptions options;
+  options.dem_cell_m = 0.5;
+  const RasterReport report = ExportRasters(model, kOrigin, std::nullopt, options, dir.path(), 1);
+  EXPECT_EQ(report.dem.epsg, 32632);
+  const Raster dem = ReadRaster(dir / "dem.tif");
+  EXPECT_EQ(dem.epsg, "32632");
+  ASSERT_TRUE(dem.nodata);
+  EXPECT_NEAR(dem.transform[1], 0.5, 1e-12);
+  EXPECT_NEAR(dem.transform[5], -0.5, 1e-12);
+  EXPECT_FALSE(std::filesystem::exists(dir / "orthomosaic.tif"));  // no images
+
+  const GeoFrame frame(kOrigin);
+  std::size_t checked = 0;
+  double worst = 0;
+  for (int row = 0; row < dem.rows; ++row) {
+    for (int col = 0; col < dem.cols; ++col) {
+      const float value = dem.values[0][static_cast<std::size_t>(row) * dem.cols + col];
+      if (value == *dem.nodata) continue;
+      const double easting = dem.transform[0] + (col + 0.5) * dem.transform[1];
+      const double northing = dem.transform[3] + (row + 0.5) * dem.transform[5];
+      const Eigen::Vector3d world = frame.WorldFromUtm({easting, northing, value});
+      worst = std::max(worst, std::abs(world.z() - plane(world.head<2>())));
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 0.8 * (40 / 0.5) * (20 / 0.5));  // the plane's area, nearly all of it
+  EXPECT_LT(worst, 2e-3);  // linear on the triangles of a plane is the plane (float storage)
+}
+
+TEST(Export, GeoTiffsHaveTheSurveysUtmZoneAndExtentForGdalinfo) {
+  const Workspace& workspace = testing::RunSurvey();
+  const std::filesystem::path dem_path = workspace.root / "export" / "dem.tif";
+  const Raster dem = ReadRaster(dem_path);
+  const Raster ortho = ReadRaster(workspace.root / "export" / "orthomosaic.tif");
+  EXPECT_EQ(dem.epsg, "32632");  // the simulator's origin, 54.33 N 10.18 E
+  EXPECT_EQ(ortho.epsg, "32632");
+  EXPECT_EQ(ortho.bands, 4);
+
+  // Every point of the model lies in the DEM, and the DEM holds its height.
+  const Reconstruction model = ReadModel(workspace.Sparse());
+  const GeoFrame frame(kOrigin);
+  std::vector<double> differences;
+  for (const auto& [point3D_id, point] : model.Points3D()) {
+    const Eigen::Vector3d utm = frame.UtmFromWorld(point.xyz);
+    const int col = static_cast<int>((utm.x() - dem.transform[0]) / dem.transform[1]);
+    const int row = static_cast<int>((utm.y() - dem.transform[3]) / dem.transform[5]);
+    ASSERT_TRUE(col >= 0 && col < dem.cols && row >= 0 && row < dem.rows);
+    const float value = dem.values[0][static_cast<std::size_t>(row) * dem.cols + col];
+    if (value != *dem.nodata) differences.push_back(std::abs(value - utm.z()));
+  }
+  ASSERT_GT(differences.size(), 0.95 * model.Points3D().size());
+  std::nth_element(differences.begin(), differences.begin() + differences.size() / 2, differences.end());
+  EXPECT_LT(differences[differences.size() / 2], 0.05);  // m, on a gently rolling simulated seafloor
+
+  // The orthomosaic covers the surveyed seafloor, with texture.
+  std::size_t covered = 0;
+  double sum = 0, sum2 = 0;
+  for (std::size_t i = 0; i < ortho.values[3].size(); ++i) {
+    if (ortho.values[3][i] == 0) continue;
+    ++covered;
+    sum += ortho.values[1][i];
+    sum2 += ortho.values[1][i] * ortho.values[1][i];
+  }
+  EXPECT_GT(covered, 0.5 * ortho.values[3].size());
+  EXPECT_GT(std::sqrt(sum2 / covered - (sum / covered) * (sum / covered)), 5.0);
+
+  // gdalinfo, as a GIS user would check it.
+  if (testing::RunCommand("command -v gdalinfo").exit_code != 0) GTEST_SKIP() << "gdalinfo not installed";
+  const testing::CommandResult info = testing::RunCommand("gdalinfo -json " + dem_path.string() + " 2>/dev/null");
+  ASSERT_EQ(info.exit_code, 0) << info.output;
+  const nlohmann::json json = nlohmann::json::parse(info.output);
+  EXPECT_NE(json["coordinateSystem"]["wkt"].get<std::string>().find("UTM zone 32N"), std::string::npos);
+  EXPECT_NE(json["coordinateSystem"]["wkt"].get<std::string>().find("\"EPSG\",32632"), std::string::npos);
+  const auto& corners = json["cornerCoordinates"];
+  EXPECT_NEAR(corners["upperLeft"][0].get<double>(), dem.transform[0], 1e-3);  // gdalinfo prints mm
+  EXPECT_NEAR(corners["lowerRight"][1].get<double>(), dem.transform[3] + dem.rows * dem.transform[5], 1e-3);
+  // The WGS84 extent (gdalinfo's own reprojection) holds the survey's origin region.
+  const auto& wgs84 = json["wgs84Extent"]["coordinates"][0];
+  EXPECT_NEAR(wgs84[0][1].get<double>(), 54.33, 0.001);
+  EXPECT_NEAR(wgs84[0][0].get<double>(), 10.18, 0.001);
+}
+
+TEST(Export, TheTrajectoryReadsBackAsNavigationGivingTheModelsCameras) {
+  const Workspace& workspace = testing::RunSurvey();
+  const Reconstruction model = ReadModel(workspace.Sparse());
+  const Rigid3d body_from_camera = ReadRigYaml(workspace.RigYaml().string());
+  NavigationOptions options;
+  options.origin_lat_deg = kOrigin.lat_deg;
+  options.origin_lon_deg = kOrigin.lon_deg;
+  const Navigation navigation = ReadNavigation((workspace.root / "export" / "trajectory.csv").string(), options);
+  std::size_t compared = 0;
+  for (const NavRecord& record : navigation.records) {
+    const Image* image = nullptr;
+    for (const auto& [image_id, candidate] : model.Images()) {
+      if (candidate.name == record.image) image = &candidate;
+    }
+    if (image == nullptr || !image->registered) continue;
+    const PosePrior prior = CameraPriorFromNav(record, body_from_camera, {});
+    EXPECT_LT((prior.CentreInWorld() - image->CentreInWorld()).norm(), 1e-3) << record.image;
+    EXPECT_LT(prior.cam_from_world.rotation.angularDistance(image->cam_from_world.rotation), 1e-5) << record.image;
+    ++compared;
+  }
+  EXPECT_EQ(compared, model.NumRegisteredImages());
+  const nlohmann::json geojson = nlohmann::json::parse(testing::ReadText(workspace.root / "export" / "trajectory.geojson"));
+  EXPECT_EQ(geojson["type"], "FeatureCollection");
+  EXPECT_EQ(geojson["features"].size(), navigation.records.size());
+}
+
+TEST(Export, TheOpenMvsWorkspaceIsPinholeAndSeesThePointsWhereTheModelDoes) {
+  const Workspace& workspace = testing::RunSurvey();
+  const Reconstruction model = ReadModel(workspace.Sparse());
+  const std::filesystem::path root = workspace.root / "export" / "openmvs";
+  const Reconstruction undistorted = ReadModelText(root / "sparse");
+  for (const auto& [camera_id, camera] : undistorted.Cameras()) EXPECT_EQ(camera.ModelName(), "PINHOLE");
+  EXPECT_EQ(undistorted.NumRegisteredImages(), model.NumRegisteredImages());
+  EXPECT_GT(undistorted.Points3D().size(), 0.95 * model.Points3D().size());
+  Reconstruction reprojected = undistorted;
+  reprojected.UpdatePointErrors();
+  EXPECT_NEAR(reprojected.MeanReprojectionError(), model.MeanReprojectionError(), 0.05);
+
+  // The undistorted image shows at each undistorted keypoint what the original shows at the keypoint.
+  const std::filesystem::path images =
+      std::filesystem::is_directory(workspace.Normalized()) ? workspace.Normalized() : workspace.Images();
+  const image_t image_id = undistorted.RegisteredImageIds().front();
+  const Image& image = undistorted.GetImage(image_id);
+  cv::Mat original = cv::imread((images / image.name).string(), cv::IMREAD_GRAYSCALE);
+  cv::Mat rendered = cv::imread((root / "images" / image.name).string(), cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(original.empty());
+  ASSERT_EQ(rendered.size(), original.size());
+  cv::GaussianBlur(original, original, {5, 5}, 1.5);
+  cv::GaussianBlur(rendered, rendered, {5, 5}, 1.5);
+  double same = 0, shifted = 0;
+  int count = 0;
+  const Image& distorted = model.GetImage(image_id);
+  for (std::size_t i = 0; i < image.points2D.size(); ++i) {
+    const Eigen::Vector2d a = distorted.points2D[i].xy, b = image.points2D[i].xy;
+    if (b.x() < 8 || b.y() < 8 || b.x() > rendered.cols - 8 || b.y() > rendered.rows - 8) continue;
+    const auto at = [](const cv::Mat& mat, const Eigen::Vector2d& xy) { return double(mat.at<std::uint8_t>(int(xy.y()), int(xy.x()))); };
+    same += std::abs(at(original, a) - at(rendered, b));
+    shifted += std::abs(at(original, a) - at(rendered, b + Eigen::Vector2d(6, 6)));
+    ++count;
+  }
+  ASSERT_GT(count, 100);
+  EXPECT_LT(same / count, 0.5 * shifted / count);
+  EXPECT_NE(testing::ReadText(root / "stereo" / "patch-match.cfg").find(image.name + "\n__auto__, 20"), std::string::npos);
+}
+
+TEST(Export, TheColmapModelAndThePlyHoldTheModel) {
+  const Workspace& workspace = testing::RunSurvey();
+  const Reconstruction model = ReadModel(workspace.Sparse());
+  const Reconstruction exported = ReadModel(workspace.root / "export" / "colmap");
+  EXPECT_EQ(exported.NumRegisteredImages(), model.NumRegisteredImages());
+  EXPECT_EQ(exported.Points3D().size(), model.Points3D().size());
+  const std::string ply = testing::ReadText(workspace.root / "export" / "points.ply");
+  EXPECT_NE(ply.find("element vertex " + std::to_string(model.Points3D().size()) + "\n"), std::string::npos);
+  // Coloured from the images: the colours vary.
+  const std::size_t body = ply.find("end_header\n") + 11;
+  std::set<int> reds;
+  for (std::size_t offset = body; offset + 15 <= ply.size(); offset += 15) reds.insert(static_cast<unsigned char>(ply[offset + 12]));
+  EXPECT_GT(reds.size(), 20u);
+}
+
+}  // namespace
+}  // namespace uwsfm

@@ -1,0 +1,108 @@
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "io/colmap_model.h"
+#include "pipeline/run_pipeline.h"
+#include "pipeline/run_state.h"
+#include "sim/simulation.h"
+#include "tests/pipeline/pipeline_fixture.h"
+#include "tests/test_utils.h"
+
+namespace uwsfm {
+namespace {
+
+std::vector<std::string> StagesWith(const RunSummary& summary, StageOutcome::Status status) {
+  std::vector<std::string> stages;
+  for (const StageOutcome& stage : summary.stages) {
+    if (stage.status == status) stages.push_back(stage.stage);
+  }
+  return stages;
+}
+
+TEST(RunPipeline, EveryStageRunsAndWritesItsProducts) {
+  const Workspace& workspace = testing::RunSurvey();
+  const RunState state = ReadRunState(workspace);
+  for (const std::string_view stage : kRunStages) {
+    ASSERT_TRUE(state.stages.count(std::string(stage))) << stage;
+    EXPECT_GT(state.stages.at(std::string(stage)).peak_memory_mb, 10) << stage;
+    EXPECT_FALSE(state.stages.at(std::string(stage)).summary.empty()) << stage;
+  }
+  for (const char* file : {"sparse/cameras.txt", "sparse/images.bin", "sparse/points3D.txt", "reports/eval.json",
+                           "reports/map.json", "reports/report.html", "reports/stage_log.md", "reports/trajectory.svg",
+                           "reports/trajectory.png", "reports/view_graph.svg", "reports/clusters.png",
+                           "reports/constraints.svg", "reports/points.png", "export/colmap/images.txt",
+                           "export/points.ply", "export/trajectory.csv", "export/trajectory.geojson",
+                           "export/openmvs/sparse/cameras.txt", "export/openmvs/stereo/patch-match.cfg",
+                           "export/dem.tif", "export/orthomosaic.tif"}) {
+    EXPECT_TRUE(std::filesystem::exists(workspace.root / file)) << file;
+  }
+  const Reconstruction model = ReadModel(workspace.Sparse());
+  EXPECT_GE(model.NumRegisteredImages(), 0.9 * ReadModel(workspace.root / "export" / "colmap").Images().size());
+  const std::string log = testing::ReadText(workspace.Reports() / "stage_log.md");
+  for (const std::string_view stage : kRunStages) EXPECT_NE(log.find("| " + std::string(stage) + " |"), std::string::npos);
+}
+
+TEST(RunPipeline, ARerunDoesNothingAndChangedOptionsRedoFromTheirStage) {
+  testing::TempDir dir;
+  RunOptions run;
+  run.workspace = testing::CopyOfRunSurvey(dir / "ws");
+  run.threads = 2;
+  const std::string model_before = testing::ReadText(run.workspace.Sparse() / "images.txt");
+
+  const RunSummary again = RunPipeline(run);
+  EXPECT_TRUE(again.NothingToDo());
+  EXPECT_EQ(StagesWith(again, StageOutcome::Status::kSkipped).size(), kRunStages.size());
+  EXPECT_EQ(testing::ReadText(run.workspace.Sparse() / "images.txt"), model_before);
+
+  run.config.report.png_width = 900;  // the report's options: the report and what follows
+  const RunSummary changed = RunPipeline(run);
+  EXPECT_EQ(StagesWith(changed, StageOutcome::Status::kRan), (std::vector<std::string>{"report", "export"}));
+  EXPECT_TRUE(RunPipeline(run).NothingToDo());
+
+  run.from = "map";
+  const RunSummary from_map = RunPipeline(run);
+  EXPECT_EQ(StagesWith(from_map, StageOutcome::Status::kRan),
+            (std::vector<std::string>{"map", "eval", "report", "export"}));
+  EXPECT_EQ(StagesWith(from_map, StageOutcome::Status::kSkipped),
+            (std::vector<std::string>{"priors", "normalize", "extract", "match"}));
+
+  run.from = "mapping";
+  EXPECT_NE(testing::InputErrorOf([&] { RunPipeline(run); }).find("--from mapping: unknown stage"), std::string::npos);
+}
+
+TEST(RunPipeline, AStageThatFailsLeavesTheRecordsBeforeIt) {
+  testing::TempDir dir;
+  RunOptions run;
+  run.workspace = testing::CopyOfRunSurvey(dir / "ws");
+  run.threads = 2;
+  run.config.exports.formats = {"colmap", "shapefile"};
+  EXPECT_NE(testing::InputErrorOf([&] { RunPipeline(run); }).find("export format 'shapefile': unknown"),
+            std::string::npos);
+  const RunState state = ReadRunState(run.workspace);
+  EXPECT_TRUE(state.stages.count("report"));
+  EXPECT_FALSE(state.stages.count("export"));
+}
+
+TEST(RunPipeline, AGeometryOnlySurveySkipsTheImageStages) {
+  testing::TempDir dir;
+  const RunSummary summary = [&] {
+    // Geometry-only: the database holds features and matches, there is no images/ folder.
+    sim::SimulationOptions simulation = sim::PresetOptions("easy");
+    simulation.geometry_only = true;
+    simulation.approximate_images = 60;
+    sim::RunSimulation(simulation, dir.path());
+    RunOptions run;
+    run.workspace.root = dir.path();
+    run.threads = 2;
+    return RunPipeline(run);
+  }();
+  EXPECT_EQ(StagesWith(summary, StageOutcome::Status::kNotApplicable),
+            (std::vector<std::string>{"normalize", "extract", "match"}));
+  EXPECT_TRUE(std::filesystem::exists(dir / "export/dem.tif"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "export/orthomosaic.tif"));  // no images to project
+  EXPECT_TRUE(std::filesystem::exists(dir / "export/points.ply"));         // coloured by height
+}
+
+}  // namespace
+}  // namespace uwsfm
