@@ -15,6 +15,7 @@
 #include "io/atomic_file.h"
 #include "io/colmap_model.h"
 #include "io/database.h"
+#include "mapper/cluster_stage.h"
 #include "mapper/observation_filter.h"
 
 namespace uwsfm {
@@ -37,12 +38,7 @@ std::vector<const Reconstruction*> Models(const std::vector<SubModel>& sub_model
 void RunClusterJob(const Database& database, const std::map<image_t, PosePrior>& priors,
                    const std::map<image_t, std::string>& names, const IncrementalMapperOptions& options,
                    const std::filesystem::path& folder, SubModel* job) {
-  if (!folder.empty()) {
-    std::filesystem::create_directories(folder);
-    std::string list;
-    for (const image_t image_id : job->images) list += names.at(image_id) + "\n";
-    WriteFileAtomically(folder / "images.txt", list);
-  }
+  if (!folder.empty()) WriteClusterImageList(folder, job->images, names);
   IncrementalMapperReport report;
   auto model = std::make_unique<Reconstruction>(RunIncrementalMapper(database, priors, job->images, options, &report));
   if (model->NumRegisteredImages() < 2) throw std::runtime_error("no initial pair");
@@ -66,6 +62,7 @@ void RunClusterJobs(const Database& database, const std::map<image_t, PosePrior>
                     std::vector<SubModel>* sub_models, HierarchicalMapperReport* report) {
   IncrementalMapperOptions local = options.local;
   local.threads = 1;
+  local.bundle_adjustment.function_tolerance = options.cluster_function_tolerance;
   std::vector<std::string> failures(sub_models->size());
   ParallelFor(sub_models->size() - first, options.threads, [&](std::size_t k) {
     const std::size_t index = first + k;
@@ -180,10 +177,12 @@ Reconstruction RunHierarchicalMapper(const Database& database, const std::map<im
                                           options.weak_areas);
     edges = RelativeEdges(Models(sub_models), options.min_shared_points);
     report->constraints = ConstraintsPerImage(edges);
-    RevisitRound round{clusters, areas.weak_pairs.size(), areas.unregistered.size(), 0, areas.areas, areas.unregistered};
+    RevisitRound round{clusters, areas.weak_pairs.size(), areas.unregistered.size(), 0, areas.areas, areas.unregistered, {}};
     for (const image_t image_id : capture_order) {
       const auto count = report->constraints.find(image_id);
-      if (count == report->constraints.end() || count->second < options.few_constraints) ++round.few_constraints;
+      const int edges = count == report->constraints.end() ? 0 : count->second;
+      if (edges < options.few_constraints) ++round.few_constraints;
+      ++round.constraints_histogram[edges];
     }
     report->rounds.push_back(round);
     spdlog::info("map: after {} clusters: {} weak pairs, {} images registered nowhere, {} with fewer than {} "

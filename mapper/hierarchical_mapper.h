@@ -19,7 +19,13 @@ struct HierarchicalMapperOptions {
   WeakAreaOptions weak_areas;
   PoseGraphOptions pose_graph;
   int min_shared_points = 15;       // a pair sharing this many points in a sub-model is a pose-graph edge
-  int few_constraints = 3;          // images with fewer relative edges are counted as weakly constrained
+  // Images with fewer relative edges are counted as weakly constrained: inside a lawnmower
+  // survey an image shares points with 20 to 30 of its 30 spatial neighbours; at a cluster's cut
+  // with fewer (the revisit's work), and with none where it is registered nowhere.
+  int few_constraints = 20;
+  // A sub-model's last bundle adjustment stops at this relative cost change (the incremental
+  // mapper's own final one goes to 1e-6): the global BA refines every pose and point again.
+  double cluster_function_tolerance = 1e-4;
   MergeOptions merge;
   BundleAdjustmentOptions global_ba;
   // The paper's ablation before the global BA: direct triangulation of all verified matches at
@@ -41,6 +47,7 @@ struct RevisitRound {
   std::size_t clusters = 0, weak_pairs = 0, unregistered = 0, few_constraints = 0;
   std::vector<std::vector<image_t>> weak_areas;  // as found after this pass (WeakAreas::areas)
   std::vector<image_t> unregistered_images;
+  std::map<int, std::size_t> constraints_histogram;  // relative pose-graph edges of an image -> images
 };
 
 // An image without a pose from vision: its pose-graph estimate (smooth motion and prior).

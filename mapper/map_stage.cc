@@ -47,10 +47,13 @@ nlohmann::json HierarchicalJson(const HierarchicalMapperReport& report, const st
   for (const RevisitRound& round : report.rounds) {
     nlohmann::json areas = nlohmann::json::array();
     for (const std::vector<image_t>& area : round.weak_areas) areas.push_back(named(area));
+    nlohmann::json histogram = nlohmann::json::object();
+    for (const auto& [edges, images] : round.constraints_histogram) histogram[std::to_string(edges)] = images;
     rounds.push_back({{"clusters", round.clusters},
                       {"weak_pairs", round.weak_pairs},
                       {"unregistered", round.unregistered},
                       {"few_constraints", round.few_constraints},
+                      {"constraints_histogram", histogram},
                       {"weak_areas", areas},
                       {"unregistered_images", named(round.unregistered_images)}});
   }
@@ -58,11 +61,8 @@ nlohmann::json HierarchicalJson(const HierarchicalMapperReport& report, const st
   for (std::size_t i = 0; i < report.clusters.size(); ++i) {
     clusters.push_back({{"round", report.cluster_rounds[i]}, {"images", named(report.clusters[i])}});
   }
-  std::map<int, int> histogram;  // relative pose-graph edges per image -> images
-  for (const auto& [image_id, count] : report.constraints) ++histogram[count];
-  nlohmann::json constraints = nlohmann::json::object();
-  for (const auto& [count, images] : histogram) constraints[std::to_string(count)] = images;
-  constraints["0"] = report.num_images - report.constraints.size();
+  // The pose graph's: the last assessment's edges are its relative edges.
+  const nlohmann::json constraints = rounds.empty() ? nlohmann::json::object() : rounds.back()["constraints_histogram"];
   nlohmann::json ablation = nlohmann::json::array();
   for (const AblationRow& row : report.ablation) {
     ablation.push_back({{"method", row.method},

@@ -106,7 +106,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PoseGraphOptions, rho_rel, rho_a
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MergeOptions, max_reprojection_error_px, min_triangulation_angle_deg)
 // The hierarchical mapper's local and global BA options are the incremental mapper's (MapOptions).
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(HierarchicalMapperOptions, clustering, weak_areas, pose_graph,
-                                                min_shared_points, few_constraints, merge, ablation,
+                                                min_shared_points, few_constraints, cluster_function_tolerance, merge, ablation,
                                                 ablation_max_error_px)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MapOptions, mode, incremental, hierarchical, use_priors)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(EvalOptions, models, ground_truth)
@@ -143,6 +143,11 @@ void CheckAgainstDefaults(const nlohmann::json& given, const nlohmann::json& ref
 }  // namespace
 
 RunConfig::RunConfig() { extract.use_normalized = true; }
+
+const nlohmann::json& StageConfig(const nlohmann::json& config, std::string_view stage) {
+  if (stage == "cluster") return config.at("map").at("hierarchical").at("clustering");
+  return config.at(std::string(stage));
+}
 
 nlohmann::json RunConfigToJson(const RunConfig& config) {
   return {{"priors", config.priors}, {"normalize", config.normalize}, {"extract", config.extract},

@@ -53,9 +53,13 @@ struct RunConfig {
   RunConfig();  // run's defaults: extract reads the normalized images
 };
 
-// The stages of `uwsfm run`, in order.
-inline constexpr std::array<std::string_view, 8> kRunStages{"priors", "normalize", "extract", "match",
+// The stages of `uwsfm run`, in order. `cluster` writes the job folders that `map` runs; its
+// options are map.hierarchical.clustering.
+inline constexpr std::array<std::string_view, 9> kRunStages{"priors", "normalize", "extract", "match", "cluster",
                                                             "map",    "eval",      "report",  "export"};
+
+// The part of the config (RunConfigToJson) a stage runs with.
+const nlohmann::json& StageConfig(const nlohmann::json& config, std::string_view stage);
 
 // JSON in the config file's layout: one object per stage, named as in kRunStages.
 nlohmann::json RunConfigToJson(const RunConfig& config);

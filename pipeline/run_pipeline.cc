@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/logging.h"
+#include "mapper/cluster_stage.h"
 #include "pipeline/export_stage.h"
 #include "pipeline/peak_memory.h"
 #include "pipeline/report_stage.h"
@@ -72,6 +73,13 @@ std::string RunStage(std::string_view stage, const RunOptions& options, bool red
                        summary.pairs, summary.matched, summary.already_done, summary.verified, summary.mean_inliers,
                        summary.images_without_verified_pair.size());
   }
+  if (stage == "cluster") {
+    const ClusterSummary summary = RunCluster({workspace, config.map.hierarchical.clustering});
+    return fmt::format("{} cluster jobs of {} to {} images ({} of {} images in one)", summary.sizes.size(),
+                       summary.sizes.empty() ? 0 : *std::min_element(summary.sizes.begin(), summary.sizes.end()),
+                       summary.sizes.empty() ? 0 : *std::max_element(summary.sizes.begin(), summary.sizes.end()),
+                       summary.clustered, summary.images);
+  }
   if (stage == "map") {
     MapOptions map = config.map;
     map.workspace = workspace;
@@ -98,7 +106,8 @@ std::string RunStage(std::string_view stage, const RunOptions& options, bool red
 }
 
 // Why a stage cannot apply to this workspace, or empty.
-std::string NotApplicable(std::string_view stage, const Workspace& workspace) {
+std::string NotApplicable(std::string_view stage, const Workspace& workspace, const RunConfig& config) {
+  if (stage == "cluster" && config.map.mode != "hierarchical") return "the incremental mapper takes no clusters";
   const bool images_stage = stage == "normalize" || stage == "extract" || stage == "match";
   if (images_stage && !std::filesystem::is_directory(workspace.Images())) {
     return "no images/ folder: the database's features and matches are used";
@@ -125,8 +134,8 @@ RunSummary RunPipeline(const RunOptions& options, const std::function<void(const
   }
   if (options.from &&
       std::find(kRunStages.begin(), kRunStages.end(), std::string_view(*options.from)) == kRunStages.end()) {
-    throw InputError("--from " + *options.from + ": unknown stage (priors, normalize, extract, match, map, eval, "
-                     "report, export)");
+    throw InputError("--from " + *options.from + ": unknown stage (priors, normalize, extract, match, cluster, map, "
+                     "eval, report, export)");
   }
   const nlohmann::json config = RunConfigToJson(options.config);
   RunState state = ReadRunState(workspace);
@@ -139,8 +148,8 @@ RunSummary RunPipeline(const RunOptions& options, const std::function<void(const
     outcome.stage = stage;
     const auto record = state.stages.find(stage);
     const bool finished = record != state.stages.end();
-    const bool same_options = finished && record->second.config == config.at(stage);
-    if (const std::string reason = NotApplicable(stage, workspace); !reason.empty()) {
+    const bool same_options = finished && record->second.config == StageConfig(config, stage);
+    if (const std::string reason = NotApplicable(stage, workspace, options.config); !reason.empty()) {
       outcome.status = StageOutcome::Status::kNotApplicable;
       outcome.summary = reason;
       if (finished) state.stages.erase(stage);
@@ -150,7 +159,8 @@ RunSummary RunPipeline(const RunOptions& options, const std::function<void(const
       outcome.seconds = record->second.seconds;
       outcome.peak_memory_mb = record->second.peak_memory_mb;
     } else {
-      // Other options than last time: nothing of the last time is kept.
+      // Not finished: it resumes its own partial work. Finished, but with other options (or
+      // before an earlier stage ran again): nothing of that run is kept.
       redo = redo || finished;
       state.stages.erase(stage);
       WriteRunState(workspace, state);
@@ -160,7 +170,7 @@ RunSummary RunPipeline(const RunOptions& options, const std::function<void(const
       outcome.summary = RunStage(stage, options, redo);
       outcome.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       outcome.peak_memory_mb = PeakMemoryMb();
-      state.stages[stage] = {config.at(stage), UtcNow(), outcome.seconds, outcome.peak_memory_mb, outcome.summary};
+      state.stages[stage] = {StageConfig(config, stage), UtcNow(), outcome.seconds, outcome.peak_memory_mb, outcome.summary};
       WriteRunState(workspace, state);
       WriteStageLog(workspace, state);
       redo = true;  // what follows used this stage's output

@@ -218,20 +218,32 @@ std::optional<SurveyPlot> ClustersPlot(const SurveyData& data, const Workspace& 
 
 std::optional<SurveyPlot> ConstraintsPlot(const SurveyData& data, const Workspace& workspace, int png_width) {
   const nlohmann::json& hierarchical = data.map_report.is_object() ? data.map_report.value("hierarchical", nlohmann::json()) : nlohmann::json();
-  if (!hierarchical.is_object() || !hierarchical.contains("constraints_histogram")) return std::nullopt;
-  std::map<int, int> histogram;
-  for (const auto& [count, images] : hierarchical["constraints_histogram"].items()) histogram[std::stoi(count)] = images.get<int>();
-  if (histogram.empty()) return std::nullopt;
-  int most = 1;
-  for (const auto& [count, images] : histogram) most = std::max(most, images);
-  PlotCanvas canvas("Pose-graph constraints per image", "relative edges of an image", "images",
-                    Eigen::Vector2d(-0.5, 0), Eigen::Vector2d(histogram.rbegin()->first + 0.5, most), false);
-  for (const auto& [count, images] : histogram) {
-    canvas.FilledBox({count - 0.4, 0}, {count + 0.4, double(images)}, count < 3 ? kRed : kBlue);
+  if (!hierarchical.is_object() || !hierarchical.contains("rounds") || hierarchical["rounds"].empty()) return std::nullopt;
+  // Before the revisit (the clusters' sub-models) and after it (the pose graph's edges).
+  const auto histogram_of = [](const nlohmann::json& round) {
+    std::map<int, int> histogram;
+    const nlohmann::json counts = round.value("constraints_histogram", nlohmann::json::object());
+    for (const auto& [count, images] : counts.items()) {
+      histogram[std::stoi(count)] = images.get<int>();
+    }
+    return histogram;
+  };
+  const std::map<int, int> before = histogram_of(hierarchical["rounds"].front());
+  const std::map<int, int> after = histogram_of(hierarchical["rounds"].back());
+  if (after.empty()) return std::nullopt;
+  int most = 1, widest = 0;
+  for (const auto* histogram : {&before, &after}) {
+    for (const auto& [count, images] : *histogram) most = std::max(most, images), widest = std::max(widest, count);
   }
-  canvas.LegendEntry("fewer than 3", kRed);
-  return Finish("constraints", "How many relative pose-graph edges (pairs sharing points in a sub-model) each image has; "
-                               "images with few are weakly held by the graph.",
+  PlotCanvas canvas("Pose-graph constraints per image", "relative edges of an image", "images",
+                    Eigen::Vector2d(-0.5, 0), Eigen::Vector2d(widest + 0.5, most), false);
+  for (const auto& [count, images] : before) canvas.FilledBox({count - 0.4, 0}, {count, double(images)}, kGrey);
+  for (const auto& [count, images] : after) canvas.FilledBox({count, 0}, {count + 0.4, double(images)}, kBlue);
+  canvas.LegendEntry("before revisit", kGrey);
+  canvas.LegendEntry("after (the graph)", kBlue);
+  return Finish("constraints", "How many relative pose-graph edges (pairs sharing 3D points in a sub-model) each image "
+                               "has, before the weak-area revisit (grey) and after it (blue): images with few are "
+                               "weakly held by the graph.",
                 canvas, workspace, png_width);
 }
 

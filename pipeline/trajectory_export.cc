@@ -16,6 +16,7 @@ namespace {
 struct TrajectoryRow {
   std::string image;
   Rigid3d world_from_body;
+  Eigen::Vector3d camera_centre;
   const char* source;  // vision or pose_graph
 };
 
@@ -26,7 +27,7 @@ void ExportTrajectory(const Reconstruction& model, const std::map<std::string, R
                       const std::filesystem::path& directory) {
   std::vector<TrajectoryRow> rows;
   const auto add = [&](const std::string& name, const Rigid3d& cam_from_world, const char* source) {
-    rows.push_back({name, (body_from_camera * cam_from_world).Inverse(), source});
+    rows.push_back({name, (body_from_camera * cam_from_world).Inverse(), cam_from_world.InverseTranslation(), source});
   };
   for (const auto& [image_id, image] : model.Images()) {
     if (image.registered) add(image.name, image.cam_from_world, "vision");
@@ -39,27 +40,32 @@ void ExportTrajectory(const Reconstruction& model, const std::map<std::string, R
   std::optional<GeoFrame> frame;
   if (origin) frame.emplace(*origin);
   std::ostringstream csv;
-  csv << (frame ? "image,lat,lon,depth,yaw,pitch,roll,source\n" : "image,x,y,z,yaw,pitch,roll,source\n");
+  csv << (frame ? "image,lat,lon,depth,yaw,pitch,roll,camera_lat,camera_lon,camera_depth,source\n"
+                : "image,x,y,z,yaw,pitch,roll,camera_x,camera_y,camera_z,source\n");
   nlohmann::json features = nlohmann::json::array();
   for (const TrajectoryRow& row : rows) {
     const Eigen::Vector3d ypr = YawPitchRollFromWorldFromBody(row.world_from_body.rotation.toRotationMatrix());
     const Eigen::Vector3d& position = row.world_from_body.translation;
     if (frame) {
       const Eigen::Vector3d geodetic = frame->LatLonHeightFromWorld(position);
-      csv << fmt::format("{},{:.9f},{:.9f},{:.4f},{:.4f},{:.4f},{:.4f},{}\n", row.image, geodetic.x(), geodetic.y(),
-                         -geodetic.z(), ypr[0], ypr[1], ypr[2], row.source);
+      const Eigen::Vector3d camera = frame->LatLonHeightFromWorld(row.camera_centre);
+      csv << fmt::format("{},{:.9f},{:.9f},{:.4f},{:.4f},{:.4f},{:.4f},{:.9f},{:.9f},{:.4f},{}\n", row.image,
+                         geodetic.x(), geodetic.y(), -geodetic.z(), ypr[0], ypr[1], ypr[2], camera.x(), camera.y(),
+                         -camera.z(), row.source);
       features.push_back({{"type", "Feature"},
-                          {"geometry", {{"type", "Point"}, {"coordinates", {geodetic.y(), geodetic.x()}}}},
+                          {"geometry", {{"type", "Point"}, {"coordinates", {geodetic.y(), geodetic.x(), geodetic.z()}}}},
                           {"properties",
                            {{"image", row.image},
                             {"depth", -geodetic.z()},
                             {"yaw", ypr[0]},
                             {"pitch", ypr[1]},
                             {"roll", ypr[2]},
+                            {"camera", {camera.y(), camera.x(), camera.z()}},
                             {"source", row.source}}}});
     } else {
-      csv << fmt::format("{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{}\n", row.image, position.x(), position.y(),
-                         position.z(), ypr[0], ypr[1], ypr[2], row.source);
+      csv << fmt::format("{},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{:.4f},{}\n", row.image,
+                         position.x(), position.y(), position.z(), ypr[0], ypr[1], ypr[2], row.camera_centre.x(),
+                         row.camera_centre.y(), row.camera_centre.z(), row.source);
     }
   }
   std::filesystem::create_directories(directory);

@@ -1,4 +1,5 @@
 add_executable(uwsfm
+  cluster_command.cc
   extract_command.cc
   main.cc
   map_command.cc

@@ -22,6 +22,7 @@ CommandRunner AddSimulateCommand(CLI::App& app, const GlobalOptions& global);
 CommandRunner AddNormalizeCommand(CLI::App& app, const GlobalOptions& global);
 CommandRunner AddExtractCommand(CLI::App& app, const GlobalOptions& global);
 CommandRunner AddMatchCommand(CLI::App& app, const GlobalOptions& global);
+CommandRunner AddClusterCommand(CLI::App& app, const GlobalOptions& global);
 CommandRunner AddMapCommand(CLI::App& app, const GlobalOptions& global);
 CommandRunner AddEvalCommand(CLI::App& app, const GlobalOptions& global);
 CommandRunner AddReportCommand(CLI::App& app, const GlobalOptions& global);

@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
   add("extract", "SIFT / DSP-SIFT features of every image into the database", tools::AddExtractCommand);
   add("match", "pair selection, descriptor matching and geometric verification: the view graph",
       tools::AddMatchCommand);
+  add("cluster", "normalized-cut clusters of the view graph as job folders WS/clusters/NNNN/", tools::AddClusterCommand);
   add("map", "navigation-aided hierarchical (or incremental) SfM into WS/sparse/", tools::AddMapCommand);
   add("eval", "the paper's evaluation table (N, N_c, L, RE, ATE, T) of one or more models", tools::AddEvalCommand);
   add("report", "top-view plots (SVG, PNG) and WS/reports/report.html (alias: plot)", tools::AddReportCommand);

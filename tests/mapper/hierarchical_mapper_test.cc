@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <numeric>
+
 #include "io/database.h"
 #include "io/ground_truth.h"
 #include "mapper/evaluation.h"
@@ -60,8 +62,16 @@ TEST_F(HierarchicalMapperOnSurvey, RegistersAsManyAsIncrementalAsAccuratelyAndPo
   std::printf("weak pairs %zu -> %zu, images with few pose-graph constraints %zu -> %zu, unregistered %zu -> %zu\n",
               before.weak_pairs, after.weak_pairs, before.few_constraints, after.few_constraints, before.unregistered,
               after.unregistered);
+  for (const RevisitRound* round : {&before, &after}) {
+    std::printf("  constraints per image:");
+    for (const auto& [edges, images] : round->constraints_histogram) std::printf(" %d:%zu", edges, images);
+    std::printf("\n");
+  }
   EXPECT_LT(after.weak_pairs, before.weak_pairs);
-  EXPECT_LE(after.few_constraints, before.few_constraints);
+  EXPECT_LT(after.few_constraints, 0.8 * before.few_constraints);
+  EXPECT_EQ(after.few_constraints, std::accumulate(after.constraints_histogram.begin(),
+                                                   after.constraints_histogram.lower_bound(options.few_constraints),
+                                                   std::size_t{0}, [](std::size_t sum, const auto& bin) { return sum + bin.second; }));
 
   // The paper's ablation: triangulating at the prior poses is far worse than at the pose graph's.
   ASSERT_EQ(report.ablation.size(), 3u);

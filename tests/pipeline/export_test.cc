@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <sstream>
 
 #include <gdal_priv.h>
 #include <ogr_spatialref.h>
@@ -171,6 +172,20 @@ TEST(Export, TheTrajectoryReadsBackAsNavigationGivingTheModelsCameras) {
     ++compared;
   }
   EXPECT_EQ(compared, model.NumRegisteredImages());
+  // The camera columns: the camera centres themselves.
+  const GeoFrame frame(kOrigin);
+  const std::string csv = testing::ReadText(workspace.root / "export" / "trajectory.csv");
+  const std::size_t second_line = csv.find('\n') + 1;
+  std::vector<std::string> fields;
+  std::istringstream row(csv.substr(second_line, csv.find('\n', second_line) - second_line));
+  for (std::string field; std::getline(row, field, ',');) fields.push_back(field);
+  ASSERT_EQ(fields.size(), 11u);
+  for (const auto& [image_id, image] : model.Images()) {
+    if (image.name != fields[0]) continue;
+    const Eigen::Vector3d centre =
+        frame.WorldFromLatLonHeight({std::stod(fields[7]), std::stod(fields[8]), -std::stod(fields[9])});
+    EXPECT_LT((centre - image.CentreInWorld()).norm(), 1e-3);
+  }
   const nlohmann::json geojson = nlohmann::json::parse(testing::ReadText(workspace.root / "export" / "trajectory.geojson"));
   EXPECT_EQ(geojson["type"], "FeatureCollection");
   EXPECT_EQ(geojson["features"].size(), navigation.records.size());
@@ -213,6 +228,13 @@ TEST(Export, TheOpenMvsWorkspaceIsPinholeAndSeesThePointsWhereTheModelDoes) {
   ASSERT_GT(count, 100);
   EXPECT_LT(same / count, 0.5 * shifted / count);
   EXPECT_NE(testing::ReadText(root / "stereo" / "patch-match.cfg").find(image.name + "\n__auto__, 20"), std::string::npos);
+  // COLMAP, whose layout OpenMVS's InterfaceCOLMAP reads, takes the sparse model as it is.
+  const std::string colmap = testing::FindColmap();
+  if (colmap.empty()) GTEST_SKIP() << "Debian's colmap is not installed: model_analyzer not run";
+  const testing::CommandResult analyzed = testing::RunCommand(colmap + " model_analyzer --path " + (root / "sparse").string() + " 2>&1");
+  EXPECT_EQ(analyzed.exit_code, 0) << analyzed.output;
+  EXPECT_NE(analyzed.output.find("Registered images: " + std::to_string(undistorted.NumRegisteredImages())),
+            std::string::npos) << analyzed.output;
 }
 
 TEST(Export, TheColmapModelAndThePlyHoldTheModel) {

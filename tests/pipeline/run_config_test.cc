@@ -11,7 +11,7 @@ namespace {
 TEST(RunConfig, DefaultsRoundTripAndEveryStageHasASection) {
   const RunConfig defaults;
   const nlohmann::json json = RunConfigToJson(defaults);
-  for (const std::string_view stage : kRunStages) EXPECT_TRUE(json.contains(std::string(stage))) << stage;
+  for (const std::string_view stage : kRunStages) EXPECT_TRUE(StageConfig(json, stage).is_object()) << stage;
   EXPECT_EQ(RunConfigToJson(RunConfigFromJson(json, "test")), json);
   EXPECT_TRUE(defaults.extract.use_normalized);  // run reads what its normalize stage wrote
   EXPECT_EQ(json["map"]["hierarchical"]["pose_graph"]["rho_abs"], 0.001);

@@ -28,7 +28,7 @@ TEST(RunPipeline, EveryStageRunsAndWritesItsProducts) {
     EXPECT_GT(state.stages.at(std::string(stage)).peak_memory_mb, 10) << stage;
     EXPECT_FALSE(state.stages.at(std::string(stage)).summary.empty()) << stage;
   }
-  for (const char* file : {"sparse/cameras.txt", "sparse/images.bin", "sparse/points3D.txt", "reports/eval.json",
+  for (const char* file : {"clusters/0000/images.txt", "reports/clusters.json", "sparse/cameras.txt", "sparse/images.bin", "sparse/points3D.txt", "reports/eval.json",
                            "reports/map.json", "reports/report.html", "reports/stage_log.md", "reports/trajectory.svg",
                            "reports/trajectory.png", "reports/view_graph.svg", "reports/clusters.png",
                            "reports/constraints.svg", "reports/points.png", "export/colmap/images.txt",
@@ -65,7 +65,7 @@ TEST(RunPipeline, ARerunDoesNothingAndChangedOptionsRedoFromTheirStage) {
   EXPECT_EQ(StagesWith(from_map, StageOutcome::Status::kRan),
             (std::vector<std::string>{"map", "eval", "report", "export"}));
   EXPECT_EQ(StagesWith(from_map, StageOutcome::Status::kSkipped),
-            (std::vector<std::string>{"priors", "normalize", "extract", "match"}));
+            (std::vector<std::string>{"priors", "normalize", "extract", "match", "cluster"}));
 
   run.from = "mapping";
   EXPECT_NE(testing::InputErrorOf([&] { RunPipeline(run); }).find("--from mapping: unknown stage"), std::string::npos);

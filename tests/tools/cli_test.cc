@@ -199,6 +199,14 @@ TEST(CliMap, HierarchicalThenIncrementalThenEvalOfBoth) {
   EXPECT_NE(eval.output.find("| PGO-inlier |"), std::string::npos) << eval.output;
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "reports" / "eval.json"));
 
+  // The clusters alone, as job folders for another machine.
+  const auto clustered = testing::RunCommand(kUwsfm + " cluster --workspace " + ws + " --cluster-size 30");
+  ASSERT_EQ(clustered.exit_code, 0) << clustered.output;
+  EXPECT_NE(clustered.output.find("cluster: "), std::string::npos) << clustered.output;
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "clusters" / "0000" / "images.txt"));
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "clusters" / "0000" / "sparse"));  // jobs in, not yet run
+  EXPECT_NE(ReadText(dir.path() / "reports" / "clusters.json").find("\"jobs\""), std::string::npos);
+
   const auto unknown = testing::RunCommand(kUwsfm + " map --workspace " + ws + " --mode global");
   EXPECT_NE(unknown.exit_code, 0);
   const auto missing = testing::RunCommand(kUwsfm + " eval --workspace " + ws + " --model " + ws + "/nothing");
@@ -238,7 +246,7 @@ TEST(CliRun, KilledMidStageTwiceThenResumedGivesTheUninterruptedModel) {
 
   const auto run = RunCommand(kUwsfm + " --threads 1 run --workspace " + whole.string());
   ASSERT_EQ(run.exit_code, 0) << run.output;
-  for (const char* line : {"priors    done", "normalize done", "extract   done", "match     done", "map       done",
+  for (const char* line : {"priors    done", "normalize done", "extract   done", "match     done", "cluster   done", "map       done",
                            "eval      done", "report    done", "export    done"}) {
     EXPECT_NE(run.output.find(line), std::string::npos) << line << "\n" << run.output;
   }
