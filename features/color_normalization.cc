@@ -217,7 +217,7 @@ NormalizeSummary RunNormalize(const NormalizeOptions& options) {
     ParallelFor(names.size(), options.threads, [&](std::size_t i) {
       progress.Advance();
       if (!usable[i]) return;
-      const std::filesystem::path output = workspace.Normalized() / names[i];
+      const std::filesystem::path output = PathInside(workspace.Normalized(), names[i]);
       std::string error;
       const cv::Mat image = ReadImage(workspace.Images() / names[i], cv::IMREAD_COLOR, &error);
       if (image.empty()) return;

@@ -9,6 +9,7 @@ add_library(uwsfm_io
   csv_table.cc
   ground_truth.cc
   database.cc
+  exif.cc
   geo_frame.cc
   geotiff.cc
   image_list.cc
@@ -19,4 +20,4 @@ add_library(uwsfm_io
   priors_stage.cc
   workspace_images.cc)
 target_link_libraries(uwsfm_io PUBLIC uwsfm_core
-  PRIVATE SQLite::SQLite3 GeographicLib::GeographicLib GDAL::GDAL opencv_core opencv_imgcodecs opencv_imgproc spdlog::spdlog)
+  PRIVATE SQLite::SQLite3 GeographicLib::GeographicLib GDAL::GDAL exiv2lib nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_imgproc spdlog::spdlog)

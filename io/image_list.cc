@@ -30,11 +30,21 @@ std::vector<std::string> ListImages(const std::filesystem::path& images_folder) 
       continue;
     }
     if (it->is_regular_file() && HasImageExtension(it->path())) {
-      names.push_back(std::filesystem::relative(it->path(), images_folder).generic_string());
+      // Lexically: an image that is a symbolic link keeps its name here, never the target's path
+      // (which, made relative, would lead outputs named after it out of the workspace).
+      names.push_back(it->path().lexically_relative(images_folder).generic_string());
     }
   }
   std::sort(names.begin(), names.end());
   return names;
+}
+
+std::filesystem::path PathInside(const std::filesystem::path& folder, const std::string& name) {
+  const std::filesystem::path relative(name);
+  bool escapes = relative.empty() || relative.is_absolute() || relative.has_root_name();
+  for (const std::filesystem::path& part : relative) escapes = escapes || part == "..";
+  if (escapes) throw InputError("image name '" + name + "' leads out of " + folder.string() + ": refused");
+  return folder / relative;
 }
 
 }  // namespace uwsfm

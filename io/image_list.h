@@ -14,4 +14,9 @@ std::vector<std::string> ListImages(const std::filesystem::path& images_folder);
 
 bool HasImageExtension(const std::filesystem::path& path);
 
+// Where an output named after an image goes under `folder` (normalized images, undistorted
+// images): throws InputError for a name that is absolute or climbs out with "..", so that no
+// stage ever writes outside its output folder whatever a database's image names say.
+std::filesystem::path PathInside(const std::filesystem::path& folder, const std::string& name);
+
 }  // namespace uwsfm

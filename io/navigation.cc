@@ -73,8 +73,33 @@ Rigid3d WorldFromBody(const NavRecord& record) {
                  record.position_world);
 }
 
+namespace {
+
+// Characters that look like a minus sign but are none, as word processors and spreadsheets
+// put them into numbers: named, since the field otherwise reads as "not a number" for no
+// visible reason.
+void RejectLookAlikeMinusSigns(const CsvTable& table) {
+  static const std::pair<const char*, const char*> kLookAlikes[] = {{"\xC2\xAD", "a soft hyphen (U+00AD)"},
+                                                                    {"\xE2\x88\x92", "the Unicode minus (U+2212)"},
+                                                                    {"\xE2\x80\x93", "an en dash (U+2013)"},
+                                                                    {"\xE2\x80\x90", "a Unicode hyphen (U+2010)"}};
+  for (const CsvTable::Row& row : table.Rows()) {
+    for (std::size_t column = 0; column < row.fields.size(); ++column) {
+      for (const auto& [bytes, name] : kLookAlikes) {
+        if (row.fields[column].find(bytes) == std::string::npos) continue;
+        throw InputError(table.Path(), row.line, static_cast<int>(column) + 1,
+                         "field '" + table.Header()[column] + "' holds " + name +
+                             " where a minus sign '-' belongs: '" + row.fields[column] + "'");
+      }
+    }
+  }
+}
+
+}  // namespace
+
 Navigation ReadNavigation(const std::string& path, const NavigationOptions& options) {
   const CsvTable table = CsvTable::Read(path);
+  RejectLookAlikeMinusSigns(table);
   const std::optional<int> image_column = table.FindColumn("image");
   const std::optional<int> time_column = table.FindColumn("time");
   if (!image_column && !time_column) throw InputError(path, 1, 0, "missing column 'image' (or 'time')");
@@ -122,7 +147,9 @@ Navigation ReadNavigation(const std::string& path, const NavigationOptions& opti
     if (geodetic) {
       const Eigen::Vector3d lat_lon_depth = ReadVector(table, row, *geodetic);
       if (std::abs(lat_lon_depth[0]) > 90) {
-        throw InputError(path, row.line, (*geodetic)[0] + 1, "field 'lat' outside [-90, 90]");
+        throw InputError(path, row.line, (*geodetic)[0] + 1,
+                         "field 'lat' outside [-90, 90]" +
+                             std::string(std::abs(lat_lon_depth[1]) <= 90 ? " (latitude and longitude swapped?)" : ""));
       }
       if (std::abs(lat_lon_depth[1]) > 360) {
         throw InputError(path, row.line, (*geodetic)[1] + 1, "field 'lon' outside [-360, 360]");

@@ -8,6 +8,8 @@
 #include "io/atomic_file.h"
 #include "io/calibration.h"
 #include "io/database.h"
+#include "io/exif.h"
+#include "io/image_list.h"
 #include "io/workspace_images.h"
 
 namespace uwsfm {
@@ -36,7 +38,15 @@ PriorsSummary RunPriors(const PriorsOptions& options) {
   const Workspace& workspace = options.workspace;
   PriorsSummary summary;
 
-  Navigation navigation = ReadNavigation(workspace.Navigation().string(), options.navigation);
+  Navigation navigation;
+  if (options.from_exif) {
+    navigation = ReadExifNavigation(workspace.Images(), ListImages(workspace.Images()), options.navigation);
+    if (navigation.records.empty()) throw InputError(workspace.Images().string() + ": no image has EXIF GPS");
+    spdlog::info("priors: {} images with EXIF GPS: position-only priors with their stated accuracy",
+                 navigation.records.size());
+  } else {
+    navigation = ReadNavigation(workspace.Navigation().string(), options.navigation);
+  }
   if (!navigation.HasImages()) {
     const std::string times_path =
         options.image_times_path.empty() ? workspace.ImageTimes().string() : options.image_times_path;

@@ -20,6 +20,8 @@ struct PriorsOptions {
   // The `image,time` list used where nav.csv has no image column (navigation logged at its own
   // rate). Default (empty): WS/image_times.csv.
   std::string image_times_path;
+  // The navigation from the images' EXIF GPS instead of nav.csv (ReadExifNavigation).
+  bool from_exif = false;
   // Camera model for a workspace without camera.yaml: the focal length is guessed as 1.2 x the
   // larger image side, as COLMAP does, and left for bundle adjustment to refine.
   CameraModelId default_camera_model = CameraModelId::kSimpleRadial;

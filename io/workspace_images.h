@@ -9,8 +9,9 @@
 namespace uwsfm {
 
 // The survey's images as the database lists them. A database without images gets them from
-// WS/images, with one camera: camera.yaml's, or without it `default_model` with the focal length
-// guessed as 1.2 x the larger side of the first image (COLMAP's guess), with a warning.
+// WS/images, with camera.yaml's camera; without it, with one `default_model` camera per folder
+// of images, sized by the folder's first image, its focal length from that image's EXIF where
+// it has one, else guessed as 1.2 x the larger side (COLMAP's guess), with a warning.
 // Returns whether it had to guess the camera through *guessed_camera.
 std::vector<DatabaseImage> EnsureDatabaseImages(const Workspace& workspace, CameraModelId default_model,
                                                 Database* database, bool* created = nullptr,

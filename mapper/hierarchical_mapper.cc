@@ -271,7 +271,7 @@ Reconstruction RunHierarchicalMapper(const Database& database, const std::map<im
     if (pose == pose_graph.cams_from_world.end()) continue;
     const bool in_sub_model = best_observations.count(image_id) > 0;
     report->interpolated.push_back({names.at(image_id), pose->second,
-                                    in_sub_model ? "registered in a sub-model, no observation survived the merge"
+                                    in_sub_model ? "registered in a sub-model; no observation survived the merge"
                                                  : "registered in no sub-model: smooth motion and prior"});
   }
   merged.UpdatePointErrors();

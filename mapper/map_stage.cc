@@ -112,6 +112,22 @@ MapSummary RunMap(const MapOptions& options) {
     rig = RigExtrinsic{nominal, nominal};
   }
 
+  // Cameras without a calibration (no camera.yaml: the focal length from EXIF or guessed) have
+  // their focal length and distortion refined, in every bundle adjustment.
+  IncrementalMapperOptions incremental = options.incremental;
+  std::vector<camera_t> uncalibrated;
+  for (const Camera& camera : database.ReadAllCameras()) {
+    if (!std::filesystem::exists(workspace.CameraYaml()) || !camera.has_prior_focal_length) {
+      uncalibrated.push_back(camera.camera_id);
+    }
+  }
+  if (!uncalibrated.empty()) {
+    spdlog::warn("map: {} camera(s) without calibration: focal length and distortion refined by bundle adjustment, "
+                 "the result written to {}", uncalibrated.size(), workspace.root.string() + "/camera.refined.yaml");
+    incremental.bundle_adjustment.refine_focal_length = true;
+    incremental.bundle_adjustment.refine_extra_params = true;
+  }
+
   MapSummary summary;
   summary.mode = options.mode;
   if (summary.mode == "hierarchical" && priors.empty()) {
@@ -126,7 +142,7 @@ MapSummary RunMap(const MapOptions& options) {
   std::vector<InterpolatedPose> interpolated;
   std::map<std::string, double> seconds;
   if (summary.mode == "incremental") {
-    IncrementalMapperOptions mapper = options.incremental;
+    IncrementalMapperOptions mapper = incremental;
     mapper.threads = options.threads;
     IncrementalMapperReport report;
     reconstruction = RunIncrementalMapper(database, priors, {}, mapper, &report, rig ? &*rig : nullptr);
@@ -135,8 +151,8 @@ MapSummary RunMap(const MapOptions& options) {
     json["merged_tracks"] = report.merged_tracks;
   } else {
     HierarchicalMapperOptions mapper = options.hierarchical;
-    mapper.local = options.incremental;
-    mapper.global_ba = options.incremental.bundle_adjustment;
+    mapper.local = incremental;
+    mapper.global_ba = incremental.bundle_adjustment;
     mapper.threads = options.threads;
     HierarchicalMapperReport report;
     std::filesystem::remove_all(workspace.Clusters());  // the jobs of this run only
@@ -171,6 +187,15 @@ MapSummary RunMap(const MapOptions& options) {
   json["unregistered"] = summary.unregistered;
   json["seconds"] = seconds;
   if (rig) json["body_from_camera"] = RigJson(*rig);
+  // The refined calibration of cameras that had none: camera.refined.yaml (the first), else
+  // camera_<id>.refined.yaml.
+  for (const camera_t camera_id : uncalibrated) {
+    if (!reconstruction.HasCamera(camera_id)) continue;
+    const std::string name = camera_id == uncalibrated.front() ? "camera.refined.yaml"
+                                                                : fmt::format("camera_{}.refined.yaml", camera_id);
+    WriteCameraYaml((workspace.root / name).string(), reconstruction.GetCamera(camera_id));
+    json["refined_cameras"].push_back(name);
+  }
   WriteFileAtomically(workspace.Reports() / "map.json", json.dump(2) + "\n");
   return summary;
 }

@@ -69,7 +69,7 @@ void from_json(const nlohmann::json& j, BundleAdjustmentOptions::Loss& loss) {
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(NavigationOptions, origin_lat_deg, origin_lon_deg)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CameraPriorOptions, default_position_std_m, default_attitude_std_deg,
                                                 altitude_std_fraction, min_altitude_std_m)
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PriorsOptions, navigation, camera_prior, image_times_path,
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PriorsOptions, navigation, camera_prior, image_times_path, from_exif,
                                                 default_camera_model)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(NormalizeOptions, grid_cols, altitude_bins, target_mean, target_std,
                                                 overwrite)

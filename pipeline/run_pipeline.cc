@@ -107,12 +107,15 @@ std::string RunStage(std::string_view stage, const RunOptions& options, bool red
 
 // Why a stage cannot apply to this workspace, or empty.
 std::string NotApplicable(std::string_view stage, const Workspace& workspace, const RunConfig& config) {
-  if (stage == "cluster" && config.map.mode != "hierarchical") return "the incremental mapper takes no clusters";
+  const bool navigation = config.priors.from_exif || std::filesystem::exists(workspace.Navigation());
+  if (stage == "cluster" && (config.map.mode != "hierarchical" || !config.map.use_priors || !navigation)) {
+    return "the incremental mapper takes no clusters (mode incremental, or no navigation)";
+  }
   const bool images_stage = stage == "normalize" || stage == "extract" || stage == "match";
   if (images_stage && !std::filesystem::is_directory(workspace.Images())) {
     return "no images/ folder: the database's features and matches are used";
   }
-  if (stage == "priors" && !std::filesystem::exists(workspace.Navigation())) {
+  if (stage == "priors" && !config.priors.from_exif && !std::filesystem::exists(workspace.Navigation())) {
     return "no nav.csv: the model will be up to a similarity";
   }
   return "";

@@ -14,6 +14,7 @@
 #include "core/thread_pool.h"
 #include "io/atomic_file.h"
 #include "io/colmap_model.h"
+#include "io/image_list.h"
 #include "io/image_reader.h"
 
 namespace uwsfm {
@@ -140,7 +141,7 @@ std::size_t ExportUndistortedWorkspace(const Reconstruction& model, const std::f
       cv::Mat result;
       cv::remap(source, result, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
       std::vector<std::uint8_t> bytes;
-      const std::filesystem::path output = directory / "images" / image.name;
+      const std::filesystem::path output = PathInside(directory / "images", image.name);
       std::filesystem::create_directories(output.parent_path());
       cv::imencode(output.extension().string(), result, bytes, {cv::IMWRITE_JPEG_QUALITY, 95});
       WriteFileAtomically(output, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));

@@ -54,5 +54,5 @@ uwsfm_add_test(mapper_test
 
 uwsfm_add_test(pipeline_test
   SOURCES pipeline/pipeline_fixture.cc pipeline/run_config_test.cc pipeline/run_pipeline_test.cc
-          pipeline/export_test.cc pipeline/report_test.cc
+          pipeline/export_test.cc pipeline/report_test.cc pipeline/real_data_test.cc
   LIBS uwsfm_pipeline uwsfm_sim uwsfm_io uwsfm_core GDAL::GDAL opencv_core opencv_imgproc opencv_imgcodecs)

@@ -23,6 +23,8 @@ CommandRunner AddPriorsCommand(CLI::App& app, const GlobalOptions&) {
       ->expected(2);
   app.add_option("--image-times", settings->options.image_times_path,
                  "image,time list for navigation logged at its own rate (default: WS/image_times.csv)");
+  app.add_flag("--from-exif", settings->options.from_exif,
+               "positions from the images' EXIF GPS (lat, lon, altitude, accuracy) instead of nav.csv");
   app.add_option("--default-position-std", settings->position_std,
                  "E,N,U position std (m) where nav.csv has no std columns")
       ->delimiter(',')

@@ -14,6 +14,7 @@
 #include "io/csv_table.h"
 #include "io/ground_truth.h"
 #include "io/database.h"
+#include "io/image_list.h"
 #include "io/priors_stage.h"
 #include "io/workspace_images.h"
 #include <opencv2/imgcodecs.hpp>
@@ -236,6 +237,34 @@ TEST(FeaturesOnRealImages, MosaicExample5NearNadirSeafloor) {
   }
   EXPECT_GE(graph.FindPair(5, 6)->num_inliers, 300);
   EXPECT_TRUE(matched.images_without_verified_pair.empty());
+}
+
+// A workspace whose images are symbolic links to files elsewhere (a read-only data set): the
+// images keep their names, and nothing is written outside the workspace.
+TEST(Normalize, LinkedImagesAreWrittenInsideTheWorkspaceAndTheirTargetsAreUntouched) {
+  TempDir data, dir;
+  sim::SimulationOptions simulation = Survey("easy", 0, 320, 240);
+  simulation.trajectory.tracks = 1;
+  simulation.trajectory.track_length_m = 3;
+  sim::RunSimulation(simulation, data.path());
+  std::filesystem::create_directories(dir / "linked" / "images");
+  std::map<std::string, std::string> originals;
+  for (const std::string& name : ListImages(data / "images")) {
+    std::filesystem::create_symlink(data / "images" / name, dir / "linked" / "images" / name);
+    originals[name] = testing::ReadText(data / "images" / name);
+  }
+  std::filesystem::create_directory_symlink(dir / "linked" / "images", dir / "images");  // a link to links
+  for (const std::string& name : ListImages(dir / "images")) EXPECT_TRUE(originals.count(name)) << name;
+  NormalizeOptions options;
+  options.workspace.root = dir.path();
+  const NormalizeSummary summary = RunNormalize(options);
+  EXPECT_EQ(summary.written, originals.size());
+  for (const auto& [name, bytes] : originals) {
+    EXPECT_TRUE(std::filesystem::is_regular_file(dir / "normalized" / name)) << name;
+    EXPECT_EQ(testing::ReadText(data / "images" / name), bytes) << name;
+  }
+  EXPECT_NE(testing::InputErrorOf([&] { PathInside(dir / "normalized", "../images/x.png"); }).find("leads out of"),
+            std::string::npos);
 }
 
 TEST(Extract, CorruptTruncatedAndMissingImagesAreNamedAndSkipped) {

@@ -148,7 +148,7 @@ TEST(Database, RefusesAFileThatIsNotADatabase) {
   EXPECT_THROW(Database((dir / "database.db").string()), InputError);
 }
 
-TEST(ColmapInterop, SchemaIsCOLMAPsPlusOurPriorTable) {
+TEST(ColmapInterop, SchemaIsCOLMAPsPlusOurPriorAndOriginTables) {
   const std::string colmap = testing::FindColmap();
   if (colmap.empty()) GTEST_SKIP() << "Debian's colmap is not installed: schema not compared";
   TempDir dir;
@@ -157,7 +157,9 @@ TEST(ColmapInterop, SchemaIsCOLMAPsPlusOurPriorTable) {
   { Database ours((dir / "ours.db").string()); }
   auto ours = Schema((dir / "ours.db").string());
   ASSERT_EQ(ours.count("pose_priors"), 1u);
+  ASSERT_EQ(ours.count("world_origin"), 1u);
   ours.erase("pose_priors");
+  ours.erase("world_origin");
   EXPECT_EQ(ours, Schema((dir / "colmap.db").string()));
 }
 

@@ -118,7 +118,13 @@ TEST(ReadNavigation, BadInputIsNamedByFileLineColumnAndField) {
             "nav.csv:4:1: image 'a.png' already listed on line 2");
   EXPECT_EQ(ErrorOf("image,time,x,y,z\na.png,1.0,1,2,3\nb.png,0.5,1,2,3\n"),
             "nav.csv:3:2: field 'time' does not increase (0.5 after line 2)");
-  EXPECT_EQ(ErrorOf("image,lat,lon,depth\na.png,91,10,3\n"), "nav.csv:2:2: field 'lat' outside [-90, 90]");
+  EXPECT_EQ(ErrorOf("image,lat,lon,depth\na.png,91,10,3\n"),
+            "nav.csv:2:2: field 'lat' outside [-90, 90] (latitude and longitude swapped?)");
+  EXPECT_EQ(ErrorOf("image,lat,lon,depth\na.png,91,120,3\n"), "nav.csv:2:2: field 'lat' outside [-90, 90]");
+  EXPECT_EQ(ErrorOf("image,lat,lon,depth\na.png,54,\xC2\xAD" "10,3\n"),
+            "nav.csv:2:3: field 'lon' holds a soft hyphen (U+00AD) where a minus sign '-' belongs: '\xC2\xAD" "10'");
+  EXPECT_EQ(ErrorOf("image,x,y,z\na.png,1,\xE2\x88\x92" "2,3\n"),
+            "nav.csv:2:3: field 'y' holds the Unicode minus (U+2212) where a minus sign '-' belongs: '\xE2\x88\x92" "2'");
   EXPECT_EQ(ErrorOf("image,x,y,z,std_x,std_y,std_z\na.png,1,2,3,0.1,0,1\n"), "nav.csv:2:6: field 'std_y' must be positive");
   EXPECT_EQ(ErrorOf("image,x,y,z\n"), "nav.csv: no navigation records below the header");
   EXPECT_EQ(ErrorOf(""), "nav.csv: file is empty (expected a header line)");

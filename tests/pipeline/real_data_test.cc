@@ -1,0 +1,105 @@
+// Real surveys as people bring them, from ../shared/data (each test skips, saying so, where the
+// data is absent): phone images with EXIF GPS, near-nadir seafloor frames with a broken
+// navigation file. The data is only read: the workspaces link to it.
+
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include "io/csv_table.h"
+#include "io/database.h"
+#include "io/exif.h"
+#include "io/geo_frame.h"
+#include "io/priors_stage.h"
+#include "tests/test_utils.h"
+
+namespace uwsfm {
+namespace {
+
+std::filesystem::path DataSet(const std::string& relative) {
+  const std::filesystem::path data = testing::SharedDataDir();
+  return data.empty() || !std::filesystem::exists(data / relative) ? std::filesystem::path() : data / relative;
+}
+
+// Our EXIF reader against exiftool's dump of the same tags (DERIVED_exif_gps.csv), and the
+// priors --from-exif makes of them: position-only, with the stated accuracy.
+TEST(RealData, LundPhoneImagesGivePriorsFromTheirExifGps) {
+  const std::filesystem::path lund = DataSet("lund-gps/lund");
+  if (lund.empty()) GTEST_SKIP() << "../shared/data/lund-gps is absent: skipped";
+  const CsvTable dump = CsvTable::Read((lund / "DERIVED_exif_gps.csv").string());
+  for (const CsvTable::Row& row : dump.Rows()) {
+    const std::string name = dump.Text(row, dump.RequireColumn("file"));
+    const ImageExif exif = ReadImageExif(lund / "images" / name);
+    ASSERT_TRUE(exif.latitude_deg && exif.longitude_deg && exif.altitude_m) << name;
+    EXPECT_NEAR(*exif.latitude_deg, dump.Number(row, dump.RequireColumn("lat")), 1e-6) << name;
+    EXPECT_NEAR(*exif.longitude_deg, dump.Number(row, dump.RequireColumn("lon")), 1e-6) << name;
+    EXPECT_NEAR(*exif.altitude_m, dump.Number(row, dump.RequireColumn("alt_m")), 1e-6) << name;
+    EXPECT_NEAR(*exif.heading_deg, dump.Number(row, dump.RequireColumn("true_heading_deg")), 1e-3) << name;
+    EXPECT_NEAR(*exif.horizontal_accuracy_m, dump.Number(row, dump.RequireColumn("gps_acc_m")), 1e-6) << name;
+    EXPECT_NEAR(*exif.focal_length_mm, dump.Number(row, dump.RequireColumn("focal_mm")), 1e-6) << name;
+    // iPhone 4S: 35 mm equivalent 35 mm on a 1024x768 image: about 1035 px.
+    EXPECT_NEAR(*exif.FocalLengthPx(1024, 768), 35.0 / std::hypot(36.0, 24.0) * 1280.0, 1e-6);
+  }
+
+  testing::TempDir dir;
+  std::filesystem::create_directory_symlink(lund / "images", dir / "images");
+  PriorsOptions options;
+  options.workspace.root = dir.path();
+  options.from_exif = true;
+  const PriorsSummary summary = RunPriors(options);
+  EXPECT_EQ(summary.num_images, 29u);
+  EXPECT_EQ(summary.with_prior, 29u);
+  EXPECT_EQ(summary.with_attitude, 0u);  // a compass heading alone is no attitude
+  ASSERT_TRUE(summary.origin_lat_deg);
+  EXPECT_NEAR(*summary.origin_lat_deg, 55.6981666666667, 1e-9);  // the first image's fix
+  const Database database((dir / "database.db").string());
+  ASSERT_TRUE(database.ReadWorldOrigin());
+  const GeoFrame frame(*database.ReadWorldOrigin());
+  const auto priors = database.ReadAllPosePriors();
+  for (const DatabaseImage& image : database.ReadAllImages()) {
+    const PosePrior& prior = priors.at(image.image_id);
+    const Eigen::Vector3d geodetic = frame.LatLonHeightFromWorld(prior.CentreInWorld());
+    const ImageExif exif = ReadImageExif(lund / "images" / image.name);
+    EXPECT_NEAR(geodetic.x(), *exif.latitude_deg, 1e-8) << image.name;
+    EXPECT_NEAR(geodetic.z(), *exif.altitude_m, 1e-4) << image.name;
+    EXPECT_NEAR(std::sqrt(prior.covariance(3, 3)), *exif.horizontal_accuracy_m, 1e-6) << image.name;
+    EXPECT_FALSE(prior.HasRotation()) << image.name;
+  }
+  // No calibration: one camera for the folder, its focal length from EXIF.
+  const std::vector<Camera> cameras = database.ReadAllCameras();
+  ASSERT_EQ(cameras.size(), 1u);
+  EXPECT_NEAR(cameras[0].MeanFocalLength(), 35.0 / std::hypot(36.0, 24.0) * 1280.0, 1e-6);
+  EXPECT_TRUE(cameras[0].has_prior_focal_length);
+}
+
+TEST(RealData, MosaicExample5BrokenNavigationIsRefusedByLineColumnAndProblem) {
+  const std::filesystem::path data = DataSet("mosaic-example5");
+  if (data.empty()) GTEST_SKIP() << "../shared/data/mosaic-example5 is absent: skipped";
+  testing::TempDir dir;
+  std::filesystem::create_directory_symlink(data, dir / "images");
+  std::filesystem::copy_file(data / "posAnd_dir.csv", dir / "nav.csv");
+  PriorsOptions options;
+  options.workspace.root = dir.path();
+  const std::string error = testing::InputErrorOf([&] { RunPriors(options); });
+  EXPECT_EQ(error.rfind((dir / "nav.csv").string() + ":2:2: field 'latitude' holds a soft hyphen (U+00AD)", 0), 0u)
+      << error;
+  EXPECT_FALSE(std::filesystem::exists(dir / "database.db"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "priors.csv"));
+
+  // With the hyphens made minus signs, the next problem: latitude and longitude swapped.
+  const std::string original = testing::ReadText(data / "posAnd_dir.csv");
+  std::string text = "image,lat,lon,depth,yaw,pitch,roll" + original.substr(original.find('\n'));
+  std::string fixed;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const bool soft_hyphen = text.compare(i, 2, "\xC2\xAD") == 0;
+    fixed += soft_hyphen ? '-' : text[i];
+    i += soft_hyphen ? 1 : 0;
+  }
+  testing::WriteText(dir / "nav.csv", fixed);
+  EXPECT_EQ(testing::InputErrorOf([&] { RunPriors(options); }),
+            (dir / "nav.csv").string() + ":2:2: field 'lat' outside [-90, 90] (latitude and longitude swapped?)");
+  EXPECT_FALSE(std::filesystem::exists(dir / "priors.csv"));
+}
+
+}  // namespace
+}  // namespace uwsfm
