@@ -17,17 +17,6 @@ namespace {
 
 std::string Hex(PlotColor color) { return fmt::format("#{:02x}{:02x}{:02x}", color.r, color.g, color.b); }
 
-std::string Escaped(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else out += c;
-  }
-  return out;
-}
-
 // PNG has no transparency per stroke: the colour as it looks over the white page.
 cv::Scalar OverWhite(PlotColor color, double opacity) {
   const auto mix = [&](std::uint8_t value) { return 255.0 * (1 - opacity) + value * opacity; };
@@ -41,6 +30,18 @@ std::string TickLabel(double value, double step) {
 }
 
 }  // namespace
+
+std::string EscapeXml(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    if (c == '<') out += "&lt;";
+    else if (c == '>') out += "&gt;";
+    else if (c == '&') out += "&amp;";
+    else if (c == '"') out += "&quot;";
+    else out += c;
+  }
+  return out;
+}
 
 PlotCanvas::PlotCanvas(std::string title, std::string x_label, std::string y_label, Eigen::Vector2d data_min,
                        Eigen::Vector2d data_max, bool equal_aspect, int width_px)
@@ -122,7 +123,7 @@ std::string PlotCanvas::Svg() const {
                      "font-family=\"sans-serif\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n",
                      width_, height_, width_, height_);
   const double plot_right = width_ - right_, plot_bottom = height_ - bottom_;
-  svg << fmt::format("<text x=\"{}\" y=\"24\" font-size=\"16\" font-weight=\"bold\">{}</text>\n", left_, Escaped(title_));
+  svg << fmt::format("<text x=\"{}\" y=\"24\" font-size=\"16\" font-weight=\"bold\">{}</text>\n", left_, EscapeXml(title_));
   // Axes, ticks and grid.
   svg << "<g stroke=\"#dddddd\" stroke-width=\"1\">\n";
   std::ostringstream labels;
@@ -144,10 +145,10 @@ std::string PlotCanvas::Svg() const {
   svg << fmt::format("<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"black\"/>\n", left_, top_,
                      plot_right - left_, plot_bottom - top_);
   svg << fmt::format("<text x=\"{:.1f}\" y=\"{}\" font-size=\"13\" text-anchor=\"middle\">{}</text>\n",
-                     0.5 * (left_ + plot_right), height_ - 12, Escaped(x_label_));
+                     0.5 * (left_ + plot_right), height_ - 12, EscapeXml(x_label_));
   svg << fmt::format("<text x=\"16\" y=\"{:.1f}\" font-size=\"13\" text-anchor=\"middle\" transform=\"rotate(-90 16 "
                      "{:.1f})\">{}</text>\n",
-                     0.5 * (top_ + plot_bottom), 0.5 * (top_ + plot_bottom), Escaped(y_label_));
+                     0.5 * (top_ + plot_bottom), 0.5 * (top_ + plot_bottom), EscapeXml(y_label_));
   // The data, clipped to the frame; the clip's id from the title, unique among the figures of a page.
   std::string clip_id = "clip-";
   for (const char c : title_) clip_id += std::isalnum(static_cast<unsigned char>(c)) ? c : '-';
@@ -201,12 +202,12 @@ std::string PlotCanvas::Svg() const {
   for (const auto& [label, color] : legend_) {
     svg << fmt::format("<rect x=\"{}\" y=\"{:.1f}\" width=\"12\" height=\"12\" fill=\"{}\"/><text x=\"{}\" y=\"{:.1f}\" "
                        "font-size=\"12\">{}</text>\n",
-                       plot_right + 10, y, Hex(color), plot_right + 28, y + 10, Escaped(label));
+                       plot_right + 10, y, Hex(color), plot_right + 28, y + 10, EscapeXml(label));
     y += 20;
   }
   if (color_bar_) {
     const auto& [label, range] = *color_bar_;
-    svg << fmt::format("<text x=\"{}\" y=\"{:.1f}\" font-size=\"12\">{}</text>\n", plot_right + 10, y + 10, Escaped(label));
+    svg << fmt::format("<text x=\"{}\" y=\"{:.1f}\" font-size=\"12\">{}</text>\n", plot_right + 10, y + 10, EscapeXml(label));
     y += 18;
     const int steps = 20;
     for (int i = 0; i < steps; ++i) {

@@ -14,6 +14,9 @@ struct PlotColor {
   std::uint8_t r = 0, g = 0, b = 0;
 };
 
+// Text for SVG or HTML: &, <, > and " as entities.
+std::string EscapeXml(const std::string& text);
+
 // A 2D figure in data coordinates (metres east/north for the top views), drawn once and
 // written both as SVG (vector, scales freely, embeddable in HTML) and PNG (OpenCV): axes with
 // ticks, lines, dots, crosses, boxes, bars, text and a legend.

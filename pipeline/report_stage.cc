@@ -8,22 +8,11 @@
 
 #include "core/error.h"
 #include "io/atomic_file.h"
+#include "io/plot_canvas.h"
 #include "pipeline/survey_plots.h"
 
 namespace uwsfm {
 namespace {
-
-std::string Escaped(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else if (c == '"') out += "&quot;";
-    else out += c;
-  }
-  return out;
-}
 
 nlohmann::json ReadJson(const std::filesystem::path& path) {
   std::ifstream in(path);
@@ -53,7 +42,7 @@ std::string MarkdownTablesToHtml(const std::string& markdown) {
     for (std::string& value : cells) {
       value.erase(0, value.find_first_not_of(' '));
       value.erase(value.find_last_not_of(' ') + 1);
-      html << (header ? "<th>" : "<td>") << Escaped(value) << (header ? "</th>" : "</td>");
+      html << (header ? "<th>" : "<td>") << EscapeXml(value) << (header ? "</th>" : "</td>");
     }
     html << "</tr>\n";
     header = false;
@@ -67,7 +56,7 @@ std::string MapSection(const nlohmann::json& map) {
   std::ostringstream html;
   html << fmt::format("<p>Mapper: <b>{}</b>. {} of {} images registered by vision, {} 3D points, mean track length "
                       "{:.2f}, mean reprojection error {:.3f} px, {}.</p>\n",
-                      Escaped(map.value("mode", "?")), map.value("registered", 0), map.value("images", 0),
+                      EscapeXml(map.value("mode", "?")), map.value("registered", 0), map.value("images", 0),
                       map.value("points", 0), map.value("mean_track_length", 0.0),
                       map.value("mean_reprojection_error_px", 0.0),
                       map.value("metric", false) ? "metric, in the navigation's world frame" : "up to a similarity");
@@ -91,7 +80,7 @@ std::string MapSection(const nlohmann::json& map) {
   const nlohmann::json unregistered = map.value("unregistered", nlohmann::json::array());
   if (!unregistered.empty()) {
     html << "<p>Not registered:";
-    for (const auto& name : unregistered) html << " " << Escaped(name.get<std::string>());
+    for (const auto& name : unregistered) html << " " << EscapeXml(name.get<std::string>());
     html << "</p>\n";
   }
   return html.str();
@@ -103,9 +92,9 @@ std::string StageLogSection(const nlohmann::json& state) {
   html << "<table>\n<tr><th>stage</th><th>finished (UTC)</th><th>time (s)</th><th>peak memory (MB)</th>"
           "<th>summary</th></tr>\n";
   for (const auto& [stage, record] : state["stages"].items()) {
-    html << fmt::format("<tr><td>{}</td><td>{}</td><td>{:.1f}</td><td>{:.0f}</td><td>{}</td></tr>\n", Escaped(stage),
-                        Escaped(record.value("finished", "")), record.value("seconds", 0.0),
-                        record.value("peak_memory_mb", 0.0), Escaped(record.value("summary", "")));
+    html << fmt::format("<tr><td>{}</td><td>{}</td><td>{:.1f}</td><td>{:.0f}</td><td>{}</td></tr>\n", EscapeXml(stage),
+                        EscapeXml(record.value("finished", "")), record.value("seconds", 0.0),
+                        record.value("peak_memory_mb", 0.0), EscapeXml(record.value("summary", "")));
   }
   html << "</table>\n";
   return html.str();
@@ -125,19 +114,19 @@ ReportSummary RunReport(const Workspace& workspace, const ReportOptions& options
 
   std::ostringstream html;
   html << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
-       << "<title>uwsfm report: " << Escaped(workspace.root.filename().string()) << "</title>\n"
+       << "<title>uwsfm report: " << EscapeXml(workspace.root.filename().string()) << "</title>\n"
        << "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}"
           "table{border-collapse:collapse;margin:1em 0}th,td{border:1px solid #ccc;padding:3px 8px;text-align:right}"
           "th{background:#f3f3f3}td:first-child,th:first-child{text-align:left}figure{margin:1.5em 0}"
           "figure svg{max-width:100%;height:auto}figcaption{color:#555}</style>\n</head>\n<body>\n";
-  html << "<h1>uwsfm report: " << Escaped(workspace.root.filename().string()) << "</h1>\n";
+  html << "<h1>uwsfm report: " << EscapeXml(workspace.root.filename().string()) << "</h1>\n";
   html << "<h2 id=\"summary\">Summary</h2>\n" << MapSection(map);
   html << "<h2 id=\"evaluation\">Evaluation</h2>\n";
   if (eval.is_object() && eval.contains("table")) html << MarkdownTablesToHtml(eval["table"].get<std::string>());
   else html << "<p>No evaluation yet (uwsfm eval).</p>\n";
   html << "<h2 id=\"plots\">Plots</h2>\n";
   for (const SurveyPlot& plot : plots) {
-    html << "<figure id=\"plot-" << plot.name << "\">\n" << plot.svg << "<figcaption>" << Escaped(plot.caption)
+    html << "<figure id=\"plot-" << plot.name << "\">\n" << plot.svg << "<figcaption>" << EscapeXml(plot.caption)
          << " (also " << plot.name << ".svg and " << plot.name << ".png beside this page)</figcaption>\n</figure>\n";
   }
   html << "<h2 id=\"stages\">Stage log</h2>\n" << StageLogSection(state);

@@ -30,6 +30,16 @@ std::string FailedList(const std::vector<std::string>& failed) {
   return failed.empty() ? "" : fmt::format(", {} skipped (first: {})", failed.size(), failed.front());
 }
 
+// An images stage's options for this run: its workspace, threads, and whether to redo what an
+// earlier run stored.
+template <typename StageOptions>
+StageOptions ForRun(StageOptions stage, const RunOptions& options, bool redo) {
+  stage.workspace = options.workspace;
+  stage.threads = options.threads;
+  stage.overwrite |= redo;
+  return stage;
+}
+
 // One stage's work on the workspace; `redo` where earlier results must not be kept.
 std::string RunStage(std::string_view stage, const RunOptions& options, bool redo) {
   const RunConfig& config = options.config;
@@ -42,20 +52,13 @@ std::string RunStage(std::string_view stage, const RunOptions& options, bool red
                        summary.with_prior, summary.with_attitude, summary.images_without_prior.size());
   }
   if (stage == "normalize") {
-    NormalizeOptions normalize = config.normalize;
-    normalize.workspace = workspace;
-    normalize.threads = options.threads;
-    normalize.overwrite |= redo;
-    const NormalizeSummary summary = RunNormalize(normalize);
+    const NormalizeSummary summary = RunNormalize(ForRun(config.normalize, options, redo));
     return fmt::format("{} images, {} written, {} kept{}; non-uniformity {:.3f} -> {:.3f}", summary.num_images,
                        summary.written, summary.already_done, FailedList(summary.failed), summary.uniformity_before,
                        summary.uniformity_after);
   }
   if (stage == "extract") {
-    ExtractOptions extract = config.extract;
-    extract.workspace = workspace;
-    extract.threads = options.threads;
-    extract.overwrite |= redo;
+    ExtractOptions extract = ForRun(config.extract, options, redo);
     // Normalized images where the normalize stage applies (it ran before this one).
     extract.use_normalized &= std::filesystem::exists(workspace.Normalized());
     const ExtractSummary summary = RunExtract(extract);
@@ -63,11 +66,7 @@ std::string RunStage(std::string_view stage, const RunOptions& options, bool red
                        summary.extracted, summary.mean_features, summary.already_done, FailedList(summary.failed));
   }
   if (stage == "match") {
-    MatchOptions match = config.match;
-    match.workspace = workspace;
-    match.threads = options.threads;
-    match.overwrite |= redo;
-    const MatchSummary summary = RunMatch(match);
+    const MatchSummary summary = RunMatch(ForRun(config.match, options, redo));
     return fmt::format("{} pairs, {} matched, {} kept, {} verified ({:.0f} inliers each); {} images without a "
                        "verified pair",
                        summary.pairs, summary.matched, summary.already_done, summary.verified, summary.mean_inliers,
