@@ -214,9 +214,13 @@ Reconstruction ReadModelBinary(const std::filesystem::path& directory) {
   return reconstruction;
 }
 
+bool HasModel(const std::filesystem::path& directory) {
+  return std::filesystem::exists(directory / "cameras.bin") || std::filesystem::exists(directory / "cameras.txt");
+}
+
 Reconstruction ReadModel(const std::filesystem::path& directory) {
   if (std::filesystem::exists(directory / "cameras.bin")) return ReadModelBinary(directory);
-  if (std::filesystem::exists(directory / "cameras.txt")) return ReadModelText(directory);
+  if (HasModel(directory)) return ReadModelText(directory);
   throw InputError(directory.string() + ": no COLMAP model (cameras.bin or cameras.txt) in this folder");
 }
 

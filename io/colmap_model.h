@@ -18,5 +18,7 @@ Reconstruction ReadModelText(const std::filesystem::path& directory);
 Reconstruction ReadModelBinary(const std::filesystem::path& directory);
 // Binary where cameras.bin exists, else text (COLMAP's rule).
 Reconstruction ReadModel(const std::filesystem::path& directory);
+// Whether `directory` holds a model ReadModel reads (cameras.bin or cameras.txt).
+bool HasModel(const std::filesystem::path& directory);
 
 }  // namespace uwsfm

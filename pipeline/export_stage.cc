@@ -34,8 +34,7 @@ ExportSummary RunExport(const Workspace& workspace, const ExportOptions& options
       throw InputError("export format '" + format + "': unknown (colmap, ply, trajectory, openmvs, geotiff)");
     }
   }
-  if (!std::filesystem::exists(workspace.Sparse() / "cameras.txt") &&
-      !std::filesystem::exists(workspace.Sparse() / "cameras.bin")) {
+  if (!HasModel(workspace.Sparse())) {
     throw InputError(workspace.Sparse().string() + ": no model (run map first)");
   }
   Reconstruction model = ReadModel(workspace.Sparse());

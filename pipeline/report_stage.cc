@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "io/atomic_file.h"
+#include "io/colmap_model.h"
 #include "io/plot_canvas.h"
 #include "pipeline/survey_plots.h"
 
@@ -103,8 +104,7 @@ std::string StageLogSection(const nlohmann::json& state) {
 }  // namespace
 
 ReportSummary RunReport(const Workspace& workspace, const ReportOptions& options) {
-  if (!std::filesystem::exists(workspace.Sparse() / "cameras.txt") &&
-      !std::filesystem::exists(workspace.Sparse() / "cameras.bin")) {
+  if (!HasModel(workspace.Sparse())) {
     throw InputError(workspace.Sparse().string() + ": no model to report on (run map first)");
   }
   const std::vector<SurveyPlot> plots = WriteSurveyPlots(workspace, options.png_width);

@@ -114,7 +114,7 @@ std::string NotApplicable(std::string_view stage, const Workspace& workspace, co
   if (images_stage && !std::filesystem::is_directory(workspace.Images())) {
     return "no images/ folder: the database's features and matches are used";
   }
-  if (stage == "priors" && !config.priors.from_exif && !std::filesystem::exists(workspace.Navigation())) {
+  if (stage == "priors" && !navigation) {
     return "no nav.csv: the model will be up to a similarity";
   }
   return "";

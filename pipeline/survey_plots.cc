@@ -35,7 +35,7 @@ Eigen::Vector2d TopView(const Eigen::Vector3d& point) { return point.head<2>(); 
 struct SurveyData {
   Reconstruction model;
   std::map<std::string, Eigen::Vector3d> prior_centres, model_centres, truth_centres, interpolated_centres;
-  nlohmann::json map_report;
+  nlohmann::json hierarchical;  // map.json's hierarchical section; null for an incremental map
   Eigen::Vector2d min{1e300, 1e300}, max{-1e300, -1e300};
 
   void Extend(const Eigen::Vector3d& point) {
@@ -69,7 +69,10 @@ SurveyData LoadSurvey(const Workspace& workspace) {
     }
   }
   std::ifstream map_json(workspace.Reports() / "map.json");
-  if (map_json) data.map_report = nlohmann::json::parse(map_json, nullptr, false);
+  if (map_json) {
+    const nlohmann::json map_report = nlohmann::json::parse(map_json, nullptr, false);
+    if (map_report.is_object()) data.hierarchical = map_report.value("hierarchical", nlohmann::json());
+  }
   for (const auto* centres : {&data.prior_centres, &data.model_centres, &data.interpolated_centres}) {
     for (const auto& [name, centre] : *centres) data.Extend(centre);
   }
@@ -178,7 +181,7 @@ std::optional<std::pair<Eigen::Vector2d, Eigen::Vector2d>> AreaBox(const SurveyD
 }
 
 std::optional<SurveyPlot> ClustersPlot(const SurveyData& data, const Workspace& workspace, int png_width) {
-  const nlohmann::json& hierarchical = data.map_report.is_object() ? data.map_report.value("hierarchical", nlohmann::json()) : nlohmann::json();
+  const nlohmann::json& hierarchical = data.hierarchical;
   if (!hierarchical.is_object() || !hierarchical.contains("cluster_images")) return std::nullopt;
   PlotCanvas canvas = MapCanvas("Clusters and weak areas", data);
   std::size_t clusters = 0;
@@ -217,7 +220,7 @@ std::optional<SurveyPlot> ClustersPlot(const SurveyData& data, const Workspace& 
 }
 
 std::optional<SurveyPlot> ConstraintsPlot(const SurveyData& data, const Workspace& workspace, int png_width) {
-  const nlohmann::json& hierarchical = data.map_report.is_object() ? data.map_report.value("hierarchical", nlohmann::json()) : nlohmann::json();
+  const nlohmann::json& hierarchical = data.hierarchical;
   if (!hierarchical.is_object() || !hierarchical.contains("rounds") || hierarchical["rounds"].empty()) return std::nullopt;
   // Before the revisit (the clusters' sub-models) and after it (the pose graph's edges).
   const auto histogram_of = [](const nlohmann::json& round) {
