@@ -16,7 +16,23 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 option(UWSFM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(UWSFM_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 
+option(UWSFM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (scripts/sanitize.sh)" OFF)
+option(UWSFM_FUZZ "Build the libFuzzer targets under fuzz/ (clang; scripts/fuzz.sh)" OFF)
+
 add_compile_options(-Wall -Wextra)
+
+# Sanitized builds stop at the first report, so a test cannot pass over one.
+if(UWSFM_SANITIZE OR UWSFM_FUZZ)
+  set(sanitizers -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_compile_options(${sanitizers})
+  add_link_options(${sanitizers})
+endif()
+if(UWSFM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "UWSFM_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(Dependencies)
@@ -31,6 +47,7 @@ add_subdirectory(mapper)
 add_subdirectory(pipeline)
 add_subdirectory(sim)
 add_subdirectory(tools)
+add_subdirectory(fuzz)
 
 if(UWSFM_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)

@@ -1,5 +1,7 @@
 #include "core/error.h"
 
+#include <cctype>
+
 namespace uwsfm {
 namespace {
 
@@ -14,5 +16,13 @@ std::string Locate(const std::string& file, int line, int column) {
 
 InputError::InputError(const std::string& file, int line, int column, const std::string& message)
     : std::runtime_error(Locate(file, line, column) + message) {}
+
+std::string OneLine(std::string message) {
+  while (!message.empty() && std::isspace(static_cast<unsigned char>(message.back()))) message.pop_back();
+  for (char& c : message) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  return message;
+}
 
 }  // namespace uwsfm

@@ -14,4 +14,8 @@ class InputError : public std::runtime_error {
   InputError(const std::string& file, int line, int column, const std::string& message);
 };
 
+// `message` as one line for the command's error line: the line breaks some libraries put in
+// their messages (OpenCV's) become spaces, trailing ones go.
+std::string OneLine(std::string message);
+
 }  // namespace uwsfm

@@ -1,22 +1,19 @@
 #include "io/atomic_file.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <regex>
 #include <stdexcept>
 #include <string>
 
 namespace uwsfm {
 namespace {
-
-std::filesystem::path TemporaryPath(const std::filesystem::path& path) {
-  static std::atomic<unsigned> counter{0};
-  return path.string() + ".tmp-" + std::to_string(getpid()) + "-" + std::to_string(counter++);
-}
 
 void SyncToDisk(const std::filesystem::path& path) {
   const int fd = ::open(path.c_str(), O_RDONLY);
@@ -29,9 +26,31 @@ void SyncToDisk(const std::filesystem::path& path) {
 
 }  // namespace
 
+std::filesystem::path TemporaryPathFor(const std::filesystem::path& path) {
+  static std::atomic<unsigned> counter{0};
+  return path.string() + ".tmp-" + std::to_string(getpid()) + "-" + std::to_string(counter++);
+}
+
+int RemoveStaleTemporaryFiles(const std::filesystem::path& folder) {
+  static const std::regex temporary_name(R"(.+\.tmp-(\d+)-\d+)");
+  int removed = 0;
+  std::error_code error;
+  for (auto it = std::filesystem::recursive_directory_iterator(folder, error);
+       !error && it != std::filesystem::recursive_directory_iterator(); it.increment(error)) {
+    std::smatch match;
+    const std::string name = it->path().filename().string();
+    if (!it->is_regular_file() || !std::regex_match(name, match, temporary_name)) continue;
+    const pid_t writer = static_cast<pid_t>(std::stol(match[1]));
+    if (writer == getpid() || ::kill(writer, 0) == 0 || errno != ESRCH) continue;  // still being written
+    std::error_code ignored;
+    if (std::filesystem::remove(it->path(), ignored)) ++removed;
+  }
+  return removed;
+}
+
 void WriteFileAtomically(const std::filesystem::path& path,
                          const std::function<void(std::ostream&)>& write_content) {
-  const std::filesystem::path temporary = TemporaryPath(path);
+  const std::filesystem::path temporary = TemporaryPathFor(path);
   try {
     {
       std::ofstream file(temporary, std::ios::binary | std::ios::trunc);

@@ -15,4 +15,12 @@ void WriteFileAtomically(const std::filesystem::path& path,
                          const std::function<void(std::ostream&)>& write_content);
 void WriteFileAtomically(const std::filesystem::path& path, std::string_view content);
 
+// The temporary name beside `path` a writer fills before renaming it over `path`, for writers
+// that take a file name rather than a stream (GDAL): "<path>.tmp-<pid>-<n>".
+std::filesystem::path TemporaryPathFor(const std::filesystem::path& path);
+
+// Removes the temporary files under `folder` left by a process that was killed mid-write (their
+// pid is no longer running); returns how many. Symbolic links are not followed.
+int RemoveStaleTemporaryFiles(const std::filesystem::path& folder);
+
 }  // namespace uwsfm

@@ -15,12 +15,15 @@ namespace {
 
 cv::FileStorage OpenYaml(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw InputError(path, 0, 0, "file not found");
+  if (std::filesystem::file_size(path) == 0) throw InputError(path, 0, 0, "file is empty");
   try {
     cv::FileStorage storage(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
     if (!storage.isOpened()) throw InputError(path, 0, 0, "cannot open as OpenCV YAML");
+    // Fields are looked up by name, which OpenCV asserts on anything but a map.
+    if (!storage.root().isMap()) throw InputError(path, 0, 0, "expected 'field: value' lines");
     return storage;
   } catch (const cv::Exception& error) {
-    throw InputError(path, 0, 0, "not valid OpenCV YAML: " + error.msg);
+    throw InputError(path, 0, 0, "not valid OpenCV YAML (" + error.err + ")");
   }
 }
 
@@ -65,9 +68,17 @@ std::string FormatList(const double* values, std::size_t count) {
   return text.str();
 }
 
-}  // namespace
+// OpenCV reports a malformed node by throwing its own exception (an assertion) on access.
+template <typename Read>
+auto NamingOpenCvErrors(const std::string& path, Read&& read) {
+  try {
+    return read();
+  } catch (const cv::Exception& error) {
+    throw InputError(path, 0, 0, "not valid OpenCV YAML (" + error.err + ")");
+  }
+}
 
-Camera ReadCameraYaml(const std::string& path) {
+Camera ReadCamera(const std::string& path) {
   const cv::FileStorage storage = OpenYaml(path);
   const cv::FileNode model_node = RequireNode(storage, path, "model");
   if (!model_node.isString()) throw InputError(path, 0, 0, "field 'model' must be a model name");
@@ -89,6 +100,23 @@ Camera ReadCameraYaml(const std::string& path) {
   return camera;
 }
 
+Rigid3d ReadRig(const std::string& path) {
+  const cv::FileStorage storage = OpenYaml(path);
+  const std::vector<double> q = ReadNumberList(storage, path, "body_from_camera_rotation", 4);
+  const std::vector<double> t = ReadNumberList(storage, path, "body_from_camera_translation", 3);
+  const Eigen::Quaterniond rotation(q[0], q[1], q[2], q[3]);
+  if (std::abs(rotation.norm() - 1.0) > 1e-3) {
+    throw InputError(path, 0, 0, "field 'body_from_camera_rotation' is not a unit quaternion [qw, qx, qy, qz]");
+  }
+  return Rigid3d(rotation, Eigen::Vector3d(t[0], t[1], t[2]));
+}
+
+}  // namespace
+
+Camera ReadCameraYaml(const std::string& path) {
+  return NamingOpenCvErrors(path, [&] { return ReadCamera(path); });
+}
+
 void WriteCameraYaml(const std::string& path, const Camera& camera) {
   std::ostringstream text;
   text << "%YAML:1.0\n---\n"
@@ -100,14 +128,7 @@ void WriteCameraYaml(const std::string& path, const Camera& camera) {
 }
 
 Rigid3d ReadRigYaml(const std::string& path) {
-  const cv::FileStorage storage = OpenYaml(path);
-  const std::vector<double> q = ReadNumberList(storage, path, "body_from_camera_rotation", 4);
-  const std::vector<double> t = ReadNumberList(storage, path, "body_from_camera_translation", 3);
-  const Eigen::Quaterniond rotation(q[0], q[1], q[2], q[3]);
-  if (std::abs(rotation.norm() - 1.0) > 1e-3) {
-    throw InputError(path, 0, 0, "field 'body_from_camera_rotation' is not a unit quaternion [qw, qx, qy, qz]");
-  }
-  return Rigid3d(rotation, Eigen::Vector3d(t[0], t[1], t[2]));
+  return NamingOpenCvErrors(path, [&] { return ReadRig(path); });
 }
 
 void WriteRigYaml(const std::string& path, const Rigid3d& body_from_camera) {

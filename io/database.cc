@@ -2,6 +2,7 @@
 
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <functional>
@@ -128,14 +129,20 @@ Database::Database(const std::string& path) : path_(path) {
   }
   sqlite3_busy_timeout(connection_, 60000);
   try {
+    CheckSchema();
     Execute("PRAGMA journal_mode=WAL");
     Execute("PRAGMA synchronous=NORMAL");
     Execute("PRAGMA foreign_keys=ON");
     CreateTables();
-  } catch (const std::exception& error) {
+  } catch (const InputError&) {
     statements_.clear();
     sqlite3_close(connection_);
-    throw InputError(path + ": not a usable database (" + error.what() + ")");
+    throw;
+  } catch (const std::exception&) {
+    const std::string message = sqlite3_errmsg(connection_);  // SQLite's reason, without our SQL
+    statements_.clear();
+    sqlite3_close(connection_);
+    throw InputError(path + ": not a usable database (" + message + ")");
   }
 }
 
@@ -157,6 +164,46 @@ Database::Statement& Database::Prepare(const std::string& sql) const {
   auto& statement = statements_[sql];
   if (!statement) statement = std::make_unique<Statement>(connection_, sql, path_);
   return *statement;
+}
+
+void Database::CheckSchema() const {
+  // The columns this class reads, per table; a table of the same name without them is another
+  // tool's, and adding ours beside it would change a file that is not ours.
+  static const std::vector<std::pair<std::string, std::vector<std::string>>> kColumns = {
+      {"cameras", {"camera_id", "model", "width", "height", "params", "prior_focal_length"}},
+      {"images", {"image_id", "name", "camera_id"}},
+      {"keypoints", {"image_id", "rows", "cols", "data"}},
+      {"descriptors", {"image_id", "rows", "cols", "data"}},
+      {"matches", {"pair_id", "rows", "cols", "data"}},
+      {"two_view_geometries", {"pair_id", "rows", "cols", "data", "config", "F", "E", "H", "qvec", "tvec"}},
+      {"pose_priors", {"image_id", "qw", "qx", "qy", "qz", "tx", "ty", "tz", "covariance"}},
+      {"world_origin", {"id", "lat", "lon"}},
+  };
+  std::vector<std::string> tables;
+  Statement& list = Prepare("SELECT name FROM sqlite_master WHERE type = 'table' AND name NOT LIKE 'sqlite_%' ORDER BY name");
+  while (list.Step()) tables.push_back(list.Text(0));
+  list.Reset();
+  if (tables.empty()) return;  // a new database
+  const auto has = [&](const std::string& table) { return std::find(tables.begin(), tables.end(), table) != tables.end(); };
+  for (const char* required : {"cameras", "images"}) {
+    if (!has(required)) {
+      std::string found;
+      for (const std::string& table : tables) found += (found.empty() ? "" : ", ") + table;
+      throw InputError(path_ + ": not a COLMAP database: no table '" + required + "' (its tables: " + found + ")");
+    }
+  }
+  for (const auto& [table, columns] : kColumns) {
+    if (!has(table)) continue;
+    std::vector<std::string> present;
+    Statement& info = Prepare("PRAGMA table_info(" + table + ")");
+    while (info.Step()) present.push_back(info.Text(1));
+    info.Reset();
+    for (const std::string& column : columns) {
+      if (std::find(present.begin(), present.end(), column) == present.end()) {
+        throw InputError(path_ + ": not a COLMAP database: table '" + table + "' has no column '" + column + "'");
+      }
+    }
+  }
 }
 
 void Database::CreateTables() const {

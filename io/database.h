@@ -105,6 +105,7 @@ class Database {
   class Statement;
   Statement& Prepare(const std::string& sql) const;
   void Execute(const std::string& sql) const;
+  void CheckSchema() const;  // throws InputError for another tool's tables
   void CreateTables() const;
 
   std::string path_;

@@ -7,6 +7,8 @@
 #include <gdal_priv.h>
 #include <ogr_spatialref.h>
 
+#include "io/atomic_file.h"
+
 namespace uwsfm {
 namespace {
 
@@ -23,10 +25,10 @@ void WriteGeoTiff(const std::filesystem::path& path, const RasterGrid& grid, int
   GDALDriver* driver = GetGDALDriverManager()->GetDriverByName("GTiff");
   if (driver == nullptr) throw std::runtime_error("GDAL has no GTiff driver");
   if (grid.cols <= 0 || grid.rows <= 0) throw std::runtime_error(path.string() + ": empty raster");
-  const std::filesystem::path temporary = path.string() + ".tmp";
+  const std::filesystem::path temporary = TemporaryPathFor(path);
   const char* options[] = {"COMPRESS=DEFLATE", "TILED=YES", bands == 4 ? "PHOTOMETRIC=RGB" : nullptr,
                            bands == 4 ? "ALPHA=YES" : nullptr, nullptr};
-  {
+  try {
     std::unique_ptr<GDALDataset, DatasetCloser> dataset(
         driver->Create(temporary.c_str(), grid.cols, grid.rows, bands, type, const_cast<char**>(options)));
     if (!dataset) throw std::runtime_error(temporary.string() + ": GDAL cannot create the GeoTIFF");
@@ -39,8 +41,13 @@ void WriteGeoTiff(const std::filesystem::path& path, const RasterGrid& grid, int
     dataset->SetSpatialRef(&crs);
     fill(*dataset);
     dataset->FlushCache();
+    dataset.reset();
+    std::filesystem::rename(temporary, path);
+  } catch (...) {
+    std::error_code ignored;
+    std::filesystem::remove(temporary, ignored);
+    throw;
   }
-  std::filesystem::rename(temporary, path);
 }
 
 void Check(CPLErr error, const std::filesystem::path& path) {

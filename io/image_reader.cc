@@ -1,7 +1,5 @@
 #include "io/image_reader.h"
 
-#include <algorithm>
-#include <cctype>
 #include <fstream>
 #include <vector>
 
@@ -20,10 +18,10 @@ cv::Mat ReadImage(const std::filesystem::path& path, int flags, std::string* err
     *error = "image file is empty";
     return {};
   }
-  std::string extension = path.extension().string();
-  std::transform(extension.begin(), extension.end(), extension.begin(), [](unsigned char c) { return std::tolower(c); });
-  if (extension == ".jpg" || extension == ".jpeg") {
-    // The end-of-image marker FF D9, possibly followed by padding.
+  // A JPEG (by its start-of-image marker FF D8, whatever the file's extension) that was cut short
+  // decodes with grey where the data ends: it must end with the end-of-image marker FF D9,
+  // possibly followed by padding.
+  if (bytes.size() >= 2 && bytes[0] == 0xFF && bytes[1] == 0xD8) {
     std::size_t end = bytes.size();
     while (end > 2 && bytes[end - 1] == 0) --end;
     if (end < 4 || bytes[end - 2] != 0xFF || bytes[end - 1] != 0xD9) {

@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/logging.h"
+#include "io/atomic_file.h"
 #include "mapper/cluster_stage.h"
 #include "pipeline/export_stage.h"
 #include "pipeline/peak_memory.h"
@@ -140,6 +141,9 @@ RunSummary RunPipeline(const RunOptions& options, const std::function<void(const
                      "eval, report, export)");
   }
   const nlohmann::json config = RunConfigToJson(options.config);
+  if (const int stale = RemoveStaleTemporaryFiles(workspace.root); stale > 0) {
+    spdlog::info("run: removed {} temporary files an interrupted run left", stale);
+  }
   RunState state = ReadRunState(workspace);
   RunSummary summary;
   bool redo = false;  // an earlier stage ran again (or --from reached): every later one redoes its work

@@ -12,7 +12,8 @@ function(uwsfm_add_test name)
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} uwsfm_test_utils GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE UWSFM_BINARY="$<TARGET_FILE:uwsfm>"
                                              UWSFM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  # Each test is labelled with its executable, so scripts/sanitize.sh can pick the unit tests.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${name})
 endfunction()
 
 uwsfm_add_test(core_test
@@ -31,8 +32,8 @@ uwsfm_add_test(io_test
   LIBS uwsfm_io uwsfm_core GeographicLib::GeographicLib SQLite::SQLite3 opencv_core opencv_imgcodecs)
 
 uwsfm_add_test(tools_test
-  SOURCES tools/cli_test.cc
-  LIBS uwsfm_io uwsfm_core opencv_core opencv_imgcodecs)
+  SOURCES tools/cli_test.cc tools/bad_input_test.cc
+  LIBS uwsfm_io uwsfm_core opencv_core opencv_imgproc opencv_imgcodecs)
 add_dependencies(tools_test uwsfm)
 
 uwsfm_add_test(sim_test
@@ -56,3 +57,7 @@ uwsfm_add_test(pipeline_test
   SOURCES pipeline/pipeline_fixture.cc pipeline/run_config_test.cc pipeline/run_pipeline_test.cc
           pipeline/export_test.cc pipeline/report_test.cc pipeline/real_data_test.cc
   LIBS uwsfm_pipeline uwsfm_sim uwsfm_io uwsfm_core GDAL::GDAL opencv_core opencv_imgproc opencv_imgcodecs)
+
+uwsfm_add_test(fuzz_corpus_test
+  SOURCES fuzz/fuzz_corpus_test.cc
+  LIBS uwsfm_fuzz_targets)

@@ -2,6 +2,8 @@
 
 #include "core/error.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <array>
@@ -60,6 +62,28 @@ std::string InputErrorOf(const std::function<void()>& call) {
     return error.what();
   }
   return "no error";
+}
+
+std::filesystem::path BuildOnce(const std::string& name, const std::function<void(const std::filesystem::path&)>& build) {
+  const auto built = std::filesystem::last_write_time("/proc/self/exe").time_since_epoch().count();
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("uwsfm-" + name + "-" + std::to_string(built));
+  const std::string lock_path = dir.string() + ".lock";
+  const int lock = open(lock_path.c_str(), O_CREAT | O_RDWR, 0644);
+  if (lock < 0 || flock(lock, LOCK_EX) != 0) throw std::runtime_error("cannot lock " + lock_path);
+  const std::filesystem::path done = dir / "fixture-complete";
+  try {
+    if (!std::filesystem::exists(done)) {
+      std::filesystem::remove_all(dir);
+      std::filesystem::create_directories(dir);
+      build(dir);
+      WriteText(done, "");
+    }
+  } catch (...) {
+    close(lock);  // also releases the lock
+    throw;
+  }
+  close(lock);
+  return dir;
 }
 
 std::string FindColmap() {

@@ -57,10 +57,10 @@ int main(int argc, char** argv) {
     }
     return 1;
   } catch (const InputError& error) {
-    std::fprintf(stderr, "uwsfm: error: %s\n", error.what());
+    std::fprintf(stderr, "uwsfm: error: %s\n", OneLine(error.what()).c_str());
     return 2;
   } catch (const std::exception& error) {
-    std::fprintf(stderr, "uwsfm: error: %s\n", error.what());
+    std::fprintf(stderr, "uwsfm: error: %s\n", OneLine(error.what()).c_str());
     return 1;
   }
 }

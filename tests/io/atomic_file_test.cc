@@ -35,5 +35,20 @@ TEST(WriteFileAtomically, FailsClearlyInAMissingFolder) {
   }
 }
 
+TEST(RemoveStaleTemporaryFiles, RemovesADeadWritersFilesOnly) {
+  testing::TempDir dir;
+  // pid 4194304 is above Linux's largest pid_max: never a running process.
+  testing::WriteText(dir / "sparse" / "images.txt.tmp-4194304-3", "half a model");
+  const std::string own = TemporaryPathFor(dir / "points.ply").filename().string();
+  testing::WriteText(dir / own, "being written by this process");
+  testing::WriteText(dir / "notes.tmp", "a user's file");
+  testing::WriteText(dir / "sparse" / "images.txt", "the model");
+  EXPECT_EQ(RemoveStaleTemporaryFiles(dir.path()), 1);
+  EXPECT_FALSE(std::filesystem::exists(dir / "sparse" / "images.txt.tmp-4194304-3"));
+  EXPECT_TRUE(std::filesystem::exists(dir / own));
+  EXPECT_TRUE(std::filesystem::exists(dir / "notes.tmp"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "sparse" / "images.txt"));
+}
+
 }  // namespace
 }  // namespace uwsfm

@@ -6,6 +6,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
+#include <random>
 #include <regex>
 #include <thread>
 
@@ -214,9 +216,10 @@ TEST(CliMap, HierarchicalThenIncrementalThenEvalOfBoth) {
   EXPECT_EQ(missing.output, "uwsfm: error: " + ws + "/nothing: no such model folder\n");
 }
 
-// Starts `uwsfm run` on `workspace` and kills it (SIGKILL) as soon as reports/run_state.json
-// records `stage`, `delay` later: a kill in the middle of the stage after it.
-void RunAndKillAfter(const std::filesystem::path& workspace, const std::string& stage, std::chrono::milliseconds delay) {
+// Starts `uwsfm run` on `workspace` and kills it (SIGKILL) `delay` after reports/run_state.json
+// records `previous` (at once where it is empty or already recorded): a kill in the middle of the
+// stage after it. Returns false where the run had ended before the kill.
+bool RunAndKillAfter(const std::filesystem::path& workspace, const std::string& previous, std::chrono::milliseconds delay) {
   const pid_t child = fork();
   if (child == 0) {
     std::freopen("/dev/null", "w", stdout);
@@ -224,21 +227,34 @@ void RunAndKillAfter(const std::filesystem::path& workspace, const std::string& 
     execl(kUwsfm.c_str(), kUwsfm.c_str(), "--threads", "1", "run", "--workspace", workspace.c_str(), nullptr);
     _exit(127);
   }
-  ASSERT_GT(child, 0);
+  if (child < 0) throw std::runtime_error("cannot fork");
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::minutes(5);
-  while (std::chrono::steady_clock::now() < give_up) {
+  while (!previous.empty() && std::chrono::steady_clock::now() < give_up) {
     const std::filesystem::path state = workspace / "reports" / "run_state.json";
-    if (std::filesystem::exists(state) && ReadText(state).find("\"" + stage + "\": {") != std::string::npos) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    if (std::filesystem::exists(state) && ReadText(state).find("\"" + previous + "\": {") != std::string::npos) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   std::this_thread::sleep_for(delay);
   kill(child, SIGKILL);
   int status = 0;
   waitpid(child, &status, 0);
-  ASSERT_TRUE(WIFSIGNALED(status)) << "the run ended before it was killed after " << stage;
+  return WIFSIGNALED(status);
 }
 
-TEST(CliRun, KilledMidStageTwiceThenResumedGivesTheUninterruptedModel) {
+// Each stage's time in an uninterrupted run, from its run_state.json.
+std::vector<std::pair<std::string, double>> StageSeconds(const std::filesystem::path& workspace) {
+  const std::string state = ReadText(workspace / "reports" / "run_state.json");
+  std::vector<std::pair<std::string, double>> stages;
+  for (const char* stage : {"priors", "normalize", "extract", "match", "cluster", "map", "eval", "report", "export"}) {
+    const std::size_t record = state.find("\"" + std::string(stage) + "\": {");
+    const std::size_t seconds = state.find("\"seconds\": ", record);
+    if (record == std::string::npos || seconds == std::string::npos) throw std::runtime_error(std::string("no record of ") + stage);
+    stages.emplace_back(stage, std::stod(state.substr(seconds + 11)));
+  }
+  return stages;
+}
+
+TEST(CliRun, KilledAtRandomMomentsOfEveryStageThenResumedGivesTheUninterruptedModel) {
   TempDir dir;
   const std::filesystem::path whole = dir / "whole", killed = dir / "killed";
   ASSERT_EQ(RunCommand(kUwsfm + " simulate --images 40 --width 320 --height 240 --out " + whole.string()).exit_code, 0);
@@ -254,19 +270,30 @@ TEST(CliRun, KilledMidStageTwiceThenResumedGivesTheUninterruptedModel) {
   ASSERT_EQ(again.exit_code, 0) << again.output;
   EXPECT_NE(again.output.find("run: nothing to do"), std::string::npos) << again.output;
 
-  // Killed while extracting features (normalize finished), then while mapping (match finished).
-  RunAndKillAfter(killed, "normalize", std::chrono::milliseconds(300));
-  EXPECT_FALSE(std::filesystem::exists(killed / "sparse"));
-  RunAndKillAfter(killed, "match", std::chrono::milliseconds(1500));
+  // Two kills at random moments of every stage (a fixed seed: a failure reruns the same kills),
+  // each run resuming what the one before left.
+  std::mt19937 random(20261213);
+  std::string previous;
+  int kills = 0;
+  for (const auto& [stage, seconds] : StageSeconds(whole)) {
+    for (int kill = 0; kill < 2; ++kill) {
+      const auto delay = std::chrono::milliseconds(random() % std::max<long>(1, std::lround(seconds * 1000)));
+      SCOPED_TRACE(stage + " after " + std::to_string(delay.count()) + " ms");
+      kills += RunAndKillAfter(killed, previous, delay);
+    }
+    previous = stage;
+  }
+  EXPECT_GE(kills, 12) << "most of the 18 kills should have hit a running stage";
   const auto resumed = RunCommand(kUwsfm + " --threads 1 run --workspace " + killed.string());
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
-  EXPECT_NE(resumed.output.find("extract   skipped"), std::string::npos) << resumed.output;
-  EXPECT_NE(resumed.output.find("map       done"), std::string::npos) << resumed.output;
   for (const char* file : {"sparse/cameras.txt", "sparse/images.txt", "sparse/points3D.txt", "sparse/images.bin",
-                           "sparse/interpolated.csv", "export/trajectory.csv"}) {
+                           "sparse/points3D.bin", "sparse/interpolated.csv", "export/trajectory.csv", "priors.csv"}) {
     EXPECT_EQ(ReadText(killed / file), ReadText(whole / file)) << file;
   }
   EXPECT_EQ(std::filesystem::file_size(killed / "export/dem.tif"), std::filesystem::file_size(whole / "export/dem.tif"));
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(killed)) {
+    EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path() << " left behind";
+  }
 }
 
 TEST(CliRun, PrintsItsConfigAndNamesAMistakeInOne) {

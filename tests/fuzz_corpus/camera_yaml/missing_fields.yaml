@@ -1,0 +1,4 @@
+%YAML:1.0
+---
+model: PINHOLE
+width: 640

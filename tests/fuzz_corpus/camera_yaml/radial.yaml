@@ -1,0 +1,6 @@
+%YAML:1.0
+---
+model: RADIAL
+width: 640
+height: 480
+params: [500, 320, 240, 0.01, -0.002]

@@ -1,0 +1,3 @@
+%YAML:1.0
+---
+body_from_camera_rotation: [2, 0, 0]
