@@ -17,6 +17,7 @@ find_package(nlohmann_json 3.11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(Threads REQUIRED)
 find_package(GDAL CONFIG REQUIRED)  # GeoTIFF products (DEM, orthomosaic)
+find_package(yaml-cpp CONFIG REQUIRED)  # camera.yaml and rig.yaml (OpenCV's own reader hangs on some malformed files)
 find_package(exiv2 CONFIG REQUIRED)  # EXIF focal length and GPS of images without calibration or navigation
 
 # GeographicLib ships only an off-path Find module that sets variables: wrap them in a target.

@@ -2,10 +2,12 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <optional>
 #include <sstream>
 #include <vector>
 
-#include <opencv2/core.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include "core/error.h"
 #include "io/atomic_file.h"
@@ -13,46 +15,64 @@
 namespace uwsfm {
 namespace {
 
-cv::FileStorage OpenYaml(const std::string& path) {
+// camera.yaml and rig.yaml keep OpenCV FileStorage's layout, read by yaml-cpp (OpenCV 4.6's
+// own YAML reader loops forever on some malformed files). OpenCV's "%YAML:1.0" first line is
+// not a YAML directive, so it is blanked; line numbers stay the file's.
+YAML::Node LoadYaml(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw InputError(path, 0, 0, "file not found");
-  if (std::filesystem::file_size(path) == 0) throw InputError(path, 0, 0, "file is empty");
+  std::ifstream file(path, std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  if (text.empty()) throw InputError(path, 0, 0, "file is empty");
+  if (text.rfind("%YAML:", 0) == 0) text.erase(0, text.find('\n'));
+  YAML::Node root;
   try {
-    cv::FileStorage storage(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
-    if (!storage.isOpened()) throw InputError(path, 0, 0, "cannot open as OpenCV YAML");
-    // Fields are looked up by name, which OpenCV asserts on anything but a map.
-    if (!storage.root().isMap()) throw InputError(path, 0, 0, "expected 'field: value' lines");
-    return storage;
-  } catch (const cv::Exception& error) {
-    throw InputError(path, 0, 0, "not valid OpenCV YAML (" + error.err + ")");
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& error) {
+    throw InputError(path, error.mark.line + 1, error.mark.column + 1, "not valid YAML: " + error.msg);
   }
+  if (!root.IsMap()) throw InputError(path, 0, 0, "expected 'field: value' lines");
+  return root;
 }
 
-cv::FileNode RequireNode(const cv::FileStorage& storage, const std::string& path, const std::string& field) {
-  const cv::FileNode node = storage[field];
-  if (node.empty() || node.isNone()) throw InputError(path, 0, 0, "missing field '" + field + "'");
+int LineOf(const YAML::Node& node) { return node.Mark().line + 1; }
+
+YAML::Node RequireNode(const YAML::Node& root, const std::string& path, const std::string& field) {
+  const YAML::Node node = root[field];
+  if (!node || node.IsNull()) throw InputError(path, 0, 0, "missing field '" + field + "'");
   return node;
 }
 
-int ReadPositiveInt(const cv::FileStorage& storage, const std::string& path, const std::string& field) {
-  const cv::FileNode node = RequireNode(storage, path, field);
-  if (!node.isInt() || static_cast<int>(node) <= 0) {
-    throw InputError(path, 0, 0, "field '" + field + "' must be a positive integer");
+// A scalar as T, or nullopt where it is not one.
+template <typename T>
+std::optional<T> Scalar(const YAML::Node& node) {
+  if (!node.IsScalar()) return std::nullopt;
+  try {
+    return node.as<T>();
+  } catch (const YAML::Exception&) {
+    return std::nullopt;
   }
-  return static_cast<int>(node);
 }
 
-std::vector<double> ReadNumberList(const cv::FileStorage& storage, const std::string& path,
-                                   const std::string& field, std::size_t expected_size) {
-  const cv::FileNode node = RequireNode(storage, path, field);
-  if (!node.isSeq()) throw InputError(path, 0, 0, "field '" + field + "' must be a list of numbers");
+int ReadPositiveInt(const YAML::Node& root, const std::string& path, const std::string& field) {
+  const YAML::Node node = RequireNode(root, path, field);
+  const std::optional<int> value = Scalar<int>(node);
+  if (!value || *value <= 0) throw InputError(path, LineOf(node), 0, "field '" + field + "' must be a positive integer");
+  return *value;
+}
+
+std::vector<double> ReadNumberList(const YAML::Node& root, const std::string& path, const std::string& field,
+                                   std::size_t expected_size) {
+  const YAML::Node node = RequireNode(root, path, field);
+  if (!node.IsSequence()) throw InputError(path, LineOf(node), 0, "field '" + field + "' must be a list of numbers");
   std::vector<double> values;
-  for (const cv::FileNode& item : node) {
-    if (!item.isReal() && !item.isInt()) throw InputError(path, 0, 0, "field '" + field + "' holds a non-number");
-    values.push_back(static_cast<double>(item));
-    if (!std::isfinite(values.back())) throw InputError(path, 0, 0, "field '" + field + "' holds a non-finite number");
+  for (const YAML::Node& item : node) {
+    const std::optional<double> value = Scalar<double>(item);
+    if (!value) throw InputError(path, LineOf(item), 0, "field '" + field + "' holds a non-number");
+    if (!std::isfinite(*value)) throw InputError(path, LineOf(item), 0, "field '" + field + "' holds a non-finite number");
+    values.push_back(*value);
   }
   if (expected_size > 0 && values.size() != expected_size) {
-    throw InputError(path, 0, 0,
+    throw InputError(path, LineOf(node), 0,
                      "field '" + field + "' needs " + std::to_string(expected_size) + " numbers, got " +
                          std::to_string(values.size()));
   }
@@ -68,25 +88,17 @@ std::string FormatList(const double* values, std::size_t count) {
   return text.str();
 }
 
-// OpenCV reports a malformed node by throwing its own exception (an assertion) on access.
-template <typename Read>
-auto NamingOpenCvErrors(const std::string& path, Read&& read) {
-  try {
-    return read();
-  } catch (const cv::Exception& error) {
-    throw InputError(path, 0, 0, "not valid OpenCV YAML (" + error.err + ")");
-  }
-}
+}  // namespace
 
-Camera ReadCamera(const std::string& path) {
-  const cv::FileStorage storage = OpenYaml(path);
-  const cv::FileNode model_node = RequireNode(storage, path, "model");
-  if (!model_node.isString()) throw InputError(path, 0, 0, "field 'model' must be a model name");
-  const std::string model_name = static_cast<std::string>(model_node);
-  const std::optional<CameraModelId> model_id = CameraModelIdFromName(model_name);
+Camera ReadCameraYaml(const std::string& path) {
+  const YAML::Node storage = LoadYaml(path);
+  const YAML::Node model_node = RequireNode(storage, path, "model");
+  const std::optional<std::string> model_name = Scalar<std::string>(model_node);
+  if (!model_name) throw InputError(path, LineOf(model_node), 0, "field 'model' must be a model name");
+  const std::optional<CameraModelId> model_id = CameraModelIdFromName(*model_name);
   if (!model_id) {
     throw InputError(path, 0, 0,
-                     "field 'model': unknown camera model '" + model_name + "' (known: " +
+                     "field 'model': unknown camera model '" + *model_name + "' (known: " +
                          SupportedCameraModelNames() + ")");
   }
   Camera camera;
@@ -100,8 +112,8 @@ Camera ReadCamera(const std::string& path) {
   return camera;
 }
 
-Rigid3d ReadRig(const std::string& path) {
-  const cv::FileStorage storage = OpenYaml(path);
+Rigid3d ReadRigYaml(const std::string& path) {
+  const YAML::Node storage = LoadYaml(path);
   const std::vector<double> q = ReadNumberList(storage, path, "body_from_camera_rotation", 4);
   const std::vector<double> t = ReadNumberList(storage, path, "body_from_camera_translation", 3);
   const Eigen::Quaterniond rotation(q[0], q[1], q[2], q[3]);
@@ -109,12 +121,6 @@ Rigid3d ReadRig(const std::string& path) {
     throw InputError(path, 0, 0, "field 'body_from_camera_rotation' is not a unit quaternion [qw, qx, qy, qz]");
   }
   return Rigid3d(rotation, Eigen::Vector3d(t[0], t[1], t[2]));
-}
-
-}  // namespace
-
-Camera ReadCameraYaml(const std::string& path) {
-  return NamingOpenCvErrors(path, [&] { return ReadCamera(path); });
 }
 
 void WriteCameraYaml(const std::string& path, const Camera& camera) {
@@ -125,10 +131,6 @@ void WriteCameraYaml(const std::string& path, const Camera& camera) {
        << "height: " << camera.height << "\n"
        << "params: " << FormatList(camera.params.data(), camera.params.size()) << "\n";
   WriteFileAtomically(path, text.str());
-}
-
-Rigid3d ReadRigYaml(const std::string& path) {
-  return NamingOpenCvErrors(path, [&] { return ReadRig(path); });
 }
 
 void WriteRigYaml(const std::string& path, const Rigid3d& body_from_camera) {

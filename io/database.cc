@@ -17,8 +17,8 @@ namespace uwsfm {
 class Database::Statement {
  public:
   Statement(sqlite3* connection, const std::string& sql, const std::string& path) : path_(path) {
-    if (sqlite3_prepare_v2(connection, sql.c_str(), -1, &statement_, nullptr) != SQLITE_OK) {
-      throw std::runtime_error(path_ + ": " + sqlite3_errmsg(connection) + " in: " + sql);
+    if (const int result = sqlite3_prepare_v2(connection, sql.c_str(), -1, &statement_, nullptr); result != SQLITE_OK) {
+      ThrowFor(result, sqlite3_errmsg(connection), " in: " + sql);
     }
   }
   ~Statement() { sqlite3_finalize(statement_); }
@@ -44,7 +44,7 @@ class Database::Statement {
     if (result == SQLITE_DONE) return false;
     const std::string message = sqlite3_errmsg(sqlite3_db_handle(statement_));
     Reset();
-    throw std::runtime_error(path_ + ": " + message);
+    ThrowFor(result, message, "");
   }
   void Run() {
     Step();
@@ -76,6 +76,15 @@ class Database::Statement {
   std::size_t BlobBytes(int column) const { return static_cast<std::size_t>(sqlite3_column_bytes(statement_, column)); }
 
  private:
+  // A damaged file is bad input (exit 2); a full disk or a lock is not.
+  [[noreturn]] void ThrowFor(int result, const std::string& message, const std::string& context) const {
+    const int primary = result & 0xff;
+    if (primary == SQLITE_CORRUPT || primary == SQLITE_NOTADB) {
+      throw InputError(path_ + ": the database is damaged (" + message + ")");
+    }
+    throw std::runtime_error(path_ + ": " + message + context);
+  }
+
   Statement& Check(int result) {
     if (result != SQLITE_OK) throw std::runtime_error(path_ + ": cannot bind a value");
     return *this;

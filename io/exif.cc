@@ -57,7 +57,7 @@ ImageExif ReadImageExif(const std::filesystem::path& path) {
   ImageExif result;
   Exiv2::ExifData exif;
   try {
-    Exiv2::Image::AutoPtr image = Exiv2::ImageFactory::open(path.string());
+    const auto image = Exiv2::ImageFactory::open(path.string());
     image->readMetadata();
     exif = image->exifData();
   } catch (const Exiv2::AnyError& error) {

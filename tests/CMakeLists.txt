@@ -33,7 +33,7 @@ uwsfm_add_test(io_test
 
 uwsfm_add_test(tools_test
   SOURCES tools/cli_test.cc tools/bad_input_test.cc
-  LIBS uwsfm_io uwsfm_core opencv_core opencv_imgproc opencv_imgcodecs)
+  LIBS uwsfm_io uwsfm_core nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
 add_dependencies(tools_test uwsfm)
 
 uwsfm_add_test(sim_test

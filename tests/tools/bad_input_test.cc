@@ -201,7 +201,7 @@ const std::vector<BadInput>& Cases() {
          RunCommand("sqlite3 " + (ws / "database.db").string() + " 'CREATE TABLE cameras (id INTEGER, lens TEXT); INSERT INTO cameras VALUES (1, \"wide\");'");
        }, "map --workspace {ws}", 2, R"(database\.db: .*cameras)"},
       {"NotADatabase", [](const fs::path& ws) { WriteText(ws / "database.db", std::string(8192, 'x')); },
-       "map --workspace {ws}", 2, R"(database\.db: not a usable database \(file is not a database\))"},
+       "map --workspace {ws}", 2, R"(database\.db: the database is damaged \(file is not a database\))"},
       {"ModelPointsReferenceMissingImages", [](const fs::path& ws) {
          fs::create_directories(ws / "model");
          for (const char* file : {"cameras.txt", "images.txt", "points3D.txt"}) fs::copy(ws / "sparse" / file, ws / "model" / file);

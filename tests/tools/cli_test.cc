@@ -12,6 +12,7 @@
 #include <thread>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "tests/test_utils.h"
@@ -83,7 +84,7 @@ TEST_F(CliPriors, BadInputGivesOneLineAndExitCode2AndKeepsEarlierOutput) {
   WriteText(dir_ / "rig.yaml", "%YAML:1.0\n---\nbody_from_camera_rotation: [1, 0, 0]\nbody_from_camera_translation: [0, 0, 0]\n");
   const auto rig = RunCommand(Run());
   EXPECT_EQ(rig.exit_code, 2);
-  EXPECT_NE(rig.output.find("rig.yaml: field 'body_from_camera_rotation' needs 4 numbers, got 3"), std::string::npos)
+  EXPECT_NE(rig.output.find("rig.yaml:3: field 'body_from_camera_rotation' needs 4 numbers, got 3"), std::string::npos)
       << rig.output;
   EXPECT_EQ(ReadText(dir_ / "priors.csv"), priors);
 }
@@ -241,15 +242,12 @@ bool RunAndKillAfter(const std::filesystem::path& workspace, const std::string& 
   return WIFSIGNALED(status);
 }
 
-// Each stage's time in an uninterrupted run, from its run_state.json.
+// Each stage's time in an uninterrupted run, from its run_state.json, in the order they run.
 std::vector<std::pair<std::string, double>> StageSeconds(const std::filesystem::path& workspace) {
-  const std::string state = ReadText(workspace / "reports" / "run_state.json");
+  const auto state = nlohmann::json::parse(ReadText(workspace / "reports" / "run_state.json"));
   std::vector<std::pair<std::string, double>> stages;
   for (const char* stage : {"priors", "normalize", "extract", "match", "cluster", "map", "eval", "report", "export"}) {
-    const std::size_t record = state.find("\"" + std::string(stage) + "\": {");
-    const std::size_t seconds = state.find("\"seconds\": ", record);
-    if (record == std::string::npos || seconds == std::string::npos) throw std::runtime_error(std::string("no record of ") + stage);
-    stages.emplace_back(stage, std::stod(state.substr(seconds + 11)));
+    stages.emplace_back(stage, state.at("stages").at(stage).at("seconds").get<double>());
   }
   return stages;
 }
