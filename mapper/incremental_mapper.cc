@@ -68,10 +68,10 @@ class MapperState {
     retriangulation_trials.assign(pairs.size(), 0);
   }
 
-  double AngularThreshold(image_t image_id) const {
-    return std::atan(options_.max_reprojection_error_px /
-                     reconstruction.GetCamera(reconstruction.GetImage(image_id).camera_id).MeanFocalLength());
+  double AngularThreshold(image_t image_id, double pixels) const {
+    return std::atan(pixels / reconstruction.GetCamera(reconstruction.GetImage(image_id).camera_id).MeanFocalLength());
   }
+  double AngularThreshold(image_t image_id) const { return AngularThreshold(image_id, options_.max_reprojection_error_px); }
 
   BearingObservation Observation(image_t image_id, point2D_t idx) const {
     return {reconstruction.GetImage(image_id).cam_from_world, bearings.at(image_id)[idx]};
@@ -193,10 +193,11 @@ class MapperState {
   const IncrementalMapperOptions& options_;
 };
 
-bool Initialize(MapperState* state, const std::map<image_t, PosePrior>& priors, const IncrementalMapperOptions& options) {
+bool Initialize(MapperState* state, const std::map<image_t, PosePrior>& priors, int min_inliers, double min_angle_deg,
+                const IncrementalMapperOptions& options) {
   Reconstruction& reconstruction = state->reconstruction;
   for (const VerifiedPair& pair : state->pairs) {
-    if (static_cast<int>(pair.geometry.inlier_matches.size()) < options.min_initial_inliers) break;
+    if (static_cast<int>(pair.geometry.inlier_matches.size()) < min_inliers) break;
     const auto prior1 = priors.find(pair.image_id1), prior2 = priors.find(pair.image_id2);
     const bool with_priors = !priors.empty();
     if (with_priors && (prior1 == priors.end() || prior2 == priors.end())) continue;
@@ -223,7 +224,7 @@ bool Initialize(MapperState* state, const std::map<image_t, PosePrior>& priors, 
     }
     if (angles.size() < 2) continue;
     std::nth_element(angles.begin(), angles.begin() + angles.size() / 2, angles.end());
-    if (angles[angles.size() / 2] < options.min_initial_angle_deg * kDegToRad) continue;
+    if (angles[angles.size() / 2] < min_angle_deg * kDegToRad) continue;
     // The altimeter knows the scale far better than two position fixes' difference does.
     constexpr std::size_t kMinHeights = 10;
     if (with_priors && prior1->second.altitude_m && options.bundle_adjustment.use_altitude_priors &&
@@ -311,9 +312,21 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
   local_ba.max_iterations = options.local_ba_max_iterations;
   local_ba.function_tolerance = options.local_ba_function_tolerance;
 
-  if (!timed("initialize", [&] { return Initialize(&state, priors, options); })) {
-    spdlog::warn("map: no initial pair with {} inliers and {} degrees of parallax", options.min_initial_inliers,
-                 options.min_initial_angle_deg);
+  const bool initialized = timed("initialize", [&] {
+    int min_inliers = options.min_initial_inliers;
+    double min_angle_deg = options.min_initial_angle_deg;
+    for (int relaxation = 0;; ++relaxation) {
+      if (Initialize(&state, priors, min_inliers, min_angle_deg, options)) return true;
+      if (relaxation == options.initial_relaxations) return false;
+      min_inliers = std::max(options.absolute_pose.min_inliers, min_inliers / 2);
+      min_angle_deg /= 2;
+      spdlog::info("map: no initial pair yet; trying with {} inliers and {} degrees of parallax", min_inliers,
+                   min_angle_deg);
+    }
+  });
+  if (!initialized) {
+    spdlog::warn("map: no initial pair with {} inliers and {} degrees of parallax, even relaxed {} times",
+                 options.min_initial_inliers, options.min_initial_angle_deg, options.initial_relaxations);
   } else {
     timed("global_ba", [&] { return RunBundleAdjustment(growth_ba, priors, &reconstruction, {}, nullptr, rig); });
     timed("filter", [&] { return state.Filter({}); });
@@ -357,7 +370,7 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
         points.push_back(reconstruction.GetPoint3D(point3D_id).xyz);
       }
       AbsolutePoseOptions pose_options = options.absolute_pose;
-      pose_options.max_error_rad = state.AngularThreshold(best);
+      pose_options.max_error_rad = state.AngularThreshold(best, options.registration_max_error_px);
       const auto pose = timed("register", [&] { return EstimateAbsolutePose(bearings, points, pose_options); });
       if (!pose) {
         ++trials[best];

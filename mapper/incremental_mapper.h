@@ -16,7 +16,15 @@ class Database;
 struct IncrementalMapperOptions {
   int min_initial_inliers = 100;          // verified matches of the initial pair
   double min_initial_angle_deg = 4.0;     // its median triangulation angle
-  AbsolutePoseOptions absolute_pose;      // min_inliers 30 (6: the paper's COLMAP-PRO)
+  // Where no pair has both, both are halved this often (COLMAP relaxes its initialization so):
+  // hovering, panning or weakly textured real surveys seldom have such a pair.
+  int initial_relaxations = 2;
+  AbsolutePoseOptions absolute_pose;      // min_inliers 30 (6: the paper's COLMAP-PRO); its angular
+                                          // threshold comes from registration_max_error_px
+  // P3P RANSAC's inlier threshold (COLMAP's abs_pose_max_error): wider than the filter's
+  // max_reprojection_error_px, for cameras whose calibration is still being refined; the local
+  // BA and the filter that follow it drop what does not fit.
+  double registration_max_error_px = 12.0;
   int max_registration_trials = 3;        // an image that fails is tried again later, this often
   double min_triangulation_angle_deg = 1.5;
   double max_reprojection_error_px = 4.0;

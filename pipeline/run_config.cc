@@ -86,15 +86,17 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TwoViewOptions, max_error_px, co
                                                 min_inlier_ratio, planar_inlier_ratio, min_parallax_deg)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MatchOptions, pairing, descriptors, verification, cache_images,
                                                 overwrite)
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(AbsolutePoseOptions, max_error_rad, confidence, max_iterations,
-                                                min_inliers, min_inlier_ratio)
+// Not max_error_rad: the mapper sets it from map.incremental.registration_max_error_px.
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(AbsolutePoseOptions, confidence, max_iterations, min_inliers,
+                                                min_inlier_ratio)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(BundleAdjustmentOptions, loss, loss_scale_px, use_pose_priors,
                                                 use_altitude_priors, altitude_cone_deg, max_altitude_deviation,
                                                 refine_focal_length, refine_principal_point, refine_extra_params,
                                                 refine_body_from_camera, rig_rotation_std_deg, rig_translation_std_m,
                                                 max_iterations, function_tolerance, dense_below_images)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(IncrementalMapperOptions, min_initial_inliers, min_initial_angle_deg,
-                                                absolute_pose, max_registration_trials, min_triangulation_angle_deg,
+                                                initial_relaxations, absolute_pose, registration_max_error_px,
+                                                max_registration_trials, min_triangulation_angle_deg,
                                                 max_reprojection_error_px, retriangulation_min_ratio,
                                                 max_retriangulation_trials, local_ba_images, local_ba_max_iterations,
                                                 local_ba_function_tolerance, global_ba_growth, bundle_adjustment)
