@@ -6,6 +6,7 @@ add_library(uwsfm_mapper
   hierarchical_mapper.cc
   evaluation.cc
   incremental_mapper.cc
+  incremental_models.cc
   map_stage.cc
   model_merging.cc
   observation_filter.cc

@@ -182,10 +182,17 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
       problem.SetManifold(camera.params.data(), new ceres::SubsetManifold(camera.params.size(), constant));
     }
   }
-  if (!any_prior && held.empty() && registered.size() >= 2) {
+  // The images in the problem (one whose points were all filtered away is not), in id order.
+  std::vector<image_t> adjusted;
+  for (const image_t image_id : registered) {
+    if (problem.HasParameterBlock(reconstruction->GetImage(image_id).cam_from_world.translation.data())) {
+      adjusted.push_back(image_id);
+    }
+  }
+  if (!any_prior && held.empty() && adjusted.size() >= 2) {
     // COLMAP's gauge: the first image fixed, and the scale by one coordinate of the second.
-    Image& first = reconstruction->GetImage(registered[0]);
-    Image& second = reconstruction->GetImage(registered[1]);
+    Image& first = reconstruction->GetImage(adjusted[0]);
+    Image& second = reconstruction->GetImage(adjusted[1]);
     problem.SetParameterBlockConstant(first.cam_from_world.rotation.coeffs().data());
     problem.SetParameterBlockConstant(first.cam_from_world.translation.data());
     int largest = 0;

@@ -16,6 +16,7 @@
 #include "io/colmap_model.h"
 #include "io/database.h"
 #include "mapper/cluster_stage.h"
+#include "mapper/incremental_models.h"
 #include "mapper/observation_filter.h"
 
 namespace uwsfm {
@@ -39,8 +40,10 @@ void RunClusterJob(const Database& database, const std::map<image_t, PosePrior>&
                    const std::map<image_t, std::string>& names, const IncrementalMapperOptions& options,
                    const std::filesystem::path& folder, SubModel* job) {
   if (!folder.empty()) WriteClusterImageList(folder, job->images, names);
-  IncrementalMapperReport report;
-  auto model = std::make_unique<Reconstruction>(RunIncrementalMapper(database, priors, job->images, options, &report));
+  // The pieces a cluster breaks into are all in the world frame (the priors): joined.
+  IncrementalModelsReport models;
+  auto model = std::make_unique<Reconstruction>(RunIncrementalModels(database, priors, job->images, options, &models, nullptr));
+  const IncrementalMapperReport& report = models.total;
   if (model->NumRegisteredImages() < 2) throw std::runtime_error("no initial pair");
   if (!folder.empty()) {
     WriteModelText(folder / "sparse", *model);

@@ -373,9 +373,13 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
       pose_options.max_error_rad = state.AngularThreshold(best, options.registration_max_error_px);
       const auto pose = timed("register", [&] { return EstimateAbsolutePose(bearings, points, pose_options); });
       if (!pose) {
+        spdlog::debug("map: {} not registered ({} 2D-3D correspondences)", reconstruction.GetImage(best).name,
+                      best_matches.size());
         ++trials[best];
         continue;
       }
+      spdlog::debug("map: {} registered: {} of {} correspondences", reconstruction.GetImage(best).name,
+                    pose->inliers.size(), best_matches.size());
       reconstruction.GetImage(best).cam_from_world = pose->cam_from_world;
       reconstruction.RegisterImage(best);
       for (const int k : pose->inliers) {

@@ -13,6 +13,7 @@
 #include "io/calibration.h"
 #include "io/colmap_model.h"
 #include "io/database.h"
+#include "mapper/incremental_models.h"
 
 namespace uwsfm {
 namespace {
@@ -140,15 +141,17 @@ MapSummary RunMap(const MapOptions& options) {
   nlohmann::json json;
   Reconstruction reconstruction;
   std::vector<InterpolatedPose> interpolated;
+  std::vector<Reconstruction> other_models;  // without priors: the pieces beside the largest
   std::map<std::string, double> seconds;
   if (summary.mode == "incremental") {
     IncrementalMapperOptions mapper = incremental;
     mapper.threads = options.threads;
-    IncrementalMapperReport report;
-    reconstruction = RunIncrementalMapper(database, priors, {}, mapper, &report, rig ? &*rig : nullptr);
-    summary.unregistered = report.unregistered;
-    seconds = report.seconds;
-    json["merged_tracks"] = report.merged_tracks;
+    IncrementalModelsReport report;
+    reconstruction = RunIncrementalModels(database, priors, {}, mapper, &report, &other_models, rig ? &*rig : nullptr);
+    summary.unregistered = report.total.unregistered;
+    seconds = report.total.seconds;
+    json["merged_tracks"] = report.total.merged_tracks;
+    json["models"] = report.model_images;
   } else {
     HierarchicalMapperOptions mapper = options.hierarchical;
     mapper.local = incremental;
@@ -166,6 +169,16 @@ MapSummary RunMap(const MapOptions& options) {
   }
   WriteModelText(workspace.Sparse(), reconstruction);
   WriteModelBinary(workspace.Sparse(), reconstruction);
+  // The other pieces of a survey without navigation, each in a frame of its own.
+  std::filesystem::remove_all(workspace.Sparse() / "models");
+  for (std::size_t k = 0; k < other_models.size(); ++k) {
+    const std::filesystem::path folder = workspace.Sparse() / "models" / fmt::format("{:02d}", k + 1);
+    std::filesystem::create_directories(folder);
+    WriteModelText(folder, other_models[k]);
+    WriteModelBinary(folder, other_models[k]);
+    json["other_models"].push_back({{"folder", std::filesystem::relative(folder, workspace.root).string()},
+                                    {"registered", other_models[k].NumRegisteredImages()}});
+  }
   if (summary.mode == "hierarchical") {
     WriteFileAtomically(workspace.Sparse() / "interpolated.csv", InterpolatedCsv(interpolated));
   }

@@ -99,7 +99,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(IncrementalMapperOptions, min_in
                                                 max_registration_trials, min_triangulation_angle_deg,
                                                 max_reprojection_error_px, retriangulation_min_ratio,
                                                 max_retriangulation_trials, local_ba_images, local_ba_max_iterations,
-                                                local_ba_function_tolerance, global_ba_growth, bundle_adjustment)
+                                                local_ba_function_tolerance, global_ba_growth, bundle_adjustment,
+                                                max_models, min_model_images)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ClusteringOptions, max_cluster_images, overlap, min_edge_inliers,
                                                 min_side_fraction)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(WeakAreaOptions, min_shared_fraction, min_matches,
