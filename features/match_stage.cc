@@ -74,6 +74,10 @@ MatchSummary RunMatch(const MatchOptions& options) {
   const std::vector<std::pair<image_t, image_t>> pairs = SelectPairs(
       options.pairing, with_features, database.ReadAllPosePriors(), MedianAltitude(workspace), widest);
 
+  // Matching again from scratch (other options): the pairs of the earlier run go, those it does
+  // not select again included, so the view graph is that of these options.
+  if (options.overwrite) database.DeleteAllMatches();
+
   MatchSummary summary;
   summary.pairs = pairs.size();
   std::vector<std::pair<image_t, image_t>> todo;

@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <functional>
+#include <set>
 #include <cstring>
 #include <stdexcept>
 
@@ -246,11 +247,13 @@ void Database::CreateTables() const {
       "CREATE TABLE IF NOT EXISTS world_origin (id INTEGER PRIMARY KEY CHECK (id = 1), lat REAL NOT NULL,"
       " lon REAL NOT NULL);");
   // Databases written before the altitude columns existed gain them (empty: no altitude).
-  bool has_altitude = false;
-  Statement& columns = Prepare("PRAGMA table_info(pose_priors)");
-  while (columns.Step()) has_altitude = has_altitude || columns.Text(1) == "altitude";
-  columns.Reset();
-  if (!has_altitude) Execute("ALTER TABLE pose_priors ADD COLUMN altitude REAL; ALTER TABLE pose_priors ADD COLUMN altitude_std REAL;");
+  std::set<std::string> columns;
+  Statement& info = Prepare("PRAGMA table_info(pose_priors)");
+  while (info.Step()) columns.insert(info.Text(1));
+  info.Reset();
+  for (const char* column : {"altitude", "altitude_std"}) {
+    if (!columns.count(column)) Execute(std::string("ALTER TABLE pose_priors ADD COLUMN ") + column + " REAL;");
+  }
 }
 
 camera_t Database::WriteCamera(const Camera& camera, bool use_given_id) {
@@ -629,6 +632,12 @@ bool Database::ExistsTwoViewGeometry(image_t image_id1, image_t image_id2) const
   ResetOnExit reset{[&] { statement.Reset(); }};
   statement.Bind(1, static_cast<std::int64_t>(PairId(image_id1, image_id2)));
   return statement.Step();
+}
+
+void Database::DeleteAllMatches() {
+  Transaction transaction(this);
+  Execute("DELETE FROM matches; DELETE FROM two_view_geometries;");
+  transaction.Commit();
 }
 
 ViewGraph Database::ReadViewGraph() const {

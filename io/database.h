@@ -83,6 +83,8 @@ class Database {
   void WriteTwoViewGeometry(image_t image_id1, image_t image_id2, const TwoViewGeometry& geometry);
   std::optional<TwoViewGeometry> ReadTwoViewGeometry(image_t image_id1, image_t image_id2) const;
   bool ExistsTwoViewGeometry(image_t image_id1, image_t image_id2) const;
+  // Every pair's matches and two-view geometry, so a new matching run keeps no pair it did not select.
+  void DeleteAllMatches();
 
   // Every pair with matches, its match count and verified inlier count (0 where unverified or
   // failed): the view graph, from row counts only, without loading any match data.

@@ -120,6 +120,12 @@ TEST(Database, FeaturesMatchesAndGeometriesInEitherOrder) {
   ASSERT_EQ(graph.NumPairs(), 1u);
   EXPECT_EQ(graph.FindPair(a, b)->num_matches, 2);
   EXPECT_EQ(graph.FindPair(a, b)->num_inliers, 1);
+
+  database.DeleteAllMatches();  // matching again from scratch
+  EXPECT_FALSE(database.ExistsMatches(a, b));
+  EXPECT_FALSE(database.ExistsTwoViewGeometry(a, b));
+  EXPECT_EQ(database.ReadViewGraph().NumPairs(), 0u);
+  EXPECT_EQ(database.ReadKeypoints(a).size(), 2u);  // features stay
 }
 
 TEST(Database, TransactionsAreAllOrNothing) {
