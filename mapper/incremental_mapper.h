@@ -37,8 +37,9 @@ struct IncrementalMapperOptions {
   double local_ba_function_tolerance = 1e-4;  // and the next refines it again (global BAs along the way too)
   double global_ba_growth = 0.1;          // global BA each time the model grew by this fraction
   BundleAdjustmentOptions bundle_adjustment;
-  // RunIncrementalModels: the mapper starts again on the images its models left, while it
-  // builds a model of at least min_model_images, at most max_models models in all.
+  // RunIncrementalModels: the mapper starts again on the images its models left, for at most
+  // max_models models of at least min_model_images each (a seed that grows no further is left
+  // out, three tries per model).
   int max_models = 10;
   int min_model_images = 3;
   int threads = 0;

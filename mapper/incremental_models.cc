@@ -40,7 +40,8 @@ Reconstruction RunIncrementalModels(const Database& database, const std::map<ima
   std::vector<Reconstruction> models;
   Reconstruction first;  // the result where no model reaches min_model_images
   std::vector<image_t> remaining = images;  // empty: every image
-  for (int attempt = 0; attempt < std::max(1, options.max_models); ++attempt) {
+  // A seed that does not grow costs little: up to three per model.
+  for (int attempt = 0; attempt < 3 * std::max(1, options.max_models); ++attempt) {
     IncrementalMapperReport model_report;
     Reconstruction model = RunIncrementalMapper(database, priors, remaining, options, &model_report, rig);
     for (const auto& [phase, seconds] : model_report.seconds) report->total.seconds[phase] += seconds;
@@ -59,7 +60,7 @@ Reconstruction RunIncrementalModels(const Database& database, const std::map<ima
     }
     // A seed that did not grow: its images are left out of the next attempts.
     remaining = std::move(left);
-    if (remaining.size() < 2) break;
+    if (remaining.size() < 2 || static_cast<int>(models.size()) == std::max(1, options.max_models)) break;
   }
   if (models.empty()) models.push_back(std::move(first));
 

@@ -4,13 +4,17 @@
 
 #include <gtest/gtest.h>
 
+#include <numeric>
 #include <sstream>
+
+#include <nlohmann/json.hpp>
 
 #include "io/csv_table.h"
 #include "io/database.h"
 #include "io/exif.h"
 #include "io/geo_frame.h"
 #include "io/priors_stage.h"
+#include "pipeline/run_pipeline.h"
 #include "tests/test_utils.h"
 
 namespace uwsfm {
@@ -19,6 +23,26 @@ namespace {
 std::filesystem::path DataSet(const std::string& relative) {
   const std::filesystem::path data = testing::SharedDataDir();
   return data.empty() || !std::filesystem::exists(data / relative) ? std::filesystem::path() : data / relative;
+}
+
+// `uwsfm run` on a workspace whose images/ is a link to `images` (read only), then its
+// reports/map.json.
+nlohmann::json RunOnRealImages(const std::filesystem::path& images, const std::filesystem::path& workspace,
+                               RunConfig config) {
+  std::filesystem::create_directory_symlink(images, workspace / "images");
+  config.exports.formats = {"colmap", "trajectory"};  // the products are tested on simulated surveys
+  RunOptions run;
+  run.workspace.root = workspace;
+  run.config = config;
+  run.threads = 2;
+  RunPipeline(run);
+  return nlohmann::json::parse(testing::ReadText(workspace / "reports" / "map.json"));
+}
+
+std::size_t SumOf(const nlohmann::json& counts) {
+  std::size_t sum = 0;
+  for (const auto& count : counts) sum += count.get<std::size_t>();
+  return sum;
 }
 
 // Our EXIF reader against exiftool's dump of the same tags (DERIVED_exif_gps.csv), and the
@@ -99,6 +123,63 @@ TEST(RealData, MosaicExample5BrokenNavigationIsRefusedByLineColumnAndProblem) {
   EXPECT_EQ(testing::InputErrorOf([&] { RunPriors(options); }),
             (dir / "nav.csv").string() + ":2:2: field 'lat' outside [-90, 90] (latitude and longitude swapped?)");
   EXPECT_FALSE(std::filesystem::exists(dir / "priors.csv"));
+}
+
+// 54 ROV frames, no navigation, no calibration (at 1024 px and 4096 features, to keep CI's time).
+// The ROV hovers, pans and moves on, so consecutive frames share few points with the frame after
+// next: the survey breaks into pieces, each a model of its own (no navigation joins them). Debian's
+// COLMAP 3.8 registers 10 of the 54 in its model; the target is 30 in one model, which
+// this does not reach: the largest model has 9 images, all models together 38 (asserted: 9, 35).
+TEST(RealData, HaltbrekkenRovFramesWithoutNavigationOrCalibrationGiveModelsOfEveryPiece) {
+  const std::filesystem::path frames = DataSet("haltbrekken/Left");
+  if (frames.empty()) GTEST_SKIP() << "../shared/data/haltbrekken is absent: skipped";
+  testing::TempDir dir;
+  RunConfig config;
+  config.extract.max_image_size = 1024;
+  config.extract.sift.max_features = 4096;
+  const nlohmann::json map = RunOnRealImages(frames, dir.path(), config);
+  EXPECT_EQ(map.at("images"), 54);
+  EXPECT_FALSE(map.at("metric").get<bool>());  // no navigation: up to a similarity
+  EXPECT_GE(map.at("registered").get<int>(), 9);
+  EXPECT_GE(SumOf(map.at("models")), 35u);
+  EXPECT_TRUE(std::filesystem::exists(dir / "sparse" / "models" / "01" / "images.txt"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "camera.refined.yaml"));  // no calibration: refined
+}
+
+// 29 phone images with EXIF GPS (5-10 m accuracy): COLMAP registers 24; the target is 27.
+// Here 15 (asserted), in the world frame through the GPS priors: the model's camera centres lie
+// within 2 m (RMS) of the GPS track after a rigid alignment, its scale within 10% of it.
+TEST(RealData, LundPhoneImagesGiveAGeoreferencedMetricModel) {
+  const std::filesystem::path lund = DataSet("lund-gps/lund/images");
+  if (lund.empty()) GTEST_SKIP() << "../shared/data/lund-gps is absent: skipped";
+  testing::TempDir dir;
+  RunConfig config;
+  config.priors.from_exif = true;
+  const nlohmann::json map = RunOnRealImages(lund, dir.path(), config);
+  EXPECT_TRUE(map.at("metric").get<bool>());
+  EXPECT_GE(map.at("registered").get<int>(), 15);
+  const auto eval = nlohmann::json::parse(testing::ReadText(dir / "reports" / "eval.json"));
+  const nlohmann::json& vs_gps = eval.at("models").at(0).at("vs_navigation");
+  EXPECT_LT(vs_gps.at("ate_m").get<double>(), 2.0);
+  EXPECT_NEAR(vs_gps.at("scale").get<double>(), 1.0, 0.1);
+  const Database database((dir / "database.db").string());
+  EXPECT_TRUE(database.ReadWorldOrigin());  // geo-referenced: the trajectory has lat/lon
+  EXPECT_NE(testing::ReadText(dir / "export" / "trajectory.csv").find("lat"), std::string::npos);
+}
+
+// 6 near-nadir seafloor frames, 4008x2672, two strips (1-2-3, 4-5-6), no navigation. Frames 1-2
+// and 2-3 share 70 and 44 verified matches: 3, 4, 5 and 6 form the model (asserted), 1 and 2 do not
+// join it; the target is all 6.
+TEST(RealData, MosaicExample5SeafloorFramesGiveAModel) {
+  const std::filesystem::path frames = DataSet("mosaic-example5");
+  if (frames.empty()) GTEST_SKIP() << "../shared/data/mosaic-example5 is absent: skipped";
+  testing::TempDir dir;
+  RunConfig config;
+  config.extract.max_image_size = 2000;
+  config.match.pairing.mode = PairingOptions::Mode::kExhaustive;
+  const nlohmann::json map = RunOnRealImages(frames, dir.path(), config);
+  EXPECT_EQ(map.at("images"), 6);
+  EXPECT_GE(map.at("registered").get<int>(), 4);
 }
 
 }  // namespace
