@@ -19,6 +19,10 @@ class Database::Statement {
  public:
   Statement(sqlite3* connection, const std::string& sql, const std::string& path) : path_(path) {
     if (const int result = sqlite3_prepare_v2(connection, sql.c_str(), -1, &statement_, nullptr); result != SQLITE_OK) {
+      // Our SQL is fixed: where it does not prepare, the file's tables are not the ones we write.
+      if ((result & 0xff) == SQLITE_ERROR) {
+        throw InputError(path_ + ": not a database uwsfm or COLMAP wrote (" + sqlite3_errmsg(connection) + ")");
+      }
       ThrowFor(result, sqlite3_errmsg(connection), " in: " + sql);
     }
   }
@@ -190,7 +194,7 @@ void Database::CheckSchema() const {
       {"world_origin", {"id", "lat", "lon"}},
   };
   std::vector<std::string> tables;
-  Statement& list = Prepare("SELECT name FROM sqlite_master WHERE type = 'table' AND name NOT LIKE 'sqlite_%' ORDER BY name");
+  Statement& list = Prepare("SELECT lower(name) FROM sqlite_master WHERE type = 'table' AND name NOT LIKE 'sqlite_%' ORDER BY name");
   while (list.Step()) tables.push_back(list.Text(0));
   list.Reset();
   if (tables.empty()) return;  // a new database
