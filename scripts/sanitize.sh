@@ -11,8 +11,10 @@ unit_tests=(core_test geometry_test io_test pgo_test features_test mapper_test f
 # Tests of those executables that run the mappers or the matcher on whole surveys.
 surveys='OnSurvey|OnSimulatedSurvey|OnSimulatedPreset|OnRealImages'
 
+# GCC 12 at -O1 with ASan reports std::regex's std::function members as maybe uninitialized
+# (false positives in libstdc++); the Release build keeps the warning.
 cmake -S . -B "$build_dir" -G Ninja -DUWSFM_SANITIZE=ON -DUWSFM_BUILD_BENCHMARKS=OFF \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" >/dev/null
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -Wno-maybe-uninitialized" >/dev/null
 cmake --build "$build_dir" -j "$jobs" --target "${unit_tests[@]}"
 
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1}
