@@ -33,6 +33,13 @@ ceres::CostFunction* MakeFixedCameraReprojectionCost(const Camera& camera, const
   });
 }
 
+ceres::CostFunction* MakeFixedPoseReprojectionCost(const Camera& camera, const Rigid3d& cam_from_world,
+                                                   const Eigen::Vector2d& observed) {
+  return VisitCameraModel(camera.model_id, [&](auto camera_model) -> ceres::CostFunction* {
+    return FixedPoseReprojectionCost<decltype(camera_model)>::Create(observed, cam_from_world, camera.params.data());
+  });
+}
+
 // The parameter indices of a camera model that stay constant under the options.
 std::vector<int> ConstantIntrinsics(const Camera& camera, const BundleAdjustmentOptions& options) {
   return VisitCameraModel(camera.model_id, [&](auto model) {
@@ -96,6 +103,9 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
     double* translation = image.cam_from_world.translation.data();
     bool has_observation = false;
     const bool fixed_camera = ConstantIntrinsics(camera, options).size() == camera.params.size();
+    // A held image with fixed intrinsics has nothing to adjust: its residuals constrain the points
+    // only (most residuals of a local adjustment), and its prior is a constant.
+    const bool fixed_image = fixed_camera && held.count(image_id);
     // The points seen within the cone about the nadir, where the altimeter's beams hit, and
     // their mean depth below the camera.
     const Eigen::Vector3d centre = image.CentreInWorld();
@@ -110,7 +120,10 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
         nadir.push_back(point);
         nadir_height -= ray.z();
       }
-      if (fixed_camera) {
+      if (fixed_image) {
+        problem.AddResidualBlock(MakeFixedPoseReprojectionCost(camera, image.cam_from_world, point2D.xy), loss.get(),
+                                 point);
+      } else if (fixed_camera) {
         problem.AddResidualBlock(MakeFixedCameraReprojectionCost(camera, point2D.xy), loss.get(), rotation, translation,
                                  point);
       } else {
@@ -120,7 +133,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
       ++report.residuals;
       has_observation = true;
     }
-    if (!has_observation) continue;
+    if (!has_observation || fixed_image) continue;
     if (!fixed_camera) used_cameras.insert(image.camera_id);
     problem.SetManifold(rotation, new ceres::EigenQuaternionManifold);
     const auto prior = priors.find(image_id);

@@ -6,7 +6,8 @@
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
-#include <vector>
+#include <algorithm>
+#include <array>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -53,7 +54,9 @@ template <typename Model>
 class FixedCameraReprojectionCost {
  public:
   FixedCameraReprojectionCost(const Eigen::Vector2d& observed_px, const double* params)
-      : observed_px_(observed_px), params_(params, params + Model::kNumParams) {}
+      : observed_px_(observed_px) {
+    std::copy(params, params + Model::kNumParams, params_.begin());
+  }
 
   static ceres::CostFunction* Create(const Eigen::Vector2d& observed_px, const double* params) {
     return new ceres::AutoDiffCostFunction<FixedCameraReprojectionCost, 2, 4, 3, 3>(
@@ -69,7 +72,42 @@ class FixedCameraReprojectionCost {
 
  private:
   const Eigen::Vector2d observed_px_;
-  const std::vector<double> params_;
+  std::array<double, Model::kNumParams> params_;
+};
+
+// The same with the pose held too (an image held constant in a local bundle adjustment): the
+// point is the only parameter block, so the derivatives carry 3 dimensions instead of 10.
+template <typename Model>
+class FixedPoseReprojectionCost {
+ public:
+  FixedPoseReprojectionCost(const Eigen::Vector2d& observed_px, const Rigid3d& cam_from_world, const double* params)
+      : observed_px_(observed_px), cam_from_world_(cam_from_world) {
+    std::copy(params, params + Model::kNumParams, params_.begin());
+  }
+
+  static ceres::CostFunction* Create(const Eigen::Vector2d& observed_px, const Rigid3d& cam_from_world,
+                                     const double* params) {
+    return new ceres::AutoDiffCostFunction<FixedPoseReprojectionCost, 2, 3>(
+        new FixedPoseReprojectionCost(observed_px, cam_from_world, params));
+  }
+
+  template <typename T>
+  bool operator()(const T* point, T* residuals) const {
+    const Eigen::Matrix<T, 3, 1> point_in_cam = cam_from_world_.rotation.cast<T>() * Eigen::Map<const Eigen::Matrix<T, 3, 1>>(point) +
+                                                cam_from_world_.translation.cast<T>();
+    T params[Model::kNumParams];
+    for (int i = 0; i < Model::kNumParams; ++i) params[i] = T(params_[i]);
+    T pixel[2];
+    if (!ImgFromCam<Model>(params, point_in_cam.data(), pixel)) return false;  // behind the camera
+    residuals[0] = pixel[0] - T(observed_px_.x());
+    residuals[1] = pixel[1] - T(observed_px_.y());
+    return true;
+  }
+
+ private:
+  const Eigen::Vector2d observed_px_;
+  const Rigid3d cam_from_world_;
+  std::array<double, Model::kNumParams> params_;
 };
 
 // S d(T, T'), with d of core/pose_error.h.

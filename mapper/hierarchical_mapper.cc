@@ -66,6 +66,7 @@ void RunClusterJobs(const Database& database, const std::map<image_t, PosePrior>
   IncrementalMapperOptions local = options.local;
   local.threads = 1;
   local.bundle_adjustment.function_tolerance = options.cluster_function_tolerance;
+  local.global_ba_growth = options.cluster_global_ba_growth;
   std::vector<std::string> failures(sub_models->size());
   ParallelFor(sub_models->size() - first, options.threads, [&](std::size_t k) {
     const std::size_t index = first + k;

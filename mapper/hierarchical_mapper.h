@@ -26,6 +26,10 @@ struct HierarchicalMapperOptions {
   // A sub-model's last bundle adjustment stops at this relative cost change (the incremental
   // mapper's own final one goes to 1e-6): the global BA refines every pose and point again.
   double cluster_function_tolerance = 1e-4;
+  // A cluster's global adjustments along the way, each time it grew by this fraction (the
+  // incremental mapper's own is 0.1): a cluster is small and held by its priors, so it drifts
+  // little between them, and the global BA adjusts it again.
+  double cluster_global_ba_growth = 0.3;
   MergeOptions merge;
   BundleAdjustmentOptions global_ba;
   // The paper's ablation before the global BA: direct triangulation of all verified matches at

@@ -109,7 +109,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PoseGraphOptions, rho_rel, rho_a
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MergeOptions, max_reprojection_error_px, min_triangulation_angle_deg)
 // The hierarchical mapper's local and global BA options are the incremental mapper's (MapOptions).
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(HierarchicalMapperOptions, clustering, weak_areas, pose_graph,
-                                                min_shared_points, few_constraints, cluster_function_tolerance, merge, ablation,
+                                                min_shared_points, few_constraints, cluster_function_tolerance,
+                                                cluster_global_ba_growth, merge, ablation,
                                                 ablation_max_error_px)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MapOptions, mode, incremental, hierarchical, use_priors)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(EvalOptions, models, ground_truth)
