@@ -2,3 +2,6 @@ find_package(benchmark REQUIRED)
 
 add_executable(sim_benchmark sim_benchmark.cc)
 target_link_libraries(sim_benchmark PRIVATE uwsfm_sim benchmark::benchmark)
+
+add_executable(kernels_benchmark kernels_benchmark.cc)
+target_link_libraries(kernels_benchmark PRIVATE uwsfm_mapper uwsfm_features uwsfm_sim uwsfm_io benchmark::benchmark)

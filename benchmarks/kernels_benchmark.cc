@@ -1,0 +1,305 @@
+// The kernels every SfM pipeline runs, each on its natural unit: SIFT and DSP-SIFT per
+// megapixel, descriptor matching and 5-point RANSAC per image pair, P3P RANSAC per problem, one
+// bundle-adjustment iteration per 1,000 images, pose-graph optimization per 10,000 vertices and
+// spectral clustering per 10,000 images. Images come from the simulator (rendered once into the
+// temp folder), the rest from seeded synthetic lawnmower surveys. Single-threaded unless the
+// argument says otherwise, so figures compare across machines by core.
+// Run: build/bin/kernels_benchmark (benchmarks/run.sh runs it and records its figures).
+
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <random>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/camera.h"
+#include "core/view_graph.h"
+#include "features/descriptor_matching.h"
+#include "features/sift.h"
+#include "geometry/absolute_pose.h"
+#include "geometry/two_view.h"
+#include "io/calibration.h"
+#include "mapper/bundle_adjustment.h"
+#include "mapper/clustering.h"
+#include "pgo/pose_graph.h"
+#include "sim/simulation.h"
+
+namespace uwsfm {
+namespace {
+
+// Two consecutive images of a rendered `easy` survey at the given size, with its camera.
+struct ImagePair {
+  cv::Mat gray1, gray2;
+  Camera camera;
+};
+
+const ImagePair& RenderedPair(int width, int height) {
+  static std::map<std::pair<int, int>, ImagePair> pairs;
+  auto [it, inserted] = pairs.try_emplace({width, height});
+  if (!inserted) return it->second;
+  sim::SimulationOptions options = sim::PresetOptions("easy");
+  options.approximate_images = 12;
+  options.width = width;
+  options.height = height;
+  const std::filesystem::path folder =
+      std::filesystem::temp_directory_path() / ("uwsfm_kernels_" + std::to_string(width) + "x" + std::to_string(height));
+  if (!std::filesystem::exists(folder / "camera.yaml")) sim::RunSimulation(options, folder);
+  std::vector<std::filesystem::path> images;
+  for (const auto& entry : std::filesystem::directory_iterator(folder / "images")) images.push_back(entry.path());
+  std::sort(images.begin(), images.end());
+  it->second.gray1 = cv::imread(images.at(2).string(), cv::IMREAD_GRAYSCALE);
+  it->second.gray2 = cv::imread(images.at(3).string(), cv::IMREAD_GRAYSCALE);
+  it->second.camera = ReadCameraYaml((folder / "camera.yaml").string());
+  return it->second;
+}
+
+void RunSift(benchmark::State& state, bool domain_size_pooling) {
+  const ImagePair& pair = RenderedPair(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  SiftOptions options;
+  options.domain_size_pooling = domain_size_pooling;
+  std::size_t features = 0;
+  for (auto _ : state) {
+    FeatureKeypoints keypoints;
+    FeatureDescriptors descriptors;
+    ExtractSift(pair.gray1, cv::Mat(), options, &keypoints, &descriptors);
+    features = keypoints.size();
+  }
+  const double megapixels = pair.gray1.total() / 1e6;
+  state.counters["features"] = static_cast<double>(features);
+  state.counters["s_per_Mpx"] =
+      benchmark::Counter(megapixels * state.iterations(), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+void BM_Sift(benchmark::State& state) { RunSift(state, false); }
+void BM_DspSift(benchmark::State& state) { RunSift(state, true); }
+BENCHMARK(BM_Sift)->Args({640, 480})->Args({1600, 1200})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_DspSift)->Args({640, 480})->Args({1600, 1200})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The features of a rendered pair (computed once per size).
+struct PairFeatures {
+  FeatureKeypoints keypoints1, keypoints2;
+  DescriptorMatrix descriptors1, descriptors2;
+  FeatureMatches matches;
+};
+
+const PairFeatures& Features(int width, int height) {
+  static std::map<std::pair<int, int>, PairFeatures> cache;
+  auto [it, inserted] = cache.try_emplace({width, height});
+  if (!inserted) return it->second;
+  const ImagePair& pair = RenderedPair(width, height);
+  FeatureDescriptors descriptors1, descriptors2;
+  ExtractSift(pair.gray1, cv::Mat(), SiftOptions(), &it->second.keypoints1, &descriptors1);
+  ExtractSift(pair.gray2, cv::Mat(), SiftOptions(), &it->second.keypoints2, &descriptors2);
+  it->second.descriptors1 = NormalizedDescriptors(descriptors1);
+  it->second.descriptors2 = NormalizedDescriptors(descriptors2);
+  it->second.matches = MatchDescriptors(it->second.descriptors1, it->second.descriptors2, DescriptorMatchOptions());
+  return it->second;
+}
+
+void BM_MatchDescriptorsPerPair(benchmark::State& state) {
+  const PairFeatures& features = Features(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  DescriptorMatchOptions options;
+  options.method = state.range(2) ? DescriptorMatchOptions::Method::kFlann : DescriptorMatchOptions::Method::kExact;
+  std::size_t matches = 0;
+  for (auto _ : state) matches = MatchDescriptors(features.descriptors1, features.descriptors2, options).size();
+  state.counters["features"] = static_cast<double>(features.keypoints1.size());
+  state.counters["matches"] = static_cast<double>(matches);
+}
+BENCHMARK(BM_MatchDescriptorsPerPair)
+    ->ArgNames({"w", "h", "flann"})
+    ->Args({640, 480, 0})
+    ->Args({1600, 1200, 0})
+    ->Args({1600, 1200, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// Geometric verification of one pair's putative matches: the 5-point essential matrix in
+// RANSAC (with the homography test and the parallax check of the match stage).
+void BM_FivePointRansacPerPair(benchmark::State& state) {
+  const PairFeatures& features = Features(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  const Camera& camera = RenderedPair(static_cast<int>(state.range(0)), static_cast<int>(state.range(1))).camera;
+  std::size_t inliers = 0;
+  for (auto _ : state) {
+    inliers = EstimateTwoViewGeometry(camera, features.keypoints1, camera, features.keypoints2, features.matches,
+                                      TwoViewOptions())
+                  .inlier_matches.size();
+  }
+  state.counters["matches"] = static_cast<double>(features.matches.size());
+  state.counters["inliers"] = static_cast<double>(inliers);
+}
+BENCHMARK(BM_FivePointRansacPerPair)->Args({640, 480})->Args({1600, 1200})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// One registration: 500 correspondences of a camera 3 m above the seafloor, 1 px of noise,
+// a given percentage of outliers.
+void BM_P3pRansacPerProblem(benchmark::State& state) {
+  std::mt19937 random(7);
+  std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> uniform(-1, 1);
+  const Rigid3d cam_from_world(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX())),
+                               Eigen::Vector3d(0.2, -0.1, 3.0));
+  std::vector<Eigen::Vector3d> bearings, points;
+  const double outliers = state.range(0) / 100.0;
+  for (int i = 0; i < 500; ++i) {
+    const Eigen::Vector3d point(2 * uniform(random), 1.5 * uniform(random), 0.3 * uniform(random));
+    Eigen::Vector3d bearing = (cam_from_world * point).normalized();
+    bearing = (bearing + Eigen::Vector3d(normal(random), normal(random), normal(random)) / 420.0).normalized();
+    if (i < outliers * 500) bearing = Eigen::Vector3d(uniform(random), uniform(random), 1).normalized();
+    bearings.push_back(bearing);
+    points.push_back(point);
+  }
+  AbsolutePoseOptions options;
+  options.max_error_rad = std::atan(4.0 / 420.0);
+  std::size_t inliers = 0;
+  for (auto _ : state) inliers = EstimateAbsolutePose(bearings, points, options)->inliers.size();
+  state.counters["inliers"] = static_cast<double>(inliers);
+}
+BENCHMARK(BM_P3pRansacPerProblem)->Arg(10)->Arg(50)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// A lawnmower survey: `lines` lines of `per_line` downward images 1 m apart, 2.5 m between
+// lines, 3 m above a seafloor of points every 0.15 m (about 700 per image, tracks of about 6:
+// the simulator's medium preset), with noisy poses and points and 6-DoF priors.
+struct SyntheticSurvey {
+  Reconstruction truth, noisy;
+  std::map<image_t, PosePrior> priors;
+};
+
+SyntheticSurvey MakeSurvey(int num_images, bool with_points = true) {
+  const int lines = std::max(2, static_cast<int>(std::sqrt(num_images * 1.0 / 2.5)));
+  const int per_line = (num_images + lines - 1) / lines;
+  std::mt19937 random(11);
+  std::normal_distribution<double> normal;
+  SyntheticSurvey survey;
+  Camera camera = MakeDefaultCamera(CameraModelId::kPinhole, 640, 480, 420);
+  camera.camera_id = 1;
+  survey.truth.AddCamera(camera);
+  const Eigen::Quaterniond cam_from_world_rotation(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
+  std::map<std::pair<int, int>, std::vector<TrackElement>> tracks;  // by grid cell
+  constexpr double kSpacing = 0.15;
+  image_t id = 0;
+  for (int line = 0; line < lines; ++line) {
+    for (int k = 0; k < per_line && static_cast<int>(id) < num_images; ++k) {
+      Image image;
+      image.image_id = ++id;
+      image.name = "img" + std::to_string(id);
+      image.camera_id = 1;
+      const Eigen::Vector3d centre(line % 2 ? per_line - k : k, 2.5 * line, 3.0);
+      image.cam_from_world = Rigid3d(cam_from_world_rotation, -(cam_from_world_rotation * centre));
+      for (int gx = static_cast<int>((centre.x() - 2.5) / kSpacing); with_points && gx * kSpacing < centre.x() + 2.5;
+           ++gx) {
+        for (int gy = static_cast<int>((centre.y() - 2) / kSpacing); gy * kSpacing < centre.y() + 2; ++gy) {
+          const Eigen::Vector3d point(gx * kSpacing, gy * kSpacing, 0.05 * std::sin(gx * 0.7 + gy * 1.3));
+          const auto pixel = camera.ImgFromCam(image.cam_from_world * point);
+          if (!pixel || pixel->x() < 0 || pixel->y() < 0 || pixel->x() > 640 || pixel->y() > 480) continue;
+          Point2D point2D;
+          point2D.xy = *pixel + 0.5 * Eigen::Vector2d(normal(random), normal(random));
+          tracks[{gx, gy}].push_back({id, static_cast<point2D_t>(image.points2D.size())});
+          image.points2D.push_back(point2D);
+        }
+      }
+      survey.truth.AddImage(image);
+      survey.truth.RegisterImage(id);
+      PosePrior prior;
+      prior.cam_from_world = image.cam_from_world;
+      prior.cam_from_world.translation += 0.3 * Eigen::Vector3d(normal(random), normal(random), normal(random));
+      prior.covariance = Matrix6d::Identity() * 0.09;
+      survey.priors[id] = prior;
+    }
+  }
+  for (const auto& [cell, track] : tracks) {
+    if (track.size() < 2) continue;
+    const Eigen::Vector3d xyz(cell.first * kSpacing, cell.second * kSpacing, 0.05 * std::sin(cell.first * 0.7 + cell.second * 1.3));
+    survey.truth.AddPoint3D(xyz, track);
+  }
+  survey.noisy = survey.truth;
+  for (const image_t image_id : survey.noisy.RegisteredImageIds()) {
+    survey.noisy.GetImage(image_id).cam_from_world.translation += 0.02 * Eigen::Vector3d(normal(random), normal(random), normal(random));
+  }
+  return survey;
+}
+
+void BM_BundleAdjustmentIteration(benchmark::State& state) {
+  const SyntheticSurvey survey = MakeSurvey(static_cast<int>(state.range(0)));
+  BundleAdjustmentOptions options;
+  options.max_iterations = 1;
+  options.threads = static_cast<int>(state.range(1));
+  std::size_t residuals = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    Reconstruction model = survey.noisy;
+    state.ResumeTiming();
+    residuals = RunBundleAdjustment(options, survey.priors, &model).residuals;
+  }
+  state.counters["images"] = static_cast<double>(survey.truth.NumRegisteredImages());
+  state.counters["points"] = static_cast<double>(survey.truth.Points3D().size());
+  state.counters["residuals"] = static_cast<double>(residuals);
+}
+// One Levenberg-Marquardt iteration, with the problem's set-up (which every adjustment pays).
+BENCHMARK(BM_BundleAdjustmentIteration)
+    ->ArgNames({"images", "threads"})
+    ->Args({1000, 1})
+    ->Args({1000, 2})
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(2);
+
+// The hierarchical mapper's pose graph: every image a vertex with a weak prior, an edge to every
+// image within 3 m (sub-model relative poses: 1 cm and 0.1 degree of noise).
+void BM_PoseGraph(benchmark::State& state) {
+  const SyntheticSurvey survey = MakeSurvey(static_cast<int>(state.range(0)), false);
+  std::mt19937 random(13);
+  std::normal_distribution<double> normal;
+  PoseGraph graph;
+  std::vector<image_t> ids = survey.truth.RegisteredImageIds();
+  for (const image_t id : ids) {
+    graph.cams_from_world[id] = survey.priors.at(id).cam_from_world;
+    graph.priors[id] = survey.priors.at(id);
+    graph.capture_order.push_back(id);
+  }
+  for (std::size_t a = 0; a < ids.size(); ++a) {
+    const Image& first = survey.truth.GetImage(ids[a]);
+    for (std::size_t b = a + 1; b < ids.size(); ++b) {
+      const Image& second = survey.truth.GetImage(ids[b]);
+      if ((first.CentreInWorld() - second.CentreInWorld()).norm() > 3.0) continue;
+      RelativePoseEdge edge{ids[a], ids[b], second.cam_from_world * first.cam_from_world.Inverse(), 100};
+      edge.cam2_from_cam1.translation += 0.01 * Eigen::Vector3d(normal(random), normal(random), normal(random));
+      graph.edges.push_back(edge);
+    }
+  }
+  PoseGraphOptions options;
+  options.threads = 1;
+  for (auto _ : state) {
+    state.PauseTiming();
+    PoseGraph solved = graph;
+    state.ResumeTiming();
+    OptimizePoseGraph(options, &solved);
+  }
+  state.counters["vertices"] = static_cast<double>(ids.size());
+  state.counters["edges"] = static_cast<double>(graph.edges.size());
+}
+BENCHMARK(BM_PoseGraph)->Arg(10000)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(2);
+
+// Normalized-cut clustering of the view graph of a survey (edges to every image within 3 m,
+// weighted by a made-up inlier count that falls with distance).
+void BM_SpectralClustering(benchmark::State& state) {
+  const SyntheticSurvey survey = MakeSurvey(static_cast<int>(state.range(0)), false);
+  ViewGraph graph;
+  const std::vector<image_t> ids = survey.truth.RegisteredImageIds();
+  for (std::size_t a = 0; a < ids.size(); ++a) {
+    for (std::size_t b = a + 1; b < ids.size(); ++b) {
+      const double distance =
+          (survey.truth.GetImage(ids[a]).CentreInWorld() - survey.truth.GetImage(ids[b]).CentreInWorld()).norm();
+      if (distance <= 3.0) graph.AddPair(ids[a], ids[b], 300, static_cast<int>(300 * (1 - distance / 3.5)));
+    }
+  }
+  std::size_t clusters = 0;
+  for (auto _ : state) clusters = ClusterViewGraph(graph, {}, ClusteringOptions()).size();
+  state.counters["images"] = static_cast<double>(ids.size());
+  state.counters["clusters"] = static_cast<double>(clusters);
+}
+BENCHMARK(BM_SpectralClustering)->Arg(10000)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+
+}  // namespace
+}  // namespace uwsfm
+
+BENCHMARK_MAIN();
