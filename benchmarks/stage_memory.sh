@@ -12,8 +12,11 @@ echo "workspace: $work"
 
 "$uwsfm" --threads "$threads" simulate --preset medium --images "$rendered" --width 640 --height 480 \
   --out "$work/rendered" | tail -2
-"$uwsfm" --threads "$threads" run --workspace "$work/rendered" >"$work/rendered.log" 2>&1
-echo "## rendered medium survey, $(ls "$work/rendered/images" | wc -l) images at 640x480"
+# 2,048 features an image (of up to 6,000 found at 640x480) keep the matching of 13,000 pairs
+# within a quarter of an hour on one core; memory per stage scales with it.
+echo '{"extract": {"sift": {"max_features": 2048}}}' >"$work/rendered.json"
+"$uwsfm" --threads "$threads" run --workspace "$work/rendered" --config "$work/rendered.json" >"$work/rendered.log" 2>&1
+echo "## rendered medium survey, $(ls "$work/rendered/images" | wc -l) images at 640x480, 2,048 features each"
 cat "$work/rendered/reports/stage_log.md"
 
 "$uwsfm" simulate --preset medium --images "$geometry" --geometry-only --out "$work/geometry" | tail -2

@@ -1,5 +1,6 @@
 add_library(uwsfm_mapper
   bundle_adjustment.cc
+  cluster_jobs.cc
   cluster_stage.cc
   clustering.cc
   eval_stage.cc

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <chrono>
 #include <memory>
-#include <unordered_set>
 
 #include "core/logging.h"
 #include "core/thread_pool.h"
@@ -97,7 +96,6 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   std::set<camera_t> used_cameras;
   const double cos_cone = std::cos(options.altitude_cone_deg * M_PI / 180.0);
   bool any_prior = false;
-  std::unordered_set<const double*> point_blocks;
   for (const image_t image_id : registered) {
     Image& image = reconstruction->GetImage(image_id);
     const Camera& camera = reconstruction->GetCamera(image.camera_id);
@@ -117,7 +115,6 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
       if (!point2D.HasPoint3D() || (variable_images && !local_points.count(point2D.point3D_id))) continue;
       Eigen::Vector3d& xyz = reconstruction->GetPoint3D(point2D.point3D_id).xyz;
       double* point = xyz.data();
-      point_blocks.insert(point);
       const Eigen::Vector3d ray = xyz - centre;
       if (-ray.z() >= cos_cone * ray.norm()) {
         nadir.push_back(point);
@@ -218,13 +215,9 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   }
 
   ceres::Solver::Options solver;
-  // The Schur ordering given, points first: Ceres would otherwise search the problem's graph of
-  // every parameter block for an independent set, the costliest part of a large problem's set-up.
-  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-  std::vector<double*> blocks;
-  problem.GetParameterBlocks(&blocks);
-  for (double* block : blocks) ordering->AddElementToGroup(block, point_blocks.count(block) ? 0 : 1);
-  solver.linear_solver_ordering = ordering;
+  // Ceres finds the Schur ordering itself (a costly part of a large problem's set-up): a given
+  // ParameterBlockOrdering orders each group by memory address, which would make the result
+  // depend on where the allocator put the points (another process, another run).
 
   solver.linear_solver_type =
       static_cast<int>(registered.size()) < options.dense_below_images ? ceres::DENSE_SCHUR : ceres::SPARSE_SCHUR;

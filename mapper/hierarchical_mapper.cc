@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "core/error.h"
 #include "core/logging.h"
 #include "core/phase_timer.h"
 #include "core/natural_order.h"
@@ -15,8 +16,7 @@
 #include "io/atomic_file.h"
 #include "io/colmap_model.h"
 #include "io/database.h"
-#include "mapper/cluster_stage.h"
-#include "mapper/incremental_models.h"
+#include "mapper/cluster_jobs.h"
 #include "mapper/observation_filter.h"
 
 namespace uwsfm {
@@ -35,52 +35,30 @@ std::vector<const Reconstruction*> Models(const std::vector<SubModel>& sub_model
   return models;
 }
 
-// One cluster job: the images in, the incremental mapper, the sub-model out (and in its folder).
-void RunClusterJob(const Database& database, const std::map<image_t, PosePrior>& priors,
-                   const std::map<image_t, std::string>& names, const IncrementalMapperOptions& options,
-                   const std::filesystem::path& folder, SubModel* job) {
-  if (!folder.empty()) WriteClusterImageList(folder, job->images, names);
-  // The pieces a cluster breaks into are all in the world frame (the priors): joined.
-  IncrementalModelsReport models;
-  auto model = std::make_unique<Reconstruction>(RunIncrementalModels(database, priors, job->images, options, &models, nullptr));
-  const IncrementalMapperReport& report = models.total;
-  if (model->NumRegisteredImages() < 2) throw std::runtime_error("no initial pair");
-  if (!folder.empty()) {
-    WriteModelText(folder / "sparse", *model);
-    const nlohmann::json json = {{"images", report.num_images},
-                                 {"registered", report.registered},
-                                 {"points", report.points},
-                                 {"mean_track_length", report.mean_track_length},
-                                 {"mean_reprojection_error_px", report.mean_reprojection_error_px},
-                                 {"unregistered", report.unregistered},
-                                 {"seconds", report.seconds}};
-    WriteFileAtomically(folder / "report.json", json.dump(2) + "\n");
-  }
-  job->model = std::move(model);
-}
-
-// The local SfM of every new job, clusters in parallel; a failed cluster is logged and left empty.
-void RunClusterJobs(const Database& database, const std::map<image_t, PosePrior>& priors,
-                    const std::map<image_t, std::string>& names, const HierarchicalMapperOptions& options, const std::filesystem::path& jobs, std::size_t first,
-                    std::vector<SubModel>* sub_models, HierarchicalMapperReport* report) {
-  IncrementalMapperOptions local = options.local;
-  local.threads = 1;
-  local.bundle_adjustment.function_tolerance = options.cluster_function_tolerance;
-  local.global_ba_growth = options.cluster_global_ba_growth;
-  std::vector<std::string> failures(sub_models->size());
-  ParallelFor(sub_models->size() - first, options.threads, [&](std::size_t k) {
-    const std::size_t index = first + k;
-    const std::filesystem::path folder = jobs.empty() ? jobs : jobs / fmt::format("{:04d}", index);
-    try {
-      RunClusterJob(database, priors, names, local, folder, &(*sub_models)[index]);
-    } catch (const std::exception& error) {
-      failures[index] = error.what();
-    }
-  });
+// The local SfM of every sub-model without a model yet (from `first` on) through the runner; a
+// failed cluster is logged and left empty, its images for the weak-area step.
+void RunClusterJobs(const ClusterJobInputs& inputs, ClusterJobRunner& runner, const std::filesystem::path& jobs,
+                    std::size_t first, std::vector<SubModel>* sub_models, HierarchicalMapperReport* report) {
+  std::vector<std::size_t> indices;
+  std::vector<std::vector<image_t>> images;
+  std::vector<std::filesystem::path> folders;
   for (std::size_t index = first; index < sub_models->size(); ++index) {
-    if (failures[index].empty()) continue;
-    spdlog::warn("map: cluster {:04d} ({} images) failed: {}; its images go to the weak-area step", index,
-                 (*sub_models)[index].images.size(), failures[index]);
+    if ((*sub_models)[index].model) continue;
+    indices.push_back(index);
+    images.push_back((*sub_models)[index].images);
+    folders.push_back(jobs.empty() ? jobs : jobs / fmt::format("{:04d}", index));
+  }
+  std::vector<ClusterJobOutcome> outcomes = runner.Run(inputs, images, folders);
+  for (std::size_t k = 0; k < outcomes.size(); ++k) {
+    const std::size_t index = indices[k];
+    report->retried_jobs += std::max(0, outcomes[k].attempts - 1);
+    if (outcomes[k].model) {
+      (*sub_models)[index].model = std::move(outcomes[k].model);
+      continue;
+    }
+    spdlog::warn("map: cluster {:04d} ({} images) failed{}: {}; its images go to the weak-area step", index,
+                 (*sub_models)[index].images.size(),
+                 outcomes[k].attempts > 1 ? fmt::format(" {} times", outcomes[k].attempts) : "", outcomes[k].error);
     report->failed_clusters.push_back(index);
   }
 }
@@ -144,9 +122,17 @@ std::vector<AblationRow> Ablation(const Database& database, const ViewGraph& gra
 
 }  // namespace
 
+IncrementalMapperOptions ClusterJobOptions(const HierarchicalMapperOptions& options) {
+  IncrementalMapperOptions local = options.local;
+  local.threads = 1;
+  local.bundle_adjustment.function_tolerance = options.cluster_function_tolerance;
+  local.global_ba_growth = options.cluster_global_ba_growth;
+  return local;
+}
+
 Reconstruction RunHierarchicalMapper(const Database& database, const std::map<image_t, PosePrior>& priors,
                                      const HierarchicalMapperOptions& options, const std::filesystem::path& jobs,
-                                     HierarchicalMapperReport* report, RigExtrinsic* rig) {
+                                     HierarchicalMapperReport* report, RigExtrinsic* rig, const ClusterJobSource& source) {
   const auto timed = [&](const char* phase, auto&& f) { return Timed(report->seconds, phase, f); };
   std::vector<DatabaseImage> images = database.ReadAllImages();
   std::sort(images.begin(), images.end(), [](const DatabaseImage& a, const DatabaseImage& b) {
@@ -161,16 +147,34 @@ Reconstruction RunHierarchicalMapper(const Database& database, const std::map<im
   report->num_images = images.size();
   const ViewGraph graph = database.ReadViewGraph();
 
-  // Clusters, and local SfM on each.
+  const ClusterJobInputs inputs{database, priors, names, ClusterJobOptions(options)};
+  ThreadedClusterJobRunner threads(options.threads);
+  ClusterJobRunner& runner = source.runner ? *source.runner : threads;
+
+  // Clusters, and local SfM on each (or, collecting, the jobs run elsewhere: what they left, and
+  // here again what they did not finish).
   std::vector<SubModel> sub_models;
-  timed("cluster", [&] {
-    for (std::vector<image_t>& cluster : ClusterViewGraph(graph, {}, options.clustering)) {
-      sub_models.push_back({std::move(cluster), nullptr});
+  if (source.collect) {
+    std::size_t collected = 0;
+    for (std::size_t index = 0; std::filesystem::exists(jobs / fmt::format("{:04d}", index)); ++index) {
+      const std::filesystem::path folder = jobs / fmt::format("{:04d}", index);
+      sub_models.push_back({ReadClusterJobImages(folder, names), ReadClusterJobResult(folder)});
+      collected += sub_models.back().model != nullptr;
     }
-  });
-  spdlog::info("map: {} clusters of at most {} images (+{:.0f}% overlap)", sub_models.size(),
-               options.clustering.max_cluster_images, 100 * options.clustering.overlap);
-  timed("local_sfm", [&] { RunClusterJobs(database, priors, names, options, jobs, 0, &sub_models, report); });
+    if (sub_models.empty()) throw InputError(jobs.string() + ": no cluster jobs to collect (run map --emit-jobs)");
+    spdlog::info("map: collected {} of {} cluster jobs from {}; running the other {} here", collected,
+                 sub_models.size(), jobs.string(), sub_models.size() - collected);
+    timed("local_sfm", [&] { RunClusterJobs(inputs, runner, jobs, 0, &sub_models, report); });
+  } else {
+    timed("cluster", [&] {
+      for (std::vector<image_t>& cluster : ClusterViewGraph(graph, {}, options.clustering)) {
+        sub_models.push_back({std::move(cluster), nullptr});
+      }
+    });
+    spdlog::info("map: {} clusters of at most {} images (+{:.0f}% overlap)", sub_models.size(),
+                 options.clustering.max_cluster_images, 100 * options.clustering.overlap);
+    timed("local_sfm", [&] { RunClusterJobs(inputs, runner, jobs, 0, &sub_models, report); });
+  }
 
   // Weak areas, revisited. Each assessment also finds the pose graph's relative edges of the
   // sub-models so far: the last one's are the graph's.
@@ -207,7 +211,7 @@ Reconstruction RunHierarchicalMapper(const Database& database, const std::map<im
       sub_models.push_back({std::move(cluster), nullptr});
     }
     if (sub_models.size() == first) break;
-    timed("revisit", [&] { RunClusterJobs(database, priors, names, options, jobs, first, &sub_models, report); });
+    timed("revisit", [&] { RunClusterJobs(inputs, runner, jobs, first, &sub_models, report); });
     areas = assess(sub_models.size() - first);
   }
   for (const SubModel& sub_model : sub_models) report->clusters.push_back(sub_model.images);

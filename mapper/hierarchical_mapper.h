@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "mapper/cluster_jobs.h"
 #include "mapper/clustering.h"
 #include "mapper/incremental_mapper.h"
 #include "mapper/model_merging.h"
@@ -61,12 +62,26 @@ struct InterpolatedPose {
   std::string reason;
 };
 
+// Where the cluster jobs run (ClusterJobRunner), and whether the first round already ran
+// elsewhere (`uwsfm map --emit-jobs`, then `uwsfm local-sfm --job` on each): then its clusters
+// are the job folders' images.txt, its sub-models what they left, and a job that left none runs
+// here. Revisit rounds always go through the runner.
+struct ClusterJobSource {
+  ClusterJobRunner* runner = nullptr;  // null: the threads of this process
+  bool collect = false;
+};
+
+// The options of every cluster job: the local mapper on one thread, with the cluster's
+// tolerance and global-adjustment growth.
+IncrementalMapperOptions ClusterJobOptions(const HierarchicalMapperOptions& options);
+
 struct HierarchicalMapperReport {
   std::size_t num_images = 0, registered = 0, points = 0;
   double mean_track_length = 0, mean_reprojection_error_px = 0;
   std::vector<std::vector<image_t>> clusters;  // every cluster job, revisits included
   std::vector<int> cluster_rounds;             // of each: 0 the normalized cut, then each revisit
   std::vector<std::size_t> failed_clusters;
+  std::size_t retried_jobs = 0;  // runs of a job beyond its first (a worker died or the job failed)
   std::vector<RevisitRound> rounds;
   PoseGraphReport pose_graph;
   std::map<image_t, int> constraints;  // relative pose-graph edges per image
@@ -83,6 +98,7 @@ struct HierarchicalMapperReport {
 // NNNN/sparse/ and NNNN/report.json out).
 Reconstruction RunHierarchicalMapper(const Database& database, const std::map<image_t, PosePrior>& priors,
                                      const HierarchicalMapperOptions& options, const std::filesystem::path& jobs,
-                                     HierarchicalMapperReport* report, RigExtrinsic* rig = nullptr);
+                                     HierarchicalMapperReport* report, RigExtrinsic* rig = nullptr,
+                                     const ClusterJobSource& source = {});
 
 }  // namespace uwsfm

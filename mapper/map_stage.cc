@@ -76,6 +76,7 @@ nlohmann::json HierarchicalJson(const HierarchicalMapperReport& report, const st
           {"cluster_images", clusters},
           {"ablation", ablation},
           {"failed_clusters", report.failed_clusters},
+          {"retried_jobs", report.retried_jobs},
           {"rounds", rounds},
           {"pose_graph",
            {{"vertices", report.pose_graph.vertices},
@@ -90,7 +91,7 @@ nlohmann::json HierarchicalJson(const HierarchicalMapperReport& report, const st
 
 }  // namespace
 
-MapSummary RunMap(const MapOptions& options) {
+ClusterJobContext PrepareClusterJobs(const MapOptions& options) {
   const Workspace& workspace = options.workspace;
   if (options.mode != "hierarchical" && options.mode != "incremental") {
     throw InputError("map --mode " + options.mode + ": unknown (hierarchical or incremental)");
@@ -102,8 +103,43 @@ MapSummary RunMap(const MapOptions& options) {
   // as the stage has, set here, so that the result depends on the thread count only (not on
   // what ran before in the process: `match` leaves BLAS on one thread).
   openblas_set_num_threads(EffectiveNumThreads(options.threads));
-  const Database database(workspace.Database().string());
-  const std::map<image_t, PosePrior> priors = options.use_priors ? database.ReadAllPosePriors() : std::map<image_t, PosePrior>{};
+  ClusterJobContext context;
+  context.database = std::make_unique<Database>(workspace.Database().string());
+  const Database& database = *context.database;
+  if (options.use_priors) context.priors = database.ReadAllPosePriors();
+  for (const DatabaseImage& image : database.ReadAllImages()) context.names[image.image_id] = image.name;
+
+  // Cameras without a calibration (no camera.yaml: the focal length from EXIF or guessed) have
+  // their focal length and distortion refined, in every bundle adjustment.
+  context.incremental = options.incremental;
+  for (const Camera& camera : database.ReadAllCameras()) {
+    if (!std::filesystem::exists(workspace.CameraYaml()) || !camera.has_prior_focal_length) {
+      context.uncalibrated.push_back(camera.camera_id);
+    }
+  }
+  if (!context.uncalibrated.empty()) {
+    context.incremental.bundle_adjustment.refine_focal_length = true;
+    context.incremental.bundle_adjustment.refine_extra_params = true;
+  }
+  context.hierarchical = options.hierarchical;
+  context.hierarchical.local = context.incremental;
+  context.hierarchical.global_ba = context.incremental.bundle_adjustment;
+  context.hierarchical.threads = options.threads;
+  return context;
+}
+
+LocalSfmSummary RunLocalSfm(const MapOptions& options, const std::filesystem::path& job) {
+  const ClusterJobContext context = PrepareClusterJobs(options);
+  const std::vector<image_t> images = ReadClusterJobImages(job, context.names);
+  const std::unique_ptr<Reconstruction> model = RunClusterJob(context.Inputs(), images, job);
+  return {images.size(), model->NumRegisteredImages(), model->Points3D().size()};
+}
+
+MapSummary RunMap(const MapOptions& options, ClusterJobRunner* runner) {
+  const Workspace& workspace = options.workspace;
+  const ClusterJobContext context = PrepareClusterJobs(options);
+  const Database& database = *context.database;
+  const std::map<image_t, PosePrior>& priors = context.priors;
   std::optional<RigExtrinsic> rig;
   if (options.incremental.bundle_adjustment.refine_body_from_camera && !priors.empty()) {
     if (!std::filesystem::exists(workspace.RigYaml())) {
@@ -112,21 +148,11 @@ MapSummary RunMap(const MapOptions& options) {
     const Rigid3d nominal = ReadRigYaml(workspace.RigYaml().string());
     rig = RigExtrinsic{nominal, nominal};
   }
-
-  // Cameras without a calibration (no camera.yaml: the focal length from EXIF or guessed) have
-  // their focal length and distortion refined, in every bundle adjustment.
-  IncrementalMapperOptions incremental = options.incremental;
-  std::vector<camera_t> uncalibrated;
-  for (const Camera& camera : database.ReadAllCameras()) {
-    if (!std::filesystem::exists(workspace.CameraYaml()) || !camera.has_prior_focal_length) {
-      uncalibrated.push_back(camera.camera_id);
-    }
-  }
+  const IncrementalMapperOptions& incremental = context.incremental;
+  const std::vector<camera_t>& uncalibrated = context.uncalibrated;
   if (!uncalibrated.empty()) {
     spdlog::warn("map: {} camera(s) without calibration: focal length and distortion refined by bundle adjustment, "
                  "the result written to {}", uncalibrated.size(), workspace.root.string() + "/camera.refined.yaml");
-    incremental.bundle_adjustment.refine_focal_length = true;
-    incremental.bundle_adjustment.refine_extra_params = true;
   }
 
   MapSummary summary;
@@ -153,18 +179,13 @@ MapSummary RunMap(const MapOptions& options) {
     json["merged_tracks"] = report.total.merged_tracks;
     json["models"] = report.model_images;
   } else {
-    HierarchicalMapperOptions mapper = options.hierarchical;
-    mapper.local = incremental;
-    mapper.global_ba = incremental.bundle_adjustment;
-    mapper.threads = options.threads;
     HierarchicalMapperReport report;
-    std::filesystem::remove_all(workspace.Clusters());  // the jobs of this run only
-    reconstruction = RunHierarchicalMapper(database, priors, mapper, workspace.Clusters(), &report, rig ? &*rig : nullptr);
+    if (!options.collect) std::filesystem::remove_all(workspace.Clusters());  // the jobs of this run only
+    reconstruction = RunHierarchicalMapper(database, priors, context.hierarchical, workspace.Clusters(), &report,
+                                           rig ? &*rig : nullptr, {runner, options.collect});
     for (const InterpolatedPose& pose : report.interpolated) summary.unregistered.push_back(pose.name);
     seconds = report.seconds;
-    std::map<image_t, std::string> names;
-    for (const DatabaseImage& image : database.ReadAllImages()) names[image.image_id] = image.name;
-    json["hierarchical"] = HierarchicalJson(report, names);
+    json["hierarchical"] = HierarchicalJson(report, context.names);
     interpolated = report.interpolated;
   }
   WriteModelText(workspace.Sparse(), reconstruction);

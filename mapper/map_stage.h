@@ -1,9 +1,11 @@
 #pragma once
 
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "io/database.h"
 #include "io/workspace.h"
 #include "mapper/hierarchical_mapper.h"
 #include "mapper/incremental_mapper.h"
@@ -16,6 +18,10 @@ struct MapOptions {
   IncrementalMapperOptions incremental;  // also the engine of every cluster
   HierarchicalMapperOptions hierarchical;  // its `local` and `global_ba` are taken from `incremental`
   bool use_priors = true;  // false: ignore the navigation (a model up to a similarity)
+  // The hierarchical mapper's first round of cluster jobs ran elsewhere (`uwsfm cluster` or
+  // `map --emit-jobs`, then `uwsfm local-sfm --job` on each): take their sub-models from
+  // WS/clusters/ and run here the jobs that left none.
+  bool collect = false;
   int threads = 0;
 };
 
@@ -30,6 +36,29 @@ struct MapSummary {
 // points3D as .txt and .bin), WS/sparse/interpolated.csv (hierarchical: the images posed only by
 // the pose graph) and WS/reports/map.json; the hierarchical mapper's cluster jobs go to
 // WS/clusters/.
-MapSummary RunMap(const MapOptions& options);
+// With `runner`, the cluster jobs run there (the ranks of an MPI run) instead of on this
+// process's threads.
+MapSummary RunMap(const MapOptions& options, ClusterJobRunner* runner = nullptr);
+
+// The database, priors and cluster-job options of a run, prepared as RunMap prepares them, for
+// the jobs run elsewhere (`uwsfm local-sfm`, the worker ranks of an MPI run).
+struct ClusterJobContext {
+  std::unique_ptr<Database> database;
+  std::map<image_t, PosePrior> priors;
+  std::map<image_t, std::string> names;
+  IncrementalMapperOptions incremental;      // options.incremental, with uncalibrated cameras refined
+  std::vector<camera_t> uncalibrated;
+  HierarchicalMapperOptions hierarchical;   // its local and global_ba from `incremental`
+  ClusterJobInputs Inputs() const { return {*database, priors, names, ClusterJobOptions(hierarchical)}; }
+};
+ClusterJobContext PrepareClusterJobs(const MapOptions& options);
+
+struct LocalSfmSummary {
+  std::size_t images = 0, registered = 0, points = 0;
+};
+
+// `uwsfm local-sfm --job WS/clusters/NNNN`: one cluster job (its images.txt in; sparse/ and
+// report.json out), with the options the whole run uses.
+LocalSfmSummary RunLocalSfm(const MapOptions& options, const std::filesystem::path& job);
 
 }  // namespace uwsfm

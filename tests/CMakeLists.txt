@@ -32,9 +32,12 @@ uwsfm_add_test(io_test
   LIBS uwsfm_io uwsfm_core GeographicLib::GeographicLib SQLite::SQLite3 opencv_core opencv_imgcodecs)
 
 uwsfm_add_test(tools_test
-  SOURCES tools/cli_test.cc tools/bad_input_test.cc
+  SOURCES tools/cli_test.cc tools/bad_input_test.cc tools/distributed_test.cc
   LIBS uwsfm_io uwsfm_core nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
 add_dependencies(tools_test uwsfm)
+if(TARGET uwsfm_distributed)
+  target_compile_definitions(tools_test PRIVATE UWSFM_HAVE_MPI)
+endif()
 
 uwsfm_add_test(sim_test
   SOURCES sim/simulation_test.cc

@@ -1,0 +1,67 @@
+#pragma once
+
+// A cluster job of the hierarchical mapper: a folder WS/clusters/NNNN with images.txt in, the
+// sub-model out in sparse/ (COLMAP text) and report.json. Jobs are independent, so they run on
+// this process's threads, on the ranks of an MPI run (distributed/) or as the tasks of a batch
+// scheduler's array (`uwsfm local-sfm --job`), all through the same RunClusterJob.
+
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/pose_prior.h"
+#include "core/reconstruction.h"
+#include "mapper/incremental_mapper.h"
+
+namespace uwsfm {
+
+class Database;
+
+// What every job of a run reads: the same for all, on every machine.
+struct ClusterJobInputs {
+  const Database& database;
+  const std::map<image_t, PosePrior>& priors;
+  const std::map<image_t, std::string>& names;  // image names by id
+  IncrementalMapperOptions options;              // ClusterJobOptions of the hierarchical options
+};
+
+// The incremental mapper on the images (the pieces it breaks into joined in the world frame),
+// the sub-model also written to `folder` where given. Throws where no model of two images forms.
+std::unique_ptr<Reconstruction> RunClusterJob(const ClusterJobInputs& inputs, const std::vector<image_t>& images,
+                                              const std::filesystem::path& folder);
+
+// The job's images from its images.txt (by name, through `names`).
+std::vector<image_t> ReadClusterJobImages(const std::filesystem::path& folder, const std::map<image_t, std::string>& names);
+
+// The sub-model a finished job left in its folder; null where it left none (not run, or failed).
+std::unique_ptr<Reconstruction> ReadClusterJobResult(const std::filesystem::path& folder);
+
+struct ClusterJobOutcome {
+  std::unique_ptr<Reconstruction> model;  // null: the job failed
+  std::string error;                      // why, where it failed
+  int attempts = 0;                       // runs it took (retries on other workers)
+};
+
+// Runs a batch of jobs: images[k] with its folder folders[k] (empty paths: in memory only).
+class ClusterJobRunner {
+ public:
+  virtual ~ClusterJobRunner() = default;
+  virtual std::vector<ClusterJobOutcome> Run(const ClusterJobInputs& inputs,
+                                             const std::vector<std::vector<image_t>>& images,
+                                             const std::vector<std::filesystem::path>& folders) = 0;
+};
+
+// The jobs on this process's threads, one job a thread.
+class ThreadedClusterJobRunner : public ClusterJobRunner {
+ public:
+  explicit ThreadedClusterJobRunner(int threads) : threads_(threads) {}
+  std::vector<ClusterJobOutcome> Run(const ClusterJobInputs& inputs, const std::vector<std::vector<image_t>>& images,
+                                     const std::vector<std::filesystem::path>& folders) override;
+
+ private:
+  int threads_;
+};
+
+}  // namespace uwsfm
