@@ -23,7 +23,7 @@ echo "| threads (1) | $(seconds "$start") s |"
 for k in $ranks; do
   fresh "ranks-$k"
   start=$(date +%s.%N)
-  mpirun --oversubscribe -n "$k" "$uwsfm" --threads 1 map --workspace "$work/ranks-$k" --mpi \
+  mpirun --oversubscribe --bind-to none -n "$k" "$uwsfm" --threads 1 map --workspace "$work/ranks-$k" --mpi \
     2>"$work/ranks-$k.log" | head -1
   echo "| $k ranks ($((k > 1 ? k - 1 : 0)) workers) | $(seconds "$start") s |"
 done

@@ -5,12 +5,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <csignal>
 #include <cstring>
 #include <deque>
 #include <map>
 #include <fstream>
 #include <set>
+#include <thread>
 
 #include <fmt/format.h>
 
@@ -27,9 +29,20 @@ void SendText(const std::string& text, int rank, int tag) {
   MPI_Send(text.data(), static_cast<int>(text.size()), MPI_CHAR, rank, tag, MPI_COMM_WORLD);
 }
 
+// Waits for a message without spinning: Open MPI's blocking probe polls at full speed, which
+// would take a core from the jobs (rank 0 waiting on them) and from rank 0's global steps (the
+// workers waiting for jobs) wherever ranks share a node.
+void WaitForMessage(int source, int tag, MPI_Status* status) {
+  for (int arrived = 0;;) {
+    MPI_Iprobe(source, tag, MPI_COMM_WORLD, &arrived, status);
+    if (arrived) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
 // The next message of `tag` from `source` (MPI_ANY_SOURCE: any), whatever its length.
 std::string ReceiveText(int source, int tag, MPI_Status* status) {
-  MPI_Probe(source, tag, MPI_COMM_WORLD, status);
+  WaitForMessage(source, tag, status);
   int length = 0;
   MPI_Get_count(status, MPI_CHAR, &length);
   std::string text(static_cast<std::size_t>(length), '\0');
@@ -134,7 +147,7 @@ void MpiClusterJobRunner::StopWorkers() {
 void ServeClusterJobs(const MpiSession& session, const ClusterJobInputs& inputs) {
   for (;;) {
     MPI_Status status;
-    MPI_Probe(0, MPI_ANY_TAG, MPI_COMM_WORLD, &status);
+    WaitForMessage(0, MPI_ANY_TAG, &status);
     if (status.MPI_TAG == kStop) {
       ReceiveText(0, kStop, &status);
       return;

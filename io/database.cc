@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <functional>
+#include <cctype>
 #include <set>
 #include <cstring>
 #include <stdexcept>
@@ -208,16 +209,24 @@ void Database::CheckSchema() const {
   }
   for (const auto& [table, columns] : kColumns) {
     if (!has(table)) continue;
-    std::vector<std::string> present;
-    Statement& info = Prepare("PRAGMA table_info(" + table + ")");
-    while (info.Step()) present.push_back(info.Text(1));
-    info.Reset();
+    const std::set<std::string> present = ColumnsOf(table);
     for (const std::string& column : columns) {
-      if (std::find(present.begin(), present.end(), column) == present.end()) {
+      std::string lower = column;
+      std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+      if (!present.count(lower)) {
         throw InputError(path_ + ": not a COLMAP database: table '" + table + "' has no column '" + column + "'");
       }
     }
   }
+}
+
+// SQL compares column names case-insensitively, and so does this (as CheckSchema's table names).
+std::set<std::string> Database::ColumnsOf(const std::string& table) const {
+  std::set<std::string> columns;
+  Statement& info = Prepare("SELECT lower(name) FROM pragma_table_info('" + table + "')");
+  while (info.Step()) columns.insert(info.Text(0));
+  info.Reset();
+  return columns;
 }
 
 void Database::CreateTables() const {
@@ -251,10 +260,7 @@ void Database::CreateTables() const {
       "CREATE TABLE IF NOT EXISTS world_origin (id INTEGER PRIMARY KEY CHECK (id = 1), lat REAL NOT NULL,"
       " lon REAL NOT NULL);");
   // Databases written before the altitude columns existed gain them (empty: no altitude).
-  std::set<std::string> columns;
-  Statement& info = Prepare("PRAGMA table_info(pose_priors)");
-  while (info.Step()) columns.insert(info.Text(1));
-  info.Reset();
+  const std::set<std::string> columns = ColumnsOf("pose_priors");
   for (const char* column : {"altitude", "altitude_std"}) {
     if (!columns.count(column)) Execute(std::string("ALTER TABLE pose_priors ADD COLUMN ") + column + " REAL;");
   }

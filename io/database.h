@@ -4,6 +4,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -108,6 +109,7 @@ class Database {
   Statement& Prepare(const std::string& sql) const;
   void Execute(const std::string& sql) const;
   void CheckSchema() const;  // throws InputError for another tool's tables
+  std::set<std::string> ColumnsOf(const std::string& table) const;  // lower-cased names
   void CreateTables() const;
 
   std::string path_;

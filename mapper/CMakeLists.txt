@@ -11,5 +11,6 @@ add_library(uwsfm_mapper
   map_stage.cc
   model_merging.cc
   observation_filter.cc
+  packed_parameters.cc
   weak_areas.cc)
 target_link_libraries(uwsfm_mapper PUBLIC uwsfm_pgo uwsfm_geometry uwsfm_io uwsfm_core PRIVATE Ceres::ceres Spectra::Spectra OpenBLAS::OpenBLAS nlohmann_json::nlohmann_json)

@@ -8,6 +8,7 @@
 #include "core/logging.h"
 #include "core/thread_pool.h"
 #include "mapper/cost_functions.h"
+#include "mapper/packed_parameters.h"
 
 namespace uwsfm {
 namespace {
@@ -93,14 +94,31 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
       if (!variable_images->count(image_id)) held.insert(image_id);
     }
   }
+  // Every point the images see (those of the variable images only, in a local adjustment) and
+  // every camera, packed in id order.
+  std::vector<point3D_t> point_ids;
+  std::set<camera_t> cameras;
+  for (const image_t image_id : registered) {
+    const Image& image = reconstruction->GetImage(image_id);
+    cameras.insert(image.camera_id);
+    for (const Point2D& point2D : image.points2D) {
+      if (point2D.HasPoint3D() && (!variable_images || local_points.count(point2D.point3D_id))) {
+        point_ids.push_back(point2D.point3D_id);
+      }
+    }
+  }
+  std::sort(point_ids.begin(), point_ids.end());
+  point_ids.erase(std::unique(point_ids.begin(), point_ids.end()), point_ids.end());
+  PackedParameters packed(*reconstruction, registered, point_ids, {cameras.begin(), cameras.end()}, rig);
+
   std::set<camera_t> used_cameras;
   const double cos_cone = std::cos(options.altitude_cone_deg * M_PI / 180.0);
   bool any_prior = false;
   for (const image_t image_id : registered) {
     Image& image = reconstruction->GetImage(image_id);
     const Camera& camera = reconstruction->GetCamera(image.camera_id);
-    double* rotation = image.cam_from_world.rotation.coeffs().data();
-    double* translation = image.cam_from_world.translation.data();
+    double* rotation = packed.Rotation(image_id);
+    double* translation = packed.Translation(image_id);
     bool has_observation = false;
     const bool fixed_camera = ConstantIntrinsics(camera, options).size() == camera.params.size();
     // A held image with fixed intrinsics has nothing to adjust: its residuals constrain the points
@@ -113,8 +131,8 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
     double nadir_height = 0;
     for (Point2D& point2D : image.points2D) {
       if (!point2D.HasPoint3D() || (variable_images && !local_points.count(point2D.point3D_id))) continue;
-      Eigen::Vector3d& xyz = reconstruction->GetPoint3D(point2D.point3D_id).xyz;
-      double* point = xyz.data();
+      const Eigen::Vector3d& xyz = reconstruction->GetPoint3D(point2D.point3D_id).xyz;
+      double* point = packed.Point(point2D.point3D_id);
       const Eigen::Vector3d ray = xyz - centre;
       if (-ray.z() >= cos_cone * ray.norm()) {
         nadir.push_back(point);
@@ -128,7 +146,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
                                  point);
       } else {
         problem.AddResidualBlock(MakeReprojectionCost(camera.model_id, point2D.xy), loss.get(), rotation, translation,
-                                 point, const_cast<double*>(camera.params.data()));
+                                 point, packed.Params(image.camera_id));
       }
       ++report.residuals;
       has_observation = true;
@@ -142,7 +160,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
         // T' = inverse(nominal) * body_from_world: the navigation's own pose, then the mounting.
         const Rigid3d body_from_world = rig->nominal * prior->second.cam_from_world;
         problem.AddResidualBlock(RigPosePriorCost::Create(body_from_world, prior->second.covariance), nullptr, rotation,
-                                 translation, rig->refined.rotation.coeffs().data(), rig->refined.translation.data());
+                                 translation, packed.RigRotation(), packed.RigTranslation());
       } else {
         problem.AddResidualBlock(PosePriorCost::Create(prior->second), nullptr, rotation, translation);
       }
@@ -169,11 +187,11 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
     report.message = "nothing to adjust";
     return report;
   }
-  if (rig && problem.HasParameterBlock(rig->refined.rotation.coeffs().data())) {
-    problem.SetManifold(rig->refined.rotation.coeffs().data(), new ceres::EigenQuaternionManifold);
+  if (rig && problem.HasParameterBlock(packed.RigRotation())) {
+    problem.SetManifold(packed.RigRotation(), new ceres::EigenQuaternionManifold);
     if (!options.refine_body_from_camera || variable_images) {
-      problem.SetParameterBlockConstant(rig->refined.rotation.coeffs().data());
-      problem.SetParameterBlockConstant(rig->refined.translation.data());
+      problem.SetParameterBlockConstant(packed.RigRotation());
+      problem.SetParameterBlockConstant(packed.RigTranslation());
     } else {
       // The drawing's value as a prior: a lawnmower at constant attitude cannot see the
       // lever arm along every axis.
@@ -182,42 +200,42 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
       drawing.covariance.setZero();
       drawing.covariance.diagonal().head<3>().setConstant(std::pow(options.rig_rotation_std_deg * M_PI / 180.0, 2));
       drawing.covariance.diagonal().tail<3>().setConstant(std::pow(options.rig_translation_std_m, 2));
-      problem.AddResidualBlock(PosePriorCost::Create(drawing), nullptr, rig->refined.rotation.coeffs().data(),
-                               rig->refined.translation.data());
+      problem.AddResidualBlock(PosePriorCost::Create(drawing), nullptr, packed.RigRotation(), packed.RigTranslation());
     }
   }
   for (const camera_t camera_id : used_cameras) {
-    Camera& camera = const_cast<Camera&>(reconstruction->GetCamera(camera_id));
+    const Camera& camera = reconstruction->GetCamera(camera_id);
     const std::vector<int> constant = ConstantIntrinsics(camera, options);
     if (constant.size() == camera.params.size()) {
-      problem.SetParameterBlockConstant(camera.params.data());
+      problem.SetParameterBlockConstant(packed.Params(camera_id));
     } else if (!constant.empty()) {
-      problem.SetManifold(camera.params.data(), new ceres::SubsetManifold(camera.params.size(), constant));
+      problem.SetManifold(packed.Params(camera_id), new ceres::SubsetManifold(camera.params.size(), constant));
     }
   }
   // The images in the problem (one whose points were all filtered away is not), in id order.
   std::vector<image_t> adjusted;
   for (const image_t image_id : registered) {
-    if (problem.HasParameterBlock(reconstruction->GetImage(image_id).cam_from_world.translation.data())) {
+    if (problem.HasParameterBlock(packed.Translation(image_id))) {
       adjusted.push_back(image_id);
     }
   }
   if (!any_prior && held.empty() && adjusted.size() >= 2) {
     // COLMAP's gauge: the first image fixed, and the scale by one coordinate of the second.
-    Image& first = reconstruction->GetImage(adjusted[0]);
-    Image& second = reconstruction->GetImage(adjusted[1]);
-    problem.SetParameterBlockConstant(first.cam_from_world.rotation.coeffs().data());
-    problem.SetParameterBlockConstant(first.cam_from_world.translation.data());
+    problem.SetParameterBlockConstant(packed.Rotation(adjusted[0]));
+    problem.SetParameterBlockConstant(packed.Translation(adjusted[0]));
     int largest = 0;
-    second.cam_from_world.translation.cwiseAbs().maxCoeff(&largest);
-    problem.SetManifold(second.cam_from_world.translation.data(), new ceres::SubsetManifold(3, {largest}));
+    reconstruction->GetImage(adjusted[1]).cam_from_world.translation.cwiseAbs().maxCoeff(&largest);
+    problem.SetManifold(packed.Translation(adjusted[1]), new ceres::SubsetManifold(3, {largest}));
     report.gauge_fixed = true;
   }
 
   ceres::Solver::Options solver;
-  // Ceres finds the Schur ordering itself (a costly part of a large problem's set-up): a given
-  // ParameterBlockOrdering orders each group by memory address, which would make the result
-  // depend on where the allocator put the points (another process, another run).
+  // The Schur ordering given, points first (packed: in id order within each group).
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+  std::vector<double*> blocks;
+  problem.GetParameterBlocks(&blocks);
+  for (double* block : blocks) ordering->AddElementToGroup(block, packed.IsPoint(block) ? 0 : 1);
+  solver.linear_solver_ordering = ordering;
 
   solver.linear_solver_type =
       static_cast<int>(registered.size()) < options.dense_below_images ? ceres::DENSE_SCHUR : ceres::SPARSE_SCHUR;
@@ -232,11 +250,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   ceres::Solver::Summary summary;
   ceres::Solve(solver, &problem, &summary);
 
-  for (const image_t image_id : registered) {
-    Rigid3d& pose = reconstruction->GetImage(image_id).cam_from_world;
-    pose.rotation.normalize();
-  }
-  if (rig) rig->refined.rotation.normalize();
+  packed.CopyBack(reconstruction, rig);
   report.initial_cost = summary.initial_cost;
   report.final_cost = summary.final_cost;
   report.iterations = static_cast<int>(summary.iterations.size());

@@ -154,14 +154,13 @@ Reconstruction RunHierarchicalMapper(const Database& database, const std::map<im
   // Clusters, and local SfM on each (or, collecting, the jobs run elsewhere: what they left, and
   // here again what they did not finish).
   std::vector<SubModel> sub_models;
-  if (source.collect) {
+  if (source.collect_jobs > 0) {
     std::size_t collected = 0;
-    for (std::size_t index = 0; std::filesystem::exists(jobs / fmt::format("{:04d}", index)); ++index) {
+    for (std::size_t index = 0; index < source.collect_jobs; ++index) {
       const std::filesystem::path folder = jobs / fmt::format("{:04d}", index);
       sub_models.push_back({ReadClusterJobImages(folder, names), ReadClusterJobResult(folder)});
       collected += sub_models.back().model != nullptr;
     }
-    if (sub_models.empty()) throw InputError(jobs.string() + ": no cluster jobs to collect (run map --emit-jobs)");
     spdlog::info("map: collected {} of {} cluster jobs from {}; running the other {} here", collected,
                  sub_models.size(), jobs.string(), sub_models.size() - collected);
     timed("local_sfm", [&] { RunClusterJobs(inputs, runner, jobs, 0, &sub_models, report); });

@@ -64,11 +64,11 @@ struct InterpolatedPose {
 
 // Where the cluster jobs run (ClusterJobRunner), and whether the first round already ran
 // elsewhere (`uwsfm map --emit-jobs`, then `uwsfm local-sfm --job` on each): then its clusters
-// are the job folders' images.txt, its sub-models what they left, and a job that left none runs
-// here. Revisit rounds always go through the runner.
+// are the first `collect_jobs` job folders' images.txt, its sub-models what they left, and a job
+// that left none runs here. Revisit rounds always go through the runner.
 struct ClusterJobSource {
   ClusterJobRunner* runner = nullptr;  // null: the threads of this process
-  bool collect = false;
+  std::size_t collect_jobs = 0;        // 0: cluster here
 };
 
 // The options of every cluster job: the local mapper on one thread, with the cluster's

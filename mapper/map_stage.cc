@@ -1,5 +1,6 @@
 #include "mapper/map_stage.h"
 
+#include <fstream>
 #include <sstream>
 
 #include <cblas.h>
@@ -87,6 +88,18 @@ nlohmann::json HierarchicalJson(const HierarchicalMapperReport& report, const st
             {"seconds", report.pose_graph.seconds}}},
           {"constraints_histogram", constraints},
           {"interpolated", report.interpolated.size()}};
+}
+
+// The first round's jobs, as `uwsfm cluster` (or map --emit-jobs) listed them in clusters.json:
+// later folders are revisit jobs of an earlier --collect.
+std::size_t EmittedJobs(const Workspace& workspace) {
+  const std::filesystem::path path = workspace.Reports() / "clusters.json";
+  std::ifstream file(path);
+  const nlohmann::json json = nlohmann::json::parse(file, nullptr, false);
+  if (!file || json.is_discarded() || !json.contains("jobs") || json["jobs"].empty()) {
+    throw InputError(path.string() + ": no cluster jobs to collect (run `uwsfm map --emit-jobs` first)");
+  }
+  return json["jobs"].size();
 }
 
 }  // namespace
@@ -180,9 +193,14 @@ MapSummary RunMap(const MapOptions& options, ClusterJobRunner* runner) {
     json["models"] = report.model_images;
   } else {
     HierarchicalMapperReport report;
-    if (!options.collect) std::filesystem::remove_all(workspace.Clusters());  // the jobs of this run only
+    std::size_t collect_jobs = 0;
+    if (options.collect) {
+      collect_jobs = EmittedJobs(workspace);
+    } else {
+      std::filesystem::remove_all(workspace.Clusters());  // the jobs of this run only
+    }
     reconstruction = RunHierarchicalMapper(database, priors, context.hierarchical, workspace.Clusters(), &report,
-                                           rig ? &*rig : nullptr, {runner, options.collect});
+                                           rig ? &*rig : nullptr, {runner, collect_jobs});
     for (const InterpolatedPose& pose : report.interpolated) summary.unregistered.push_back(pose.name);
     seconds = report.seconds;
     json["hierarchical"] = HierarchicalJson(report, context.names);

@@ -125,6 +125,13 @@ TEST(Distributed, EmittedJobsRunOneByOneThenCollectedGiveTheThreadedModel) {
   EXPECT_NE(collected.output.find(expected), std::string::npos)
       << collected.output;
   ExpectThreadedModel(survey / "sparse");
+  // Collected again: the first collect's revisit jobs are not taken for emitted ones.
+  const auto again = RunCommand(kUwsfm + " --threads 1 map --workspace " + survey.string() + " --collect");
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_NE(again.output.find("collected " + std::to_string(jobs.size()) + " of " + std::to_string(jobs.size())),
+            std::string::npos)
+      << again.output;
+  ExpectThreadedModel(survey / "sparse");
 }
 
 TEST(Distributed, ALocalSfmJobWithoutEmittedOptionsIsAClearError) {

@@ -1,0 +1,45 @@
+#pragma once
+
+#include <map>
+#include <unordered_map>
+#include <vector>
+
+#include "core/reconstruction.h"
+#include "mapper/bundle_adjustment.h"
+
+namespace uwsfm {
+
+// The parameters of one bundle adjustment, copied into two buffers in id order and copied back
+// after: the points in one; every pose (rotation as Eigen's x, y, z, w, then translation), the
+// cameras' parameters and the rig in the other. Ceres orders the blocks of each elimination
+// group by memory address, so packing makes that order the ids' (the same in every run and
+// process) and lets the Schur ordering be given rather than searched for, which is the larger
+// part of a large problem's set-up.
+class PackedParameters {
+ public:
+  // `points` sorted; the images and cameras in id order.
+  PackedParameters(const Reconstruction& reconstruction, const std::vector<image_t>& images,
+                   const std::vector<point3D_t>& points, const std::vector<camera_t>& cameras, const RigExtrinsic* rig);
+
+  double* Rotation(image_t image_id) { return &others_[pose_offset_.at(image_id)]; }
+  double* Translation(image_t image_id) { return &others_[pose_offset_.at(image_id) + 4]; }
+  double* Point(point3D_t point3D_id) { return &points_[3 * point_index_.at(point3D_id)]; }
+  double* Params(camera_t camera_id) { return &others_[camera_offset_.at(camera_id)]; }
+  double* RigRotation() { return &others_[rig_offset_]; }
+  double* RigTranslation() { return &others_[rig_offset_ + 4]; }
+  bool IsPoint(const double* block) const {
+    return !points_.empty() && block >= points_.data() && block < points_.data() + points_.size();
+  }
+
+  // The adjusted values into the model (rotations normalized) and the rig.
+  void CopyBack(Reconstruction* reconstruction, RigExtrinsic* rig) const;
+
+ private:
+  std::vector<double> points_, others_;
+  std::unordered_map<point3D_t, std::size_t> point_index_;
+  std::map<image_t, std::size_t> pose_offset_;
+  std::map<camera_t, std::size_t> camera_offset_;
+  std::size_t rig_offset_ = 0;
+};
+
+}  // namespace uwsfm
