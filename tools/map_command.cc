@@ -1,73 +1,15 @@
 #include <cstdio>
 #include <memory>
 
-#include <nlohmann/json.hpp>
-
 #include "core/error.h"
-#include "core/logging.h"
-#include "mapper/cluster_stage.h"
 #include "mapper/map_stage.h"
-#include "io/atomic_file.h"
-#include "pipeline/run_config.h"
+#include "pipeline/emitted_jobs.h"
 #include "tools/commands.h"
 #ifdef UWSFM_HAVE_MPI
-#include "distributed/mpi_cluster_jobs.h"
+#include "distributed/mpi_map.h"
 #endif
 
 namespace uwsfm::tools {
-namespace {
-
-// The options every job of a split run must share, beside its job folders.
-std::filesystem::path JobConfigPath(const Workspace& workspace) { return workspace.Clusters() / "config.json"; }
-
-// `map --emit-jobs`: the first round's job folders and the options they run with.
-int EmitJobs(const MapOptions& options) {
-  const ClusterSummary summary = RunCluster({options.workspace, options.hierarchical.clustering});
-  RunConfig config;
-  config.map = options;
-  WriteFileAtomically(JobConfigPath(options.workspace), RunConfigToJson(config).dump(2) + "\n");
-  std::printf("map: %zu cluster jobs in %s; run `uwsfm local-sfm --job %s/NNNN` for NNNN = 0000 to %04zu (a job "
-              "array: scripts/slurm_local_sfm.sh), then `uwsfm map --workspace %s --collect`\n",
-              summary.sizes.size(), options.workspace.Clusters().c_str(), options.workspace.Clusters().c_str(),
-              summary.sizes.empty() ? 0 : summary.sizes.size() - 1, options.workspace.root.c_str());
-  return 0;
-}
-
-// The options `map --emit-jobs` left for the jobs (the command line's workspace and threads kept).
-MapOptions JobOptions(const Workspace& workspace, int threads) {
-  const std::filesystem::path path = JobConfigPath(workspace);
-  if (!std::filesystem::exists(path)) throw InputError(path.string() + ": missing (run `uwsfm map --emit-jobs` first)");
-  MapOptions options = ReadRunConfig(path).map;
-  options.workspace = workspace;
-  options.threads = threads;
-  return options;
-}
-
-MapSummary RunMapWithMpi(const MapOptions& options, int* exit_code) {
-#ifdef UWSFM_HAVE_MPI
-  MpiSession session(nullptr, nullptr);
-  if (session.rank() > 0) {
-    const ClusterJobContext context = PrepareClusterJobs(options);
-    ServeClusterJobs(session, context.Inputs());
-    *exit_code = -1;  // a worker prints nothing
-    return {};
-  }
-  if (session.size() == 1) spdlog::warn("map --mpi on one rank: the cluster jobs run on its threads");
-  MpiClusterJobRunner runner(session, {});
-  // The workers wait for jobs until told to stop: told on every way out of the map.
-  struct StopWorkers {
-    MpiClusterJobRunner& runner;
-    ~StopWorkers() { runner.StopWorkers(); }
-  } stop{runner};
-  return RunMap(options, session.size() > 1 ? &runner : nullptr);
-#else
-  (void)options;
-  (void)exit_code;
-  throw InputError("map --mpi: this uwsfm was built without MPI (install libopenmpi-dev and openmpi-bin, rebuild)");
-#endif
-}
-
-}  // namespace
 
 CommandRunner AddMapCommand(CLI::App& app, const GlobalOptions& global) {
   auto options = std::make_shared<MapOptions>();
@@ -107,14 +49,31 @@ CommandRunner AddMapCommand(CLI::App& app, const GlobalOptions& global) {
   return [options, workspace, mpi, emit_jobs, &global] {
     options->workspace.root = *workspace;
     options->threads = global.threads;
-    if (*emit_jobs) return EmitJobs(*options);
+    if (*emit_jobs) {
+      const ClusterSummary jobs = EmitClusterJobs(*options);
+      const std::string clusters = options->workspace.Clusters().string();
+      std::printf("map: %zu cluster jobs in %s; run `uwsfm local-sfm --job %s/NNNN` for NNNN = 0000 to %04zu (a job "
+                  "array: scripts/slurm_local_sfm.sh), then `uwsfm map --workspace %s --collect`\n",
+                  jobs.sizes.size(), clusters.c_str(), clusters.c_str(), jobs.sizes.empty() ? 0 : jobs.sizes.size() - 1,
+                  options->workspace.root.c_str());
+      return 0;
+    }
     if (options->collect) {
-      *options = JobOptions(options->workspace, global.threads);
+      *options = ReadEmittedJobOptions(options->workspace, global.threads);
       options->collect = true;
     }
-    int exit_code = 0;
-    const MapSummary summary = *mpi ? RunMapWithMpi(*options, &exit_code) : RunMap(*options);
-    if (exit_code < 0) return 0;
+    MapSummary summary;
+    if (*mpi) {
+#ifdef UWSFM_HAVE_MPI
+      const std::optional<MapSummary> ranked = RunMapOnMpiRanks(*options);
+      if (!ranked) return 0;  // a worker rank: rank 0 reports
+      summary = *ranked;
+#else
+      throw InputError("map --mpi: this uwsfm was built without MPI (install libopenmpi-dev and openmpi-bin, rebuild)");
+#endif
+    } else {
+      summary = RunMap(*options);
+    }
     std::printf("map (%s): %zu of %zu images registered, %zu points, track length %.2f, reprojection error %.3f px, "
                 "in %.1f s\n",
                 summary.mode.c_str(), summary.registered, summary.num_images, summary.points,
@@ -130,10 +89,6 @@ CommandRunner AddMapCommand(CLI::App& app, const GlobalOptions& global) {
   };
 }
 
-}  // namespace uwsfm::tools
-
-namespace uwsfm::tools {
-
 CommandRunner AddLocalSfmCommand(CLI::App& app, const GlobalOptions& global) {
   auto job = std::make_shared<std::string>();
   app.add_option("--job", *job, "a job folder WS/clusters/NNNN that `uwsfm map --emit-jobs` wrote")->required();
@@ -141,7 +96,7 @@ CommandRunner AddLocalSfmCommand(CLI::App& app, const GlobalOptions& global) {
     const std::filesystem::path folder = std::filesystem::absolute(*job).lexically_normal();
     Workspace workspace;
     workspace.root = folder.parent_path().parent_path();
-    const LocalSfmSummary summary = RunLocalSfm(JobOptions(workspace, global.threads), folder);
+    const LocalSfmSummary summary = RunLocalSfm(ReadEmittedJobOptions(workspace, global.threads), folder);
     std::printf("local-sfm: %zu of %zu images registered, %zu points, in %s\n", summary.registered, summary.images,
                 summary.points, (folder / "sparse").c_str());
     return 0;
