@@ -93,15 +93,11 @@ class FixedPoseReprojectionCost {
 
   template <typename T>
   bool operator()(const T* point, T* residuals) const {
-    const Eigen::Matrix<T, 3, 1> point_in_cam = cam_from_world_.rotation.cast<T>() * Eigen::Map<const Eigen::Matrix<T, 3, 1>>(point) +
-                                                cam_from_world_.translation.cast<T>();
-    T params[Model::kNumParams];
+    T rotation[4], translation[3], params[Model::kNumParams];
+    for (int i = 0; i < 4; ++i) rotation[i] = T(cam_from_world_.rotation.coeffs()[i]);
+    for (int i = 0; i < 3; ++i) translation[i] = T(cam_from_world_.translation[i]);
     for (int i = 0; i < Model::kNumParams; ++i) params[i] = T(params_[i]);
-    T pixel[2];
-    if (!ImgFromCam<Model>(params, point_in_cam.data(), pixel)) return false;  // behind the camera
-    residuals[0] = pixel[0] - T(observed_px_.x());
-    residuals[1] = pixel[1] - T(observed_px_.y());
-    return true;
+    return ReprojectionCost<Model>(observed_px_)(rotation, translation, point, params, residuals);
   }
 
  private:
