@@ -9,7 +9,7 @@
 #   full:  presets easy, medium, featureless, turbid, nodules at ~300 images (640x480); scaling
 #          500 ... 16,000 images; each mapper stopped after an hour. About a day on 2 cores.
 #   quick: presets easy and nodules at ~60 images; scaling 200 and 400 images; 4-minute stops.
-#          Under 15 minutes on 2 cores, once built.
+#          Sized for 15 minutes on 2 cores once built (not yet timed end to end).
 # Environment: UWSFM_BENCHMARK_DIR (workspaces; default /tmp/uwsfm-benchmarks-MODE).
 set -euo pipefail
 cd "$(dirname "$0")/.."
