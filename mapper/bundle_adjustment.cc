@@ -96,15 +96,16 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   }
   // Every point the images see (those of the variable images only, in a local adjustment) and
   // every camera, packed in id order.
+  const auto adjusted_point = [&](const Point2D& point2D) {
+    return point2D.HasPoint3D() && (!variable_images || local_points.count(point2D.point3D_id));
+  };
   std::vector<point3D_t> point_ids;
   std::set<camera_t> cameras;
   for (const image_t image_id : registered) {
     const Image& image = reconstruction->GetImage(image_id);
     cameras.insert(image.camera_id);
     for (const Point2D& point2D : image.points2D) {
-      if (point2D.HasPoint3D() && (!variable_images || local_points.count(point2D.point3D_id))) {
-        point_ids.push_back(point2D.point3D_id);
-      }
+      if (adjusted_point(point2D)) point_ids.push_back(point2D.point3D_id);
     }
   }
   std::sort(point_ids.begin(), point_ids.end());
@@ -130,7 +131,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
     std::vector<double*> nadir;
     double nadir_height = 0;
     for (Point2D& point2D : image.points2D) {
-      if (!point2D.HasPoint3D() || (variable_images && !local_points.count(point2D.point3D_id))) continue;
+      if (!adjusted_point(point2D)) continue;
       const Eigen::Vector3d& xyz = reconstruction->GetPoint3D(point2D.point3D_id).xyz;
       double* point = packed.Point(point2D.point3D_id);
       const Eigen::Vector3d ray = xyz - centre;

@@ -1,20 +1,15 @@
 #include "mapper/hierarchical_mapper.h"
 
 #include <algorithm>
-#include <fstream>
 #include <memory>
 #include <set>
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 
 #include "core/error.h"
 #include "core/logging.h"
 #include "core/phase_timer.h"
 #include "core/natural_order.h"
-#include "core/thread_pool.h"
-#include "io/atomic_file.h"
-#include "io/colmap_model.h"
 #include "io/database.h"
 #include "mapper/cluster_jobs.h"
 #include "mapper/observation_filter.h"
