@@ -26,6 +26,11 @@ struct NormalizeOptions {
   double target_mean = 128.0;        // 8-bit grey of the dominant colour after normalization
   double target_std = 40.0;          // and of one spread (IQR / 1.349)
   bool overwrite = false;            // rewrite images normalized by an earlier run
+  // `uwsfm run` leaves out this stage where the priors are EXIF GPS fixes: such images were taken
+  // in air, lit by the sun, and there the one-colour model fails (a uniform sky's tiny spread
+  // multiplies its noise into features: on the lund street images, verified matches fell by a
+  // third). false: normalize them too.
+  bool skip_for_exif_gps = true;
   int threads = 0;
 };
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 #include <unordered_map>
@@ -124,9 +125,16 @@ std::vector<std::pair<image_t, image_t>> SelectPairs(const PairingOptions& optio
         SequentialPairs(images, options.window, {}, &pairs);
         break;
       }
+      // GPS fixes without attitude or altitude above ground (EXIF of a phone, a drone, a surface
+      // vehicle) give no footprint: the cameras may look anywhere, metres or a street ahead, so
+      // the nearest max_neighbours are matched whatever their distance (COLMAP's spatial matcher).
+      const bool gps_fixes_only = !median_altitude_m && std::none_of(priors.begin(), priors.end(), [](const auto& entry) {
+        return entry.second.HasRotation();
+      });
       const double altitude = median_altitude_m.value_or(options.max_altitude_m);
       const double radius = options.radius_m > 0 ? options.radius_m
-                                                 : 0.6 * 2.0 * altitude * std::tan(std::min(half_diagonal_fov_rad, 1.4));
+                            : gps_fixes_only    ? std::numeric_limits<double>::infinity()
+                                                : 0.6 * 2.0 * altitude * std::tan(std::min(half_diagonal_fov_rad, 1.4));
       SpatialPairs(options, images, priors, radius, &pairs);
       // Images without a prior still get their neighbours in acquisition order.
       std::set<image_t> without_prior;

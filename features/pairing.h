@@ -19,7 +19,8 @@ struct PairingOptions {
   // spatial: neighbours by prior camera centre, at most max_neighbours within radius_m. A radius
   // of 0 takes it from the footprint: 0.6 x its diagonal (twice the altitude, nav.csv's median
   // or max_altitude_m, times the tangent of the half diagonal field of view), since images
-  // farther apart share too little to verify.
+  // farther apart share too little to verify; for GPS fixes alone (no attitude, no altitude
+  // above ground: no footprint) the nearest max_neighbours at any distance.
   int max_neighbours = 30;
   double radius_m = 0;
   double max_altitude_m = 10.0;

@@ -1,6 +1,7 @@
 #include "geometry/triangulation.h"
 
 #include <cmath>
+#include <utility>
 
 #include <Eigen/SVD>
 
@@ -40,6 +41,66 @@ double AngularError(const BearingObservation& observation, const Eigen::Vector3d
 
 bool IsInFront(const BearingObservation& observation, const Eigen::Vector3d& point) {
   return (observation.cam_from_world * point).dot(observation.bearing) > 0;
+}
+
+namespace {
+
+// The observations in front of the point within max_error_rad, and their summed error.
+std::pair<std::vector<int>, double> Agreeing(const std::vector<BearingObservation>& observations,
+                                             const Eigen::Vector3d& point, double max_error_rad) {
+  std::vector<int> inliers;
+  double error_sum = 0;
+  for (std::size_t k = 0; k < observations.size(); ++k) {
+    if (!IsInFront(observations[k], point)) continue;
+    const double error = AngularError(observations[k], point);
+    if (error < max_error_rad) {
+      inliers.push_back(static_cast<int>(k));
+      error_sum += error;
+    }
+  }
+  return {inliers, error_sum};
+}
+
+double AngleOf(const std::vector<BearingObservation>& observations, const std::vector<int>& indices,
+               const Eigen::Vector3d& point) {
+  std::vector<Eigen::Vector3d> centres;
+  for (const int k : indices) centres.push_back(observations[k].cam_from_world.InverseTranslation());
+  return MaxTriangulationAngle(centres, point);
+}
+
+}  // namespace
+
+std::optional<RobustTriangulation> TriangulateRobustly(const std::vector<BearingObservation>& observations,
+                                                       double max_error_rad, double min_angle_rad, int max_pairs) {
+  std::optional<RobustTriangulation> best;
+  double best_error = 0;
+  int tried = 0;
+  for (std::size_t a = 0; a < observations.size() && tried < max_pairs; ++a) {
+    for (std::size_t b = a + 1; b < observations.size() && tried < max_pairs; ++b) {
+      ++tried;
+      const auto xyz = TriangulatePoint({observations[a], observations[b]});
+      if (!xyz || AngleOf(observations, {static_cast<int>(a), static_cast<int>(b)}, *xyz) < min_angle_rad) continue;
+      auto [inliers, error] = Agreeing(observations, *xyz, max_error_rad);
+      if (inliers.size() < 2) continue;
+      if (!best || inliers.size() > best->inliers.size() || (inliers.size() == best->inliers.size() && error < best_error)) {
+        best = RobustTriangulation{*xyz, std::move(inliers)};
+        best_error = error;
+      }
+      if (best->inliers.size() == observations.size() && observations.size() == 2) return best;
+    }
+  }
+  if (!best) return std::nullopt;
+  // Once more on all the agreeing observations, which must still agree and hold the parallax.
+  std::vector<BearingObservation> agreeing;
+  for (const int k : best->inliers) agreeing.push_back(observations[k]);
+  const auto refined = TriangulatePoint(agreeing);
+  if (refined) {
+    auto [inliers, error] = Agreeing(observations, *refined, max_error_rad);
+    if (inliers.size() >= best->inliers.size() && AngleOf(observations, inliers, *refined) >= min_angle_rad) {
+      return RobustTriangulation{*refined, std::move(inliers)};
+    }
+  }
+  return best;
 }
 
 }  // namespace uwsfm

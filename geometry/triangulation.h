@@ -31,4 +31,19 @@ double AngularError(const BearingObservation& observation, const Eigen::Vector3d
 // Whether the point lies in front of the camera (positive depth along the bearing).
 bool IsInFront(const BearingObservation& observation, const Eigen::Vector3d& point);
 
+struct RobustTriangulation {
+  Eigen::Vector3d xyz;
+  std::vector<int> inliers;  // indices into the observations, ascending
+};
+
+// The point most observations agree on, where some may be wrong matches: every pair of
+// observations with at least `min_angle_rad` of parallax proposes a point (the first
+// `max_pairs` pairs in index order: deterministic), the one with the most observations in front
+// within `max_error_rad` (ties: the smaller summed error) is triangulated again on those; nullopt
+// where no pair has the parallax or fewer than two observations agree (COLMAP triangulates its
+// tracks so, by RANSAC over pairs).
+std::optional<RobustTriangulation> TriangulateRobustly(const std::vector<BearingObservation>& observations,
+                                                       double max_error_rad, double min_angle_rad,
+                                                       int max_pairs = 100);
+
 }  // namespace uwsfm

@@ -12,5 +12,6 @@ add_library(uwsfm_mapper
   model_merging.cc
   observation_filter.cc
   packed_parameters.cc
+  prior_alignment.cc
   weak_areas.cc)
 target_link_libraries(uwsfm_mapper PUBLIC uwsfm_pgo uwsfm_geometry uwsfm_io uwsfm_core PRIVATE Ceres::ceres Spectra::Spectra OpenBLAS::OpenBLAS nlohmann_json::nlohmann_json)

@@ -57,6 +57,14 @@ std::vector<int> ConstantIntrinsics(const Camera& camera, const BundleAdjustment
   });
 }
 
+// The parameter indices of a camera model's focal length(s).
+std::vector<int> FocalLengthIndices(const Camera& camera) {
+  return VisitCameraModel(camera.model_id, [](auto model) {
+    using Model = decltype(model);
+    return Model::kFxIdx == Model::kFyIdx ? std::vector<int>{Model::kFxIdx} : std::vector<int>{Model::kFxIdx, Model::kFyIdx};
+  });
+}
+
 }  // namespace
 
 BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& options,
@@ -211,6 +219,14 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
       problem.SetParameterBlockConstant(packed.Params(camera_id));
     } else if (!constant.empty()) {
       problem.SetManifold(packed.Params(camera_id), new ceres::SubsetManifold(camera.params.size(), constant));
+    }
+    const auto focal_prior = options.focal_length_priors.find(camera_id);
+    if (options.refine_focal_length && focal_prior != options.focal_length_priors.end()) {
+      const FocalLengthPrior& prior = focal_prior->second;
+      const double relative_std = prior.from_exif ? options.exif_focal_length_std : options.guessed_focal_length_std;
+      problem.AddResidualBlock(new FocalLengthPriorCost(FocalLengthIndices(camera), static_cast<int>(camera.params.size()),
+                                                        prior.focal_length_px, relative_std * prior.focal_length_px),
+                               nullptr, packed.Params(camera_id));
     }
   }
   // The images in the problem (one whose points were all filtered away is not), in id order.

@@ -9,6 +9,13 @@
 
 namespace uwsfm {
 
+// The focal length an uncalibrated camera started from: read from EXIF, or guessed from the
+// image size.
+struct FocalLengthPrior {
+  double focal_length_px = 0;
+  bool from_exif = false;
+};
+
 struct BundleAdjustmentOptions {
   enum class Loss { kTrivial, kHuber, kCauchy };
   Loss loss = Loss::kCauchy;     // robust loss on the reprojection residuals
@@ -24,6 +31,12 @@ struct BundleAdjustmentOptions {
   bool refine_focal_length = false;
   bool refine_principal_point = false;
   bool refine_extra_params = false;
+  // A refined focal length is held to its prior (FocalLengthPriorCost) with this relative
+  // standard deviation: EXIF's focal length (and sensor size or 35 mm equivalent) is good to a
+  // few percent, COLMAP's guess of 1.2 x the larger image side to some tens.
+  double exif_focal_length_std = 0.1;
+  double guessed_focal_length_std = 0.3;
+  std::map<camera_t, FocalLengthPrior> focal_length_priors;  // by camera; set by the map stage
   // The camera's mounting on the vehicle (rig.yaml, from a CAD drawing) as one block shared by
   // every image with a 6-DoF prior, refined by global bundle adjustment (see RigExtrinsic).
   bool refine_body_from_camera = false;

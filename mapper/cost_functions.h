@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <array>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -190,6 +192,39 @@ class AltitudeCost {
 
  private:
   const double altitude_m_, std_m_;
+};
+
+// A camera's focal length(s) against what EXIF said (or a guess): (f - f0) / std per focal
+// parameter of its model. It keeps the focal length of an uncalibrated camera where the images
+// see it (many views, wide angles) and holds it where they cannot (forward motion, few images,
+// where the focal length and the depths trade off against each other). Linear: an analytic
+// Jacobian over the camera's whole parameter block.
+class FocalLengthPriorCost : public ceres::CostFunction {
+ public:
+  FocalLengthPriorCost(std::vector<int> focal_indices, int num_params, double focal_length_px, double std_px)
+      : focal_indices_(std::move(focal_indices)), num_params_(num_params), focal_length_px_(focal_length_px),
+        std_px_(std_px) {
+    set_num_residuals(static_cast<int>(focal_indices_.size()));
+    mutable_parameter_block_sizes()->push_back(num_params);
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    for (std::size_t r = 0; r < focal_indices_.size(); ++r) {
+      residuals[r] = (parameters[0][focal_indices_[r]] - focal_length_px_) / std_px_;
+    }
+    if (jacobians && jacobians[0]) {
+      std::fill(jacobians[0], jacobians[0] + focal_indices_.size() * num_params_, 0.0);
+      for (std::size_t r = 0; r < focal_indices_.size(); ++r) {
+        jacobians[0][r * num_params_ + focal_indices_[r]] = 1.0 / std_px_;
+      }
+    }
+    return true;
+  }
+
+ private:
+  const std::vector<int> focal_indices_;
+  const int num_params_;
+  const double focal_length_px_, std_px_;
 };
 
 }  // namespace uwsfm

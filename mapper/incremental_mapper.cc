@@ -77,8 +77,12 @@ class MapperState {
     return {reconstruction.GetImage(image_id).cam_from_world, bearings.at(image_id)[idx]};
   }
 
-  // Continues tracks and triangulates new points for the 2D points of a newly posed image.
+  // Continues tracks and triangulates new points for the 2D points of a newly posed image. A
+  // new point takes the observations that agree on it (a wrong match among them is left out),
+  // within the wide creation threshold; the bundle adjustment and the filter that follow trim.
   void Triangulate(image_t image_id) {
+    const double create_rad = options_.create_max_angle_error_deg * kDegToRad;
+    const double min_angle_rad = options_.min_triangulation_angle_deg * kDegToRad;
     const std::size_t num_points = reconstruction.GetImage(image_id).points2D.size();
     for (point2D_t idx = 0; idx < num_points; ++idx) {
       if (reconstruction.GetImage(image_id).points2D[idx].HasPoint3D() || !bearings[image_id][idx].allFinite()) continue;
@@ -100,8 +104,7 @@ class MapperState {
           const Point3D& point = reconstruction.GetPoint3D(other_point.point3D_id);
           const bool seen = std::any_of(point.track.begin(), point.track.end(),
                                         [&](const TrackElement& e) { return e.image_id == image_id; });
-          if (!seen && IsInFront(observations[0], point.xyz) &&
-              AngularError(observations[0], point.xyz) < AngularThreshold(image_id)) {
+          if (!seen && IsInFront(observations[0], point.xyz) && AngularError(observations[0], point.xyz) < create_rad) {
             reconstruction.AddObservation(other_point.point3D_id, {image_id, idx});
             continued = true;
           }
@@ -113,16 +116,11 @@ class MapperState {
         observations.push_back(Observation(other, other_idx));
       }
       if (continued || track.size() < 2) continue;
-      const auto xyz = TriangulatePoint(observations);
-      if (!xyz) continue;
-      std::vector<Eigen::Vector3d> centres;
-      bool good = true;
-      for (std::size_t k = 0; k < observations.size() && good; ++k) {
-        good = IsInFront(observations[k], *xyz) && AngularError(observations[k], *xyz) < AngularThreshold(track[k].image_id);
-        centres.push_back(observations[k].cam_from_world.InverseTranslation());
-      }
-      if (!good || MaxTriangulationAngle(centres, *xyz) < options_.min_triangulation_angle_deg * kDegToRad) continue;
-      reconstruction.AddPoint3D(*xyz, track);
+      const auto point = TriangulateRobustly(observations, create_rad, min_angle_rad);
+      if (!point) continue;
+      std::vector<TrackElement> agreeing;
+      for (const int k : point->inliers) agreeing.push_back(track[k]);
+      reconstruction.AddPoint3D(point->xyz, agreeing);
     }
   }
 
@@ -303,6 +301,23 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
     if (reconstruction.HasImage(id)) priors.emplace(id, prior);
   }
   report->num_images = reconstruction.Images().size();
+  // Priors without attitude cannot start a model in the world frame: it is built up to a
+  // similarity and moved there once its images span enough of their priors, which then hold it.
+  const bool position_only = !priors.empty() && std::none_of(priors.begin(), priors.end(), [](const auto& entry) {
+    return entry.second.HasRotation();
+  });
+  bool in_world = !position_only;
+  const std::map<image_t, PosePrior> no_priors;
+  const auto ba_priors = [&]() -> const std::map<image_t, PosePrior>& { return in_world ? priors : no_priors; };
+  const auto enter_world = [&](const PriorAlignmentOptions& alignment) {
+    if (in_world) return false;
+    const auto world_from_model = WorldFromModelByPriorCentres(reconstruction, priors, alignment);
+    if (!world_from_model) return false;
+    TransformReconstruction(*world_from_model, &reconstruction);
+    spdlog::debug("map: {} images moved into the world frame by their prior centres (scale {:.3f})",
+                  reconstruction.NumRegisteredImages(), world_from_model->scale);
+    return in_world = true;
+  };
   BundleAdjustmentOptions ba = options.bundle_adjustment;
   ba.threads = options.threads;
   // The adjustments along the way need not converge as tightly as the final one.
@@ -328,7 +343,7 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
     spdlog::warn("map: no initial pair with {} inliers and {} degrees of parallax, even relaxed {} times",
                  options.min_initial_inliers, options.min_initial_angle_deg, options.initial_relaxations);
   } else {
-    timed("global_ba", [&] { return RunBundleAdjustment(growth_ba, priors, &reconstruction, {}, nullptr, rig); });
+    timed("global_ba", [&] { return RunBundleAdjustment(growth_ba, ba_priors(), &reconstruction, {}, nullptr, rig); });
     timed("filter", [&] { return state.Filter({}); });
     std::map<image_t, int> trials;
     std::size_t last_global = reconstruction.NumRegisteredImages();
@@ -391,11 +406,14 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
         }
       }
       timed("triangulate", [&] { state.Triangulate(best); });
+      if (enter_world(options.prior_alignment)) {
+        timed("global_ba", [&] { return RunBundleAdjustment(growth_ba, ba_priors(), &reconstruction, {}, nullptr, rig); });
+      }
       const std::set<image_t> local = CovisibleImages(reconstruction, best, options.local_ba_images);
-      timed("local_ba", [&] { return RunBundleAdjustment(local_ba, priors, &reconstruction, {}, &local, rig); });
+      timed("local_ba", [&] { return RunBundleAdjustment(local_ba, ba_priors(), &reconstruction, {}, &local, rig); });
       timed("filter", [&] { return state.Filter(local); });
       if (reconstruction.NumRegisteredImages() >= (1.0 + options.global_ba_growth) * last_global) {
-        timed("global_ba", [&] { return RunBundleAdjustment(growth_ba, priors, &reconstruction, {}, nullptr, rig); });
+        timed("global_ba", [&] { return RunBundleAdjustment(growth_ba, ba_priors(), &reconstruction, {}, nullptr, rig); });
         timed("filter", [&] { return state.Filter({}); });
         timed("triangulate", [&] {
           state.Retriangulate(options.retriangulation_min_ratio, options.max_retriangulation_trials);
@@ -406,8 +424,12 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
       progress.Advance();
     }
     progress.Finish();
+    // A model that never spanned enough of its priors still goes where they say, as well as they can.
+    PriorAlignmentOptions any_extent = options.prior_alignment;
+    any_extent.min_extent_stds = 0;
+    enter_world(any_extent);
     const BundleAdjustmentReport final_ba =
-        timed("final_ba", [&] { return RunBundleAdjustment(ba, priors, &reconstruction, {}, nullptr, rig); });
+        timed("final_ba", [&] { return RunBundleAdjustment(ba, ba_priors(), &reconstruction, {}, nullptr, rig); });
     timed("filter", [&] { return state.Filter({}); });
     spdlog::info("map: final bundle adjustment: {}", final_ba.message);
   }

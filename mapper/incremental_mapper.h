@@ -8,6 +8,7 @@
 #include "core/reconstruction.h"
 #include "geometry/absolute_pose.h"
 #include "mapper/bundle_adjustment.h"
+#include "mapper/prior_alignment.h"
 
 namespace uwsfm {
 
@@ -27,6 +28,10 @@ struct IncrementalMapperOptions {
   double registration_max_error_px = 12.0;
   int max_registration_trials = 3;        // an image that fails is tried again later, this often
   double min_triangulation_angle_deg = 1.5;
+  // A new point's observations, and a new observation of a point, are taken within this angle
+  // (COLMAP's create/continue_max_angle_error): wide, since the poses and a guessed calibration
+  // are not yet refined; the bundle adjustment follows and the filter keeps max_reprojection_error_px.
+  double create_max_angle_error_deg = 2.0;
   double max_reprojection_error_px = 4.0;
   // After each global BA, pairs sharing fewer than this fraction of their verified matches as
   // 3D points are triangulated again, at most this many times each.
@@ -37,6 +42,7 @@ struct IncrementalMapperOptions {
   double local_ba_function_tolerance = 1e-4;  // and the next refines it again (global BAs along the way too)
   double global_ba_growth = 0.1;          // global BA each time the model grew by this fraction
   BundleAdjustmentOptions bundle_adjustment;
+  PriorAlignmentOptions prior_alignment;  // priors without attitude: when the model enters the world frame
   // RunIncrementalModels: the mapper starts again on the images its models left, for at most
   // max_models models of at least min_model_images each (a seed that grows no further is left
   // out, three tries per model).
@@ -59,7 +65,9 @@ struct IncrementalMapperReport {
 // altimeter: the first camera's altitude over the points about its nadir), images are
 // registered by P3P RANSAC on bearings, points triangulated on bearings, and bundle adjustment
 // with the pose-prior term holds frame and scale. Without priors it builds a model up to a
-// similarity. `images` restricts it to a subset (a cluster job); empty: all. With `rig`, the
+// similarity; with priors that have no attitude (EXIF GPS) it starts so too and moves into the
+// world frame once its images span enough of their priors (PriorAlignmentOptions), which then
+// hold it. `images` restricts it to a subset (a cluster job); empty: all. With `rig`, the
 // priors follow its mounting, refined where options.bundle_adjustment asks for it.
 Reconstruction RunIncrementalMapper(const Database& database, const std::map<image_t, PosePrior>& priors,
                                     const std::vector<image_t>& images, const IncrementalMapperOptions& options,

@@ -128,6 +128,8 @@ ClusterJobContext PrepareClusterJobs(const MapOptions& options) {
   for (const Camera& camera : database.ReadAllCameras()) {
     if (!std::filesystem::exists(workspace.CameraYaml()) || !camera.has_prior_focal_length) {
       context.uncalibrated.push_back(camera.camera_id);
+      context.incremental.bundle_adjustment.focal_length_priors[camera.camera_id] = {camera.MeanFocalLength(),
+                                                                                    camera.has_prior_focal_length};
     }
   }
   if (!context.uncalibrated.empty()) {

@@ -72,7 +72,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CameraPriorOptions, default_posi
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PriorsOptions, navigation, camera_prior, image_times_path, from_exif,
                                                 default_camera_model)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(NormalizeOptions, grid_cols, altitude_bins, target_mean, target_std,
-                                                overwrite)
+                                                overwrite, skip_for_exif_gps)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SiftOptions, max_features, octave_layers, contrast_threshold,
                                                 edge_threshold, sigma, upright, root_sift, domain_size_pooling,
                                                 dsp_min_scale, dsp_max_scale, dsp_num_scales, grid_cols, grid_rows)
@@ -92,15 +92,17 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(AbsolutePoseOptions, confidence,
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(BundleAdjustmentOptions, loss, loss_scale_px, use_pose_priors,
                                                 use_altitude_priors, altitude_cone_deg, max_altitude_deviation,
                                                 refine_focal_length, refine_principal_point, refine_extra_params,
+                                                exif_focal_length_std, guessed_focal_length_std,
                                                 refine_body_from_camera, rig_rotation_std_deg, rig_translation_std_m,
                                                 max_iterations, function_tolerance, dense_below_images)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PriorAlignmentOptions, min_images, min_extent_stds, max_line_ratio)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(IncrementalMapperOptions, min_initial_inliers, min_initial_angle_deg,
                                                 initial_relaxations, absolute_pose, registration_max_error_px,
-                                                max_registration_trials, min_triangulation_angle_deg,
+                                                max_registration_trials, min_triangulation_angle_deg, create_max_angle_error_deg,
                                                 max_reprojection_error_px, retriangulation_min_ratio,
                                                 max_retriangulation_trials, local_ba_images, local_ba_max_iterations,
                                                 local_ba_function_tolerance, global_ba_growth, bundle_adjustment,
-                                                max_models, min_model_images)
+                                                prior_alignment, max_models, min_model_images)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ClusteringOptions, max_cluster_images, overlap, min_edge_inliers,
                                                 min_side_fraction)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(WeakAreaOptions, min_shared_fraction, min_matches,

@@ -42,6 +42,11 @@ StageOptions ForRun(StageOptions stage, const RunOptions& options, bool redo) {
 }
 
 // One stage's work on the workspace; `redo` where earlier results must not be kept.
+// Colour normalization is for artificially lit underwater images, not for those with GPS fixes.
+bool NormalizeApplies(const RunConfig& config) {
+  return !(config.priors.from_exif && config.normalize.skip_for_exif_gps);
+}
+
 std::string RunStage(std::string_view stage, const RunOptions& options, bool redo) {
   const RunConfig& config = options.config;
   const Workspace& workspace = options.workspace;
@@ -61,7 +66,7 @@ std::string RunStage(std::string_view stage, const RunOptions& options, bool red
   if (stage == "extract") {
     ExtractOptions extract = ForRun(config.extract, options, redo);
     // Normalized images where the normalize stage applies (it ran before this one).
-    extract.use_normalized &= std::filesystem::exists(workspace.Normalized());
+    extract.use_normalized &= NormalizeApplies(options.config) && std::filesystem::exists(workspace.Normalized());
     const ExtractSummary summary = RunExtract(extract);
     return fmt::format("{} images, {} extracted ({:.0f} features each), {} kept{}", summary.num_images,
                        summary.extracted, summary.mean_features, summary.already_done, FailedList(summary.failed));
@@ -114,6 +119,9 @@ std::string NotApplicable(std::string_view stage, const Workspace& workspace, co
   const bool images_stage = stage == "normalize" || stage == "extract" || stage == "match";
   if (images_stage && !std::filesystem::is_directory(workspace.Images())) {
     return "no images/ folder: the database's features and matches are used";
+  }
+  if (stage == "normalize" && !NormalizeApplies(config)) {
+    return "priors from EXIF GPS: images taken in air (normalize.skip_for_exif_gps)";
   }
   if (stage == "priors" && !navigation) {
     return "no nav.csv: the model will be up to a similarity";

@@ -1,3 +1,4 @@
+#include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -185,6 +186,22 @@ TEST(Pairing, ModesSelectTheExpectedPairs) {
   const auto spatial = SelectPairs(options, images, priors, std::nullopt, 0.9);
   // Images 1..11 within 2.5 m: 10 + 9 pairs; image 12 (no prior) with its 2 predecessors in name order.
   EXPECT_EQ(spatial.size(), 19u + 2u);
+
+  // GPS fixes alone (no attitude, no altitude above ground): no footprint, so the nearest
+  // neighbours whatever their distance (a street photo 20 m on still sees the same houses).
+  std::map<image_t, PosePrior> gps;
+  for (image_t id = 1; id <= 12; ++id) {
+    gps[id].cam_from_world.translation = Eigen::Vector3d(-20.0 * id, 0, 0);
+    gps[id].covariance.topLeftCorner<3, 3>().diagonal().setConstant(std::numeric_limits<double>::infinity());
+  }
+  options.radius_m = 0;
+  options.max_neighbours = 3;
+  const auto nearest = SelectPairs(options, images, gps, std::nullopt, 0.9);
+  EXPECT_GE(nearest.size(), 11u + 10u);  // each image with its 3 nearest, 20 to 60 m away
+  for (const auto& [a, b] : nearest) EXPECT_LE(b - a, 3u);
+  EXPECT_NE(std::find(nearest.begin(), nearest.end(), std::make_pair(image_t{1}, image_t{4})), nearest.end());
+  gps[1].covariance.setIdentity();  // one fix with attitude: a vehicle, with the footprint's radius
+  EXPECT_TRUE(SelectPairs(options, images, gps, std::nullopt, 0.9).empty());
 }
 
 }  // namespace

@@ -45,6 +45,26 @@ TEST(Triangulation, RecoversAPointFromNoisyBearings) {
   EXPECT_FALSE(IsInFront(behind, point));
 }
 
+// A track with a wrong match among its observations: the point the others agree on, without it.
+TEST(Triangulation, RobustlyLeavesOutTheObservationThatDisagrees) {
+  const Eigen::Vector3d point(0.3, -0.2, -5.1);
+  std::vector<BearingObservation> observations;
+  for (int k = 0; k < 5; ++k) {
+    const Rigid3d cam_from_world = LookingDownFrom(Eigen::Vector3d(0.4 * k, 0.1 * k, -2.0), 0.1 * k);
+    observations.push_back({cam_from_world, (cam_from_world * point).normalized()});
+  }
+  observations[2].bearing = (observations[2].bearing + Eigen::Vector3d(0.1, -0.05, 0)).normalized();  // ~6 degrees off
+  const double max_error = 0.02, min_angle = 1.5 * M_PI / 180.0;
+  const auto robust = TriangulateRobustly(observations, max_error, min_angle);
+  ASSERT_TRUE(robust.has_value());
+  EXPECT_EQ(robust->inliers, (std::vector<int>{0, 1, 3, 4}));
+  EXPECT_LT((robust->xyz - point).norm(), 1e-6);
+  // All of them together: the wrong one pulls the point off by centimetres.
+  EXPECT_GT((*TriangulatePoint(observations) - point).norm(), 0.01);
+  // Two cameras at the same place see no parallax: no point.
+  EXPECT_FALSE(TriangulateRobustly({observations[0], observations[0]}, max_error, min_angle).has_value());
+}
+
 TEST(AbsolutePose, RecoversThePoseWithOutliers) {
   std::mt19937 random(2);
   std::uniform_real_distribution<double> uniform(-1, 1);
