@@ -191,8 +191,10 @@ class MapperState {
   const IncrementalMapperOptions& options_;
 };
 
-bool Initialize(MapperState* state, const std::map<image_t, PosePrior>& priors, int min_inliers, double min_angle_deg,
-                const IncrementalMapperOptions& options) {
+// `in_world`: the first camera goes to its prior pose (priors with attitude); else to the
+// origin, the model up to a similarity until it enters the world frame.
+bool Initialize(MapperState* state, const std::map<image_t, PosePrior>& priors, bool in_world, int min_inliers,
+                double min_angle_deg, const IncrementalMapperOptions& options) {
   Reconstruction& reconstruction = state->reconstruction;
   for (const VerifiedPair& pair : state->pairs) {
     if (static_cast<int>(pair.geometry.inlier_matches.size()) < min_inliers) break;
@@ -200,7 +202,7 @@ bool Initialize(MapperState* state, const std::map<image_t, PosePrior>& priors, 
     const bool with_priors = !priors.empty();
     if (with_priors && (prior1 == priors.end() || prior2 == priors.end())) continue;
     // First camera at its prior; the second from the two-view pose, scaled by the prior baseline.
-    const Rigid3d cam1_from_world = with_priors ? prior1->second.cam_from_world : Rigid3d();
+    const Rigid3d cam1_from_world = with_priors && in_world ? prior1->second.cam_from_world : Rigid3d();
     const double baseline =
         with_priors ? (prior2->second.CentreInWorld() - prior1->second.CentreInWorld()).norm() : 1.0;
     if (!(baseline > 1e-6)) continue;
@@ -245,6 +247,19 @@ bool Initialize(MapperState* state, const std::map<image_t, PosePrior>& priors, 
     return true;
   }
   return false;
+}
+
+// Whether a pose lies within `stds` standard deviations of its prior: the centre along each of
+// the prior's axes, and the rotation where the prior has one.
+bool AgreesWithPrior(const Rigid3d& cam_from_world, const PosePrior& prior, double stds) {
+  const Eigen::Vector3d offset =
+      prior.cam_from_world.rotation * (cam_from_world.InverseTranslation() - prior.CentreInWorld());
+  for (int i = 0; i < 3; ++i) {
+    if (!(std::abs(offset[i]) <= stds * std::sqrt(prior.covariance(3 + i, 3 + i)))) return false;
+  }
+  if (!prior.HasRotation()) return true;
+  const double rotation_std = std::sqrt(prior.covariance.topLeftCorner<3, 3>().diagonal().maxCoeff());
+  return cam_from_world.rotation.angularDistance(prior.cam_from_world.rotation) <= stds * rotation_std;
 }
 
 // How many and how spread over the frame an image's 2D points with a 3D point are: the cells
@@ -318,6 +333,13 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
                   reconstruction.NumRegisteredImages(), world_from_model->scale);
     return in_world = true;
   };
+  // An image with a prior in the model's frame registers on fewer inliers where the prior
+  // agrees with the pose they give.
+  const auto MinInliers = [&](image_t image_id) {
+    const bool vouched = in_world && priors.count(image_id) && options.min_inliers_with_prior > 0;
+    return vouched ? std::min(options.min_inliers_with_prior, options.absolute_pose.min_inliers)
+                   : options.absolute_pose.min_inliers;
+  };
   BundleAdjustmentOptions ba = options.bundle_adjustment;
   ba.threads = options.threads;
   // The adjustments along the way need not converge as tightly as the final one.
@@ -331,7 +353,7 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
     int min_inliers = options.min_initial_inliers;
     double min_angle_deg = options.min_initial_angle_deg;
     for (int relaxation = 0;; ++relaxation) {
-      if (Initialize(&state, priors, min_inliers, min_angle_deg, options)) return true;
+      if (Initialize(&state, priors, in_world, min_inliers, min_angle_deg, options)) return true;
       if (relaxation == options.initial_relaxations) return false;
       min_inliers = std::max(options.absolute_pose.min_inliers, min_inliers / 2);
       min_angle_deg /= 2;
@@ -369,7 +391,7 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
             }
           }
         }
-        if (static_cast<int>(matches.size()) < options.absolute_pose.min_inliers) continue;
+        if (static_cast<int>(matches.size()) < MinInliers(image_id)) continue;
         const double score = VisibilityScore(reconstruction.GetCamera(image.camera_id), image, matches);
         if (score > best_score) {
           best = image_id;
@@ -385,8 +407,13 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
         points.push_back(reconstruction.GetPoint3D(point3D_id).xyz);
       }
       AbsolutePoseOptions pose_options = options.absolute_pose;
+      pose_options.min_inliers = MinInliers(best);
       pose_options.max_error_rad = state.AngularThreshold(best, options.registration_max_error_px);
-      const auto pose = timed("register", [&] { return EstimateAbsolutePose(bearings, points, pose_options); });
+      auto pose = timed("register", [&] { return EstimateAbsolutePose(bearings, points, pose_options); });
+      if (pose && static_cast<int>(pose->inliers.size()) < options.absolute_pose.min_inliers &&
+          !AgreesWithPrior(pose->cam_from_world, priors.at(best), options.prior_agreement_stds)) {
+        pose.reset();  // too few inliers to stand alone, and the prior does not vouch for it
+      }
       if (!pose) {
         spdlog::debug("map: {} not registered ({} 2D-3D correspondences)", reconstruction.GetImage(best).name,
                       best_matches.size());

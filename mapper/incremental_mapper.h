@@ -26,6 +26,10 @@ struct IncrementalMapperOptions {
   // max_reprojection_error_px, for cameras whose calibration is still being refined; the local
   // BA and the filter that follow it drop what does not fit.
   double registration_max_error_px = 12.0;
+  // An image whose prior is in the model's frame registers on as few as this many inliers where
+  // the pose lies within prior_agreement_stds of the prior (0: never fewer than absolute_pose's).
+  int min_inliers_with_prior = 12;
+  double prior_agreement_stds = 3.0;
   int max_registration_trials = 3;        // an image that fails is tried again later, this often
   double min_triangulation_angle_deg = 1.5;
   // A new point's observations, and a new observation of a point, are taken within this angle

@@ -98,6 +98,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(BundleAdjustmentOptions, loss, l
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PriorAlignmentOptions, min_images, min_extent_stds, max_line_ratio)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(IncrementalMapperOptions, min_initial_inliers, min_initial_angle_deg,
                                                 initial_relaxations, absolute_pose, registration_max_error_px,
+                                                min_inliers_with_prior, prior_agreement_stds,
                                                 max_registration_trials, min_triangulation_angle_deg, create_max_angle_error_deg,
                                                 max_reprojection_error_px, retriangulation_min_ratio,
                                                 max_retriangulation_trials, local_ba_images, local_ba_max_iterations,

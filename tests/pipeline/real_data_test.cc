@@ -129,7 +129,7 @@ TEST(RealData, MosaicExample5BrokenNavigationIsRefusedByLineColumnAndProblem) {
 // The ROV hovers, pans and moves on, so consecutive frames share few points with the frame after
 // next: the survey breaks into pieces, each a model of its own (no navigation joins them). Debian's
 // COLMAP 3.8 registers 10 of the 54 in its model; the target is 30 in one model, which
-// this does not reach: the largest model has 9 images, all models together 38 (asserted: 9, 35).
+// this does not reach: the largest model has 10 images, all models together 40 (asserted: 10, 38).
 TEST(RealData, HaltbrekkenRovFramesWithoutNavigationOrCalibrationGiveModelsOfEveryPiece) {
   const std::filesystem::path frames = DataSet("haltbrekken/Left");
   if (frames.empty()) GTEST_SKIP() << "../shared/data/haltbrekken is absent: skipped";
@@ -140,15 +140,17 @@ TEST(RealData, HaltbrekkenRovFramesWithoutNavigationOrCalibrationGiveModelsOfEve
   const nlohmann::json map = RunOnRealImages(frames, dir.path(), config);
   EXPECT_EQ(map.at("images"), 54);
   EXPECT_FALSE(map.at("metric").get<bool>());  // no navigation: up to a similarity
-  EXPECT_GE(map.at("registered").get<int>(), 9);
-  EXPECT_GE(SumOf(map.at("models")), 35u);
+  EXPECT_GE(map.at("registered").get<int>(), 10);
+  EXPECT_GE(SumOf(map.at("models")), 38u);
   EXPECT_TRUE(std::filesystem::exists(dir / "sparse" / "models" / "01" / "images.txt"));
   EXPECT_TRUE(std::filesystem::exists(dir / "camera.refined.yaml"));  // no calibration: refined
 }
 
-// 29 phone images with EXIF GPS (5-10 m accuracy): COLMAP registers 24; the target is 27.
-// Here 15 (asserted), in the world frame through the GPS priors: the model's camera centres lie
-// within 2 m (RMS) of the GPS track after a rigid alignment, its scale within 10% of it.
+// 29 phone images with EXIF GPS (5-10 m accuracy) of a street walk: COLMAP registers 24; the
+// issue's target is 27. Here all 29 (asserted: 27), in one model in the world frame through the
+// GPS priors: its camera centres lie within the fixes' stated accuracy of the GPS track (4.7 m
+// RMS) with no scale taken out, its scale within 5% of the track's. The images were taken in
+// air: run leaves colour normalization out (it cost a third of the verified matches here).
 TEST(RealData, LundPhoneImagesGiveAGeoreferencedMetricModel) {
   const std::filesystem::path lund = DataSet("lund-gps/lund/images");
   if (lund.empty()) GTEST_SKIP() << "../shared/data/lund-gps is absent: skipped";
@@ -157,11 +159,13 @@ TEST(RealData, LundPhoneImagesGiveAGeoreferencedMetricModel) {
   config.priors.from_exif = true;
   const nlohmann::json map = RunOnRealImages(lund, dir.path(), config);
   EXPECT_TRUE(map.at("metric").get<bool>());
-  EXPECT_GE(map.at("registered").get<int>(), 15);
+  EXPECT_GE(map.at("registered").get<int>(), 27);
+  EXPECT_FALSE(std::filesystem::exists(dir / "normalized"));
   const auto eval = nlohmann::json::parse(testing::ReadText(dir / "reports" / "eval.json"));
   const nlohmann::json& vs_gps = eval.at("models").at(0).at("vs_navigation");
-  EXPECT_LT(vs_gps.at("ate_m").get<double>(), 2.0);
-  EXPECT_NEAR(vs_gps.at("scale").get<double>(), 1.0, 0.1);
+  EXPECT_EQ(vs_gps.at("alignment"), "rigid");  // metric: no scale taken out
+  EXPECT_LT(vs_gps.at("ate_m").get<double>(), 6.0);
+  EXPECT_NEAR(vs_gps.at("scale").get<double>(), 1.0, 0.05);
   const Database database((dir / "database.db").string());
   EXPECT_TRUE(database.ReadWorldOrigin());  // geo-referenced: the trajectory has lat/lon
   EXPECT_NE(testing::ReadText(dir / "export" / "trajectory.csv").find("lat"), std::string::npos);
