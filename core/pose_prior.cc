@@ -9,6 +9,13 @@
 
 namespace uwsfm {
 
+bool PositionFixesOnly(const std::map<image_t, PosePrior>& priors) {
+  for (const auto& [image_id, prior] : priors) {
+    if (prior.HasRotation()) return false;
+  }
+  return !priors.empty();
+}
+
 Vector6d PosePriorError(const Rigid3d& cam_from_world, const Rigid3d& prior_cam_from_world) {
   return PoseError(cam_from_world.rotation, cam_from_world.translation, prior_cam_from_world.rotation,
                    prior_cam_from_world.translation);

@@ -1,10 +1,12 @@
 #pragma once
 
+#include <map>
 #include <optional>
 
 #include <Eigen/Core>
 
 #include "core/rigid3.h"
+#include "core/types.h"
 
 namespace uwsfm {
 
@@ -34,6 +36,9 @@ struct PosePrior {
   bool HasRotation() const { return std::isfinite(covariance(0, 0)); }
   Eigen::Vector3d CentreInWorld() const { return cam_from_world.InverseTranslation(); }
 };
+
+// Whether there are priors and none has an attitude: position fixes alone (EXIF GPS).
+bool PositionFixesOnly(const std::map<image_t, PosePrior>& priors);
 
 // d(T, T') as defined above.
 Vector6d PosePriorError(const Rigid3d& cam_from_world, const Rigid3d& prior_cam_from_world);

@@ -128,9 +128,7 @@ std::vector<std::pair<image_t, image_t>> SelectPairs(const PairingOptions& optio
       // GPS fixes without attitude or altitude above ground (EXIF of a phone, a drone, a surface
       // vehicle) give no footprint: the cameras may look anywhere, metres or a street ahead, so
       // the nearest max_neighbours are matched whatever their distance (COLMAP's spatial matcher).
-      const bool gps_fixes_only = !median_altitude_m && std::none_of(priors.begin(), priors.end(), [](const auto& entry) {
-        return entry.second.HasRotation();
-      });
+      const bool gps_fixes_only = !median_altitude_m && PositionFixesOnly(priors);
       const double altitude = median_altitude_m.value_or(options.max_altitude_m);
       const double radius = options.radius_m > 0 ? options.radius_m
                             : gps_fixes_only    ? std::numeric_limits<double>::infinity()

@@ -86,11 +86,11 @@ std::optional<RobustTriangulation> TriangulateRobustly(const std::vector<Bearing
         best = RobustTriangulation{*xyz, std::move(inliers)};
         best_error = error;
       }
-      if (best->inliers.size() == observations.size() && observations.size() == 2) return best;
     }
   }
-  if (!best) return std::nullopt;
-  // Once more on all the agreeing observations, which must still agree and hold the parallax.
+  // Two agreeing observations: the pair's own point is it. More: once more on all of them, which
+  // must still agree and hold the parallax.
+  if (!best || best->inliers.size() == 2) return best;
   std::vector<BearingObservation> agreeing;
   for (const int k : best->inliers) agreeing.push_back(observations[k]);
   const auto refined = TriangulatePoint(agreeing);

@@ -318,10 +318,7 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
   report->num_images = reconstruction.Images().size();
   // Priors without attitude cannot start a model in the world frame: it is built up to a
   // similarity and moved there once its images span enough of their priors, which then hold it.
-  const bool position_only = !priors.empty() && std::none_of(priors.begin(), priors.end(), [](const auto& entry) {
-    return entry.second.HasRotation();
-  });
-  bool in_world = !position_only;
+  bool in_world = !PositionFixesOnly(priors);
   const std::map<image_t, PosePrior> no_priors;
   const auto ba_priors = [&]() -> const std::map<image_t, PosePrior>& { return in_world ? priors : no_priors; };
   const auto enter_world = [&](const PriorAlignmentOptions& alignment) {
@@ -335,7 +332,7 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
   };
   // An image with a prior in the model's frame registers on fewer inliers where the prior
   // agrees with the pose they give.
-  const auto MinInliers = [&](image_t image_id) {
+  const auto min_inliers_for = [&](image_t image_id) {
     const bool vouched = in_world && priors.count(image_id) && options.min_inliers_with_prior > 0;
     return vouched ? std::min(options.min_inliers_with_prior, options.absolute_pose.min_inliers)
                    : options.absolute_pose.min_inliers;
@@ -391,7 +388,7 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
             }
           }
         }
-        if (static_cast<int>(matches.size()) < MinInliers(image_id)) continue;
+        if (static_cast<int>(matches.size()) < min_inliers_for(image_id)) continue;
         const double score = VisibilityScore(reconstruction.GetCamera(image.camera_id), image, matches);
         if (score > best_score) {
           best = image_id;
@@ -407,7 +404,7 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
         points.push_back(reconstruction.GetPoint3D(point3D_id).xyz);
       }
       AbsolutePoseOptions pose_options = options.absolute_pose;
-      pose_options.min_inliers = MinInliers(best);
+      pose_options.min_inliers = min_inliers_for(best);
       pose_options.max_error_rad = state.AngularThreshold(best, options.registration_max_error_px);
       auto pose = timed("register", [&] { return EstimateAbsolutePose(bearings, points, pose_options); });
       if (pose && static_cast<int>(pose->inliers.size()) < options.absolute_pose.min_inliers &&

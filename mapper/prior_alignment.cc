@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Eigenvalues>
@@ -10,6 +11,19 @@
 #include "geometry/alignment.h"
 
 namespace uwsfm {
+namespace {
+
+// The mean of points and their covariance's eigen decomposition (ascending eigenvalues).
+std::pair<Eigen::Vector3d, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>> Spread(const std::vector<Eigen::Vector3d>& points) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : points) mean += p;
+  mean /= static_cast<double>(points.size());
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3d& p : points) scatter += (p - mean) * (p - mean).transpose();
+  return {mean, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter / static_cast<double>(points.size()))};
+}
+
+}  // namespace
 
 std::optional<Sim3d> WorldFromModelByPriorCentres(const Reconstruction& model, const std::map<image_t, PosePrior>& priors,
                                                   const PriorAlignmentOptions& options) {
@@ -28,13 +42,7 @@ std::optional<Sim3d> WorldFromModelByPriorCentres(const Reconstruction& model, c
   if (static_cast<int>(centres.size()) < std::max(3, options.min_images)) return std::nullopt;
 
   // The prior centres' spread along and across their main axis.
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const Eigen::Vector3d& c : prior_centres) mean += c;
-  mean /= static_cast<double>(prior_centres.size());
-  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-  for (const Eigen::Vector3d& c : prior_centres) scatter += (c - mean) * (c - mean).transpose();
-  scatter /= static_cast<double>(prior_centres.size());
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);  // ascending eigenvalues
+  const auto [mean, eigen] = Spread(prior_centres);
   // The fixes' noise adds its variance to the spread in every direction: without it.
   std::nth_element(stds.begin(), stds.begin() + stds.size() / 2, stds.end());
   const double median_std = stds[stds.size() / 2];
@@ -50,12 +58,7 @@ std::optional<Sim3d> WorldFromModelByPriorCentres(const Reconstruction& model, c
   if (!world_from_model) {
     // On a line: the line onto the line (scale and a rotation taking the model's main axis to
     // the priors'), then the roll about it that best turns the image down to the world's down.
-    Eigen::Vector3d model_mean = Eigen::Vector3d::Zero();
-    for (const Eigen::Vector3d& c : centres) model_mean += c;
-    model_mean /= static_cast<double>(centres.size());
-    Eigen::Matrix3d model_scatter = Eigen::Matrix3d::Zero();
-    for (const Eigen::Vector3d& c : centres) model_scatter += (c - model_mean) * (c - model_mean).transpose();
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> model_eigen(model_scatter / static_cast<double>(centres.size()));
+    const auto [model_mean, model_eigen] = Spread(centres);
     Eigen::Vector3d model_axis = model_eigen.eigenvectors().col(2);
     Eigen::Vector3d world_axis = eigen.eigenvectors().col(2);
     // Both axes pointing the same way along the sequence of images.

@@ -41,12 +41,12 @@ StageOptions ForRun(StageOptions stage, const RunOptions& options, bool redo) {
   return stage;
 }
 
-// One stage's work on the workspace; `redo` where earlier results must not be kept.
 // Colour normalization is for artificially lit underwater images, not for those with GPS fixes.
 bool NormalizeApplies(const RunConfig& config) {
   return !(config.priors.from_exif && config.normalize.skip_for_exif_gps);
 }
 
+// One stage's work on the workspace; `redo` where earlier results must not be kept.
 std::string RunStage(std::string_view stage, const RunOptions& options, bool redo) {
   const RunConfig& config = options.config;
   const Workspace& workspace = options.workspace;
