@@ -21,6 +21,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <optional>
 #include <sstream>
@@ -137,7 +138,9 @@ json RunPeer(const RunOptions& options, const std::string& peer) {
   if (colmap) fs::create_directories(folder / "colmap");
   const std::vector<std::string> command = PeerCommand(options, peer, folder);
   std::cerr << fmt::format("[benchmark] {} {}: {}\n", options.survey, peer, fmt::join(command, " "));
-  const ChildResult child = RunChild(command, folder / "mapper.log", options.timeout_s);
+  // uwsfm's own time is what is measured at every size: it runs to its end; the peers are stopped.
+  const double timeout_s = peer == "uwsfm" ? std::numeric_limits<double>::infinity() : options.timeout_s;
+  const ChildResult child = RunChild(command, folder / "mapper.log", timeout_s);
   json row{{"survey", options.survey}, {"kind", options.kind}, {"peer", peer}, {"seconds", child.seconds},
            {"peak_rss_mb", child.peak_rss_mb}, {"exit_code", child.exit_code}, {"timed_out", child.timed_out},
            {"timeout_s", options.timeout_s}, {"command", fmt::format("{}", fmt::join(command, " "))}};
@@ -280,7 +283,7 @@ void RenderScaling(const std::vector<json>& rows, std::ostream& out) {
     for (const std::string& peer : peers) {
       const auto it = by_peer.find(peer);
       if (it == by_peer.end()) {
-        out << " - | - | - |";
+        out << " not run (stopped at a smaller size) | - | - |";
         continue;
       }
       const json& row = it->second;
@@ -356,7 +359,7 @@ int main(int argc, char** argv) {
   run_command->add_option("--survey", run.survey, "its name in the tables")->required();
   run_command->add_option("--kind", run.kind, "table (Table 1) or scaling")->capture_default_str();
   run_command->add_option("--peers", run.peers, "uwsfm, inc-nav, colmap-def, colmap-pro")->delimiter(',');
-  run_command->add_option("--timeout", run.timeout_s, "seconds after which a peer is stopped")->capture_default_str();
+  run_command->add_option("--timeout", run.timeout_s, "seconds after which a peer other than uwsfm is stopped")->capture_default_str();
   run_command->add_option("--threads", run.threads, "threads of every peer (0: all)")->capture_default_str();
   run_command->add_option("--uwsfm", run.uwsfm, "the uwsfm binary")->capture_default_str();
   run_command->add_option("--colmap", run.colmap, "the colmap binary")->capture_default_str();

@@ -1,6 +1,7 @@
 add_library(uwsfm_geometry
   absolute_pose.cc
   alignment.cc
+  plane.cc
   triangulation.cc
   two_view.cc)
 target_link_libraries(uwsfm_geometry PUBLIC uwsfm_core PRIVATE opengv opencv_core opencv_calib3d)

@@ -2,12 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <optional>
 #include <set>
 #include <unordered_map>
 
 #include "core/logging.h"
 #include "core/phase_timer.h"
 #include "core/progress.h"
+#include "geometry/plane.h"
 #include "geometry/triangulation.h"
 #include "io/database.h"
 #include "mapper/observation_filter.h"
@@ -36,16 +39,15 @@ class MapperState {
       image.image_id = stored.image_id;
       image.name = stored.name;
       image.camera_id = stored.camera_id;
-      const Camera& camera = reconstruction.GetCamera(stored.camera_id);
-      std::vector<Eigen::Vector3d>& image_bearings = bearings[stored.image_id];
       for (const FeatureKeypoint& keypoint : database.ReadKeypoints(stored.image_id)) {
         Point2D point;
         point.xy = Eigen::Vector2d(keypoint.x, keypoint.y);
         image.points2D.push_back(point);
-        image_bearings.push_back(camera.CamFromImg(point.xy).value_or(Eigen::Vector3d::Constant(NAN)));
       }
       correspondences[stored.image_id].resize(image.points2D.size());
+      const image_t image_id = image.image_id;
       reconstruction.AddImage(std::move(image));
+      ComputeBearings(image_id);
     }
     const ViewGraph graph = database.ReadViewGraph();
     for (const auto& [pair_id, pair] : graph.Pairs()) {
@@ -66,6 +68,22 @@ class MapperState {
       return std::tie(a.image_id1, a.image_id2) < std::tie(b.image_id1, b.image_id2);
     });
     retriangulation_trials.assign(pairs.size(), 0);
+  }
+
+  // The unit bearing of every 2D point of an image (NaN where the camera model has none).
+  void ComputeBearings(image_t image_id) {
+    const Image& image = reconstruction.GetImage(image_id);
+    const Camera& camera = reconstruction.GetCamera(image.camera_id);
+    std::vector<Eigen::Vector3d>& image_bearings = bearings[image_id];
+    image_bearings.clear();
+    for (const Point2D& point : image.points2D) {
+      image_bearings.push_back(camera.CamFromImg(point.xy).value_or(Eigen::Vector3d::Constant(NAN)));
+    }
+  }
+  // After a bundle adjustment that refined the intrinsics: registration and triangulation go on
+  // with the calibration as refined, not as guessed.
+  void RefreshBearings() {
+    for (const auto& [image_id, image] : reconstruction.Images()) ComputeBearings(image_id);
   }
 
   double AngularThreshold(image_t image_id, double pixels) const {
@@ -300,6 +318,63 @@ std::set<image_t> CovisibleImages(const Reconstruction& reconstruction, image_t 
   return images;
 }
 
+// An unregistered image posed from its strongest verified pair with a registered image (the
+// anchor), where it sees too few of the model's points for P3P: the two share a part of the
+// scene no third image saw. Its pose relative to the anchor is the one the homography of the
+// pair's matches gives with the plane of the 3D points in the anchor's view (a flat seafloor),
+// within P3P's wide threshold (the relief is off the plane). `accept` may refuse a pose (one
+// its prior disagrees with). Each pair is tried once (`tried`, by index into state.pairs).
+std::optional<std::pair<image_t, Rigid3d>> PoseAcrossScenePlane(
+    const MapperState& state, int min_inliers, const PlanePoseOptions& options, double max_error_px, int neighbours,
+    const std::function<bool(image_t, const Rigid3d&)>& accept, std::vector<char>* tried) {
+  const Reconstruction& reconstruction = state.reconstruction;
+  for (std::size_t k = 0; k < state.pairs.size(); ++k) {  // the strongest first
+    const VerifiedPair& pair = state.pairs[k];
+    if (static_cast<int>(pair.geometry.inlier_matches.size()) < min_inliers) break;
+    if ((*tried)[k]) continue;
+    const bool first_is_anchor = reconstruction.GetImage(pair.image_id1).registered;
+    if (first_is_anchor == reconstruction.GetImage(pair.image_id2).registered) continue;
+    (*tried)[k] = true;  // once: a long survey must not try every failed pair after each image
+    const image_t anchor_id = first_is_anchor ? pair.image_id1 : pair.image_id2;
+    const image_t image_id = first_is_anchor ? pair.image_id2 : pair.image_id1;
+    const Image& anchor = reconstruction.GetImage(anchor_id);
+    // The scene the anchor sees, in its frame: the points of it and its neighbours in its field
+    // of view (more than its own where it is new and shares few).
+    const Camera& camera = reconstruction.GetCamera(anchor.camera_id);
+    std::set<point3D_t> nearby;
+    for (const image_t neighbour : CovisibleImages(reconstruction, anchor_id, neighbours)) {
+      for (const Point2D& point : reconstruction.GetImage(neighbour).points2D) {
+        if (point.HasPoint3D()) nearby.insert(point.point3D_id);
+      }
+    }
+    std::vector<Eigen::Vector3d> scene_in_anchor;
+    for (const point3D_t point3D_id : nearby) {
+      const Eigen::Vector3d in_anchor = anchor.cam_from_world * reconstruction.GetPoint3D(point3D_id).xyz;
+      const auto pixel = camera.ImgFromCam(in_anchor);
+      if (pixel && camera.IsInImage(*pixel)) scene_in_anchor.push_back(in_anchor);
+    }
+    std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> matches;
+    for (const FeatureMatch& match : pair.geometry.inlier_matches) {
+      const point2D_t anchor_idx = first_is_anchor ? match.point2D_idx1 : match.point2D_idx2;
+      const point2D_t image_idx = first_is_anchor ? match.point2D_idx2 : match.point2D_idx1;
+      const Eigen::Vector3d& anchor_bearing = state.bearings.at(anchor_id)[anchor_idx];
+      const Eigen::Vector3d& image_bearing = state.bearings.at(image_id)[image_idx];
+      if (anchor_bearing.allFinite() && image_bearing.allFinite()) matches.push_back({anchor_bearing, image_bearing});
+    }
+    PlanePoseOptions plane = options;
+    plane.max_error_rad = state.AngularThreshold(anchor_id, max_error_px);
+    const auto plane_pose = PoseFromScenePlane(scene_in_anchor, matches, plane);
+    if (!plane_pose) continue;
+    const Rigid3d cam_from_world = plane_pose->cam2_from_cam1 * anchor.cam_from_world;
+    if (!accept(image_id, cam_from_world)) continue;
+    spdlog::debug("map: {} posed across the scene plane from {} ({} matches, normals {:.1f} degrees apart)",
+                  reconstruction.GetImage(image_id).name, anchor.name, plane_pose->matches,
+                  plane_pose->normal_angle_rad / kDegToRad);
+    return std::make_pair(image_id, cam_from_world);
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 Reconstruction RunIncrementalMapper(const Database& database, const std::map<image_t, PosePrior>& all_priors,
@@ -346,6 +421,12 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
   local_ba.max_iterations = options.local_ba_max_iterations;
   local_ba.function_tolerance = options.local_ba_function_tolerance;
 
+  const bool refines_intrinsics = ba.refine_focal_length || ba.refine_principal_point || ba.refine_extra_params;
+  const auto global_ba = [&](const BundleAdjustmentOptions& adjustment) {
+    timed("global_ba", [&] { return RunBundleAdjustment(adjustment, ba_priors(), &reconstruction, {}, nullptr, rig); });
+    if (refines_intrinsics) timed("bearings", [&] { state.RefreshBearings(); });
+  };
+
   const bool initialized = timed("initialize", [&] {
     int min_inliers = options.min_initial_inliers;
     double min_angle_deg = options.min_initial_angle_deg;
@@ -362,12 +443,36 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
     spdlog::warn("map: no initial pair with {} inliers and {} degrees of parallax, even relaxed {} times",
                  options.min_initial_inliers, options.min_initial_angle_deg, options.initial_relaxations);
   } else {
-    timed("global_ba", [&] { return RunBundleAdjustment(growth_ba, ba_priors(), &reconstruction, {}, nullptr, rig); });
+    global_ba(growth_ba);
     timed("filter", [&] { return state.Filter({}); });
     std::map<image_t, int> trials;
+    std::vector<char> bridge_tried(state.pairs.size(), false);  // by index into state.pairs
     std::size_t last_global = reconstruction.NumRegisteredImages();
     Progress progress("map", reconstruction.Images().size(), "images");
     progress.Advance(2);
+    // A pose not from P3P (across the scene plane) must agree with the image's prior where it has one.
+    const auto agrees_with_prior = [&](image_t image_id, const Rigid3d& cam_from_world) {
+      return !in_world || !priors.count(image_id) ||
+             AgreesWithPrior(cam_from_world, priors.at(image_id), options.prior_agreement_stds);
+    };
+    // A newly registered image: its points, the adjustments, and new chances for the others.
+    const auto grow = [&](image_t image_id) {
+      timed("triangulate", [&] { state.Triangulate(image_id); });
+      if (enter_world(options.prior_alignment)) global_ba(growth_ba);
+      const std::set<image_t> local = CovisibleImages(reconstruction, image_id, options.local_ba_images);
+      timed("local_ba", [&] { return RunBundleAdjustment(local_ba, ba_priors(), &reconstruction, {}, &local, rig); });
+      timed("filter", [&] { return state.Filter(local); });
+      if (reconstruction.NumRegisteredImages() >= (1.0 + options.global_ba_growth) * last_global) {
+        global_ba(growth_ba);
+        timed("filter", [&] { return state.Filter({}); });
+        timed("triangulate", [&] {
+          state.Retriangulate(options.retriangulation_min_ratio, options.max_retriangulation_trials);
+        });
+        last_global = reconstruction.NumRegisteredImages();
+      }
+      for (auto& [id, count] : trials) count = 0;  // a grown model: failed images get new chances
+      progress.Advance();
+    };
     for (;;) {
       // The unregistered image that sees the most 3D points, spread the widest over its frame,
       // with its 2D-3D correspondences.
@@ -397,7 +502,20 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
         }
       }
       });
-      if (best == 0) break;
+      if (best == 0) {
+        // Nothing registers by P3P: the model would stop here. Reach across a pair instead.
+        if (options.plane_bridge_min_inliers <= 0) break;
+        const auto bridged = timed("bridge", [&] {
+          return PoseAcrossScenePlane(state, options.plane_bridge_min_inliers, options.plane_bridge,
+                                      options.registration_max_error_px, options.local_ba_images, agrees_with_prior,
+                                      &bridge_tried);
+        });
+        if (!bridged) break;
+        reconstruction.GetImage(bridged->first).cam_from_world = bridged->second;
+        reconstruction.RegisterImage(bridged->first);
+        grow(bridged->first);
+        continue;
+      }
       std::vector<Eigen::Vector3d> bearings, points;
       for (const auto& [idx, point3D_id] : best_matches) {
         bearings.push_back(state.bearings[best][idx]);
@@ -429,23 +547,7 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
           reconstruction.AddObservation(point3D_id, {best, idx});
         }
       }
-      timed("triangulate", [&] { state.Triangulate(best); });
-      if (enter_world(options.prior_alignment)) {
-        timed("global_ba", [&] { return RunBundleAdjustment(growth_ba, ba_priors(), &reconstruction, {}, nullptr, rig); });
-      }
-      const std::set<image_t> local = CovisibleImages(reconstruction, best, options.local_ba_images);
-      timed("local_ba", [&] { return RunBundleAdjustment(local_ba, ba_priors(), &reconstruction, {}, &local, rig); });
-      timed("filter", [&] { return state.Filter(local); });
-      if (reconstruction.NumRegisteredImages() >= (1.0 + options.global_ba_growth) * last_global) {
-        timed("global_ba", [&] { return RunBundleAdjustment(growth_ba, ba_priors(), &reconstruction, {}, nullptr, rig); });
-        timed("filter", [&] { return state.Filter({}); });
-        timed("triangulate", [&] {
-          state.Retriangulate(options.retriangulation_min_ratio, options.max_retriangulation_trials);
-        });
-        last_global = reconstruction.NumRegisteredImages();
-      }
-      for (auto& [id, count] : trials) count = 0;  // a grown model: failed images get new chances
-      progress.Advance();
+      grow(best);
     }
     progress.Finish();
     // A model that never spanned enough of its priors still goes where they say, as well as they can.

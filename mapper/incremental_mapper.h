@@ -7,6 +7,7 @@
 #include "core/pose_prior.h"
 #include "core/reconstruction.h"
 #include "geometry/absolute_pose.h"
+#include "geometry/plane.h"
 #include "mapper/bundle_adjustment.h"
 #include "mapper/prior_alignment.h"
 
@@ -31,6 +32,12 @@ struct IncrementalMapperOptions {
   int min_inliers_with_prior = 12;
   double prior_agreement_stds = 3.0;
   int max_registration_trials = 3;        // an image that fails is tried again later, this often
+  // Where no image registers by P3P, one that shares at least this many verified matches with
+  // a registered image (a part of the scene the two alone see: frames along a line, a weak turn)
+  // is posed from that pair and the plane of the scene the registered image sees, the seafloor
+  // (0: never; the model stops there, as COLMAP's does).
+  int plane_bridge_min_inliers = 30;
+  PlanePoseOptions plane_bridge;  // its max_error_rad comes from registration_max_error_px
   double min_triangulation_angle_deg = 1.5;
   // A new point's observations, and a new observation of a point, are taken within this angle
   // (COLMAP's create/continue_max_angle_error): wide, since the poses and a guessed calibration

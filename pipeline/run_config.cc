@@ -96,10 +96,14 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(BundleAdjustmentOptions, loss, l
                                                 refine_body_from_camera, rig_rotation_std_deg, rig_translation_std_m,
                                                 max_iterations, function_tolerance, dense_below_images)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PriorAlignmentOptions, min_images, min_extent_stds, max_line_ratio)
+// Not max_error_rad: the mapper sets it from map.incremental.registration_max_error_px.
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PlanePoseOptions, plane_max_distance_ratio, min_plane_inlier_ratio,
+                                                min_matches, max_normal_angle_rad)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(IncrementalMapperOptions, min_initial_inliers, min_initial_angle_deg,
                                                 initial_relaxations, absolute_pose, registration_max_error_px,
                                                 min_inliers_with_prior, prior_agreement_stds,
-                                                max_registration_trials, min_triangulation_angle_deg, create_max_angle_error_deg,
+                                                max_registration_trials, plane_bridge_min_inliers, plane_bridge,
+                                                min_triangulation_angle_deg, create_max_angle_error_deg,
                                                 max_reprojection_error_px, retriangulation_min_ratio,
                                                 max_retriangulation_trials, local_ba_images, local_ba_max_iterations,
                                                 local_ba_function_tolerance, global_ba_growth, bundle_adjustment,

@@ -23,7 +23,7 @@ uwsfm_add_test(core_test
   LIBS uwsfm_core opencv_core opencv_calib3d)
 
 uwsfm_add_test(geometry_test
-  SOURCES geometry/alignment_test.cc geometry/pose_estimation_test.cc
+  SOURCES geometry/alignment_test.cc geometry/plane_test.cc geometry/pose_estimation_test.cc
   LIBS uwsfm_geometry)
 
 uwsfm_add_test(io_test

@@ -126,5 +126,37 @@ TEST_F(IncrementalMapperOnSurvey, LooseAndWrongPriorsStillGiveACorrectModel) {
   EXPECT_NEAR(error->scale, 1.0, 0.01);
 }
 
+// One survey line whose consecutive images overlap by 45%: no three images see one point, so
+// P3P never registers a third image. Across the scene plane (the seafloor) every image is posed.
+TEST(IncrementalMapperOnAChain, ImagesSharingPointsWithOneOtherArePosedAcrossTheScenePlane) {
+  testing::TempDir dir;
+  sim::SimulationOptions options = sim::PresetOptions("easy");
+  options.square_area = false;
+  options.trajectory.tracks = 1;
+  options.trajectory.track_length_m = 24;
+  options.trajectory.turns = false;
+  options.trajectory.forward_overlap = 0.45;
+  options.geometry.weak_image_fraction = 0;
+  testing::SimulateSurveyWithPriors(options, dir.path());
+  const Database database((dir.path() / "database.db").string());
+  const auto truth = ReadGroundTruthPoses((dir.path() / "gt_poses.csv").string());
+
+  IncrementalMapperOptions without_bridge;
+  without_bridge.plane_bridge_min_inliers = 0;
+  IncrementalMapperReport stopped;
+  RunIncrementalMapper(database, {}, {}, without_bridge, &stopped);
+  ASSERT_GE(stopped.num_images, 8u);
+  EXPECT_LE(stopped.registered, stopped.num_images / 2);
+
+  IncrementalMapperReport report;
+  const Reconstruction model = RunIncrementalMapper(database, {}, {}, {}, &report);
+  EXPECT_EQ(report.registered, report.num_images);
+  const auto error = EvaluateTrajectory(model, truth, /*metric=*/false, true);
+  ASSERT_TRUE(error.has_value());
+  std::cout << stopped.registered << " of " << report.num_images << " by P3P alone; across the plane all, ATE "
+            << error->ate_m << " m after a similarity\n";
+  EXPECT_LT(error->ate_m, 0.1);
+}
+
 }  // namespace
 }  // namespace uwsfm

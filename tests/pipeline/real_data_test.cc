@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <iostream>
 #include <numeric>
 #include <sstream>
 
@@ -36,7 +37,10 @@ nlohmann::json RunOnRealImages(const std::filesystem::path& images, const std::f
   run.config = config;
   run.threads = 2;
   RunPipeline(run);
-  return nlohmann::json::parse(testing::ReadText(workspace / "reports" / "map.json"));
+  const nlohmann::json map = nlohmann::json::parse(testing::ReadText(workspace / "reports" / "map.json"));
+  std::cout << images << ": " << map.at("registered") << " of " << map.at("images") << " registered, models "
+            << map.at("models") << "\n";
+  return map;
 }
 
 std::size_t SumOf(const nlohmann::json& counts) {
@@ -126,11 +130,11 @@ TEST(RealData, MosaicExample5BrokenNavigationIsRefusedByLineColumnAndProblem) {
 }
 
 // 54 ROV frames, no navigation, no calibration (at 1024 px and 4096 features, to keep CI's time).
-// The ROV hovers, pans and moves on, so consecutive frames share few points with the frame after
-// next: the survey breaks into pieces, each a model of its own (no navigation joins them). Debian's
-// COLMAP 3.8 registers 10 of the 54 in its model; the target is 30 in one model, which
-// this does not reach: the largest model has 10 images, all models together 40 (asserted: 10, 38).
-TEST(RealData, HaltbrekkenRovFramesWithoutNavigationOrCalibrationGiveModelsOfEveryPiece) {
+// The ROV hovers, then moves on along a transect whose consecutive frames share few points with
+// the frame after next: P3P alone breaks it into pieces (the largest 10 images, COLMAP 3.8's 10).
+// Posed across the seafloor's plane where only two frames see a part of it, 42 are in one model,
+// 51 in all (asserted: 40 and 48; the target is 30 in one).
+TEST(RealData, HaltbrekkenRovFramesWithoutNavigationOrCalibrationGiveOneModelOfMost) {
   const std::filesystem::path frames = DataSet("haltbrekken/Left");
   if (frames.empty()) GTEST_SKIP() << "../shared/data/haltbrekken is absent: skipped";
   testing::TempDir dir;
@@ -140,8 +144,8 @@ TEST(RealData, HaltbrekkenRovFramesWithoutNavigationOrCalibrationGiveModelsOfEve
   const nlohmann::json map = RunOnRealImages(frames, dir.path(), config);
   EXPECT_EQ(map.at("images"), 54);
   EXPECT_FALSE(map.at("metric").get<bool>());  // no navigation: up to a similarity
-  EXPECT_GE(map.at("registered").get<int>(), 10);
-  EXPECT_GE(SumOf(map.at("models")), 38u);
+  EXPECT_GE(map.at("registered").get<int>(), 40);
+  EXPECT_GE(SumOf(map.at("models")), 48u);
   EXPECT_TRUE(std::filesystem::exists(dir / "sparse" / "models" / "01" / "images.txt"));
   EXPECT_TRUE(std::filesystem::exists(dir / "camera.refined.yaml"));  // no calibration: refined
 }
@@ -171,10 +175,10 @@ TEST(RealData, LundPhoneImagesGiveAGeoreferencedMetricModel) {
   EXPECT_NE(testing::ReadText(dir / "export" / "trajectory.csv").find("lat"), std::string::npos);
 }
 
-// 6 near-nadir seafloor frames, 4008x2672, two strips (1-2-3, 4-5-6), no navigation. Frames 1-2
-// and 2-3 share 70 and 44 verified matches: 3, 4, 5 and 6 form the model (asserted), 1 and 2 do not
-// join it; the target is all 6.
-TEST(RealData, MosaicExample5SeafloorFramesGiveAModel) {
+// 6 near-nadir seafloor frames, 4008x2672, no navigation. 3, 4, 5 and 6 share points; 1-2 and
+// 2-3 only verified matches (56 and 39) that no third frame sees, so P3P leaves 1 and 2 out.
+// Posed across the seafloor's plane from 3, then 2, all 6 are in the model (the target).
+TEST(RealData, MosaicExample5SeafloorFramesGiveAModelOfAll) {
   const std::filesystem::path frames = DataSet("mosaic-example5");
   if (frames.empty()) GTEST_SKIP() << "../shared/data/mosaic-example5 is absent: skipped";
   testing::TempDir dir;
@@ -183,7 +187,7 @@ TEST(RealData, MosaicExample5SeafloorFramesGiveAModel) {
   config.match.pairing.mode = PairingOptions::Mode::kExhaustive;
   const nlohmann::json map = RunOnRealImages(frames, dir.path(), config);
   EXPECT_EQ(map.at("images"), 6);
-  EXPECT_GE(map.at("registered").get<int>(), 4);
+  EXPECT_EQ(map.at("registered").get<int>(), 6);
 }
 
 }  // namespace
