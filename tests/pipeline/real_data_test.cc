@@ -38,8 +38,8 @@ nlohmann::json RunOnRealImages(const std::filesystem::path& images, const std::f
   run.threads = 2;
   RunPipeline(run);
   const nlohmann::json map = nlohmann::json::parse(testing::ReadText(workspace / "reports" / "map.json"));
-  std::cout << images << ": " << map.at("registered") << " of " << map.at("images") << " registered, models "
-            << map.at("models") << "\n";
+  std::cout << images << ": " << map.at("registered") << " of " << map.at("images") << " registered"
+            << (map.contains("models") ? ", models " + map.at("models").dump() : "") << "\n";
   return map;
 }
 
