@@ -11,8 +11,9 @@
 #          uwsfm never. About half a day on 2 cores.
 #   quick: presets easy and nodules at ~40 images; scaling 150 and 300 images (uwsfm and
 #          COLMAP-DEF only); 3-minute stops. Under 15 minutes on 2 cores once built.
-#   --resume: keep the workspaces and rows of an interrupted run and go on from the first survey
-#          not finished (the full run outlasts a working session); the table is written at the end.
+#   --resume: keep the workspaces and rows of an interrupted run of the same commit and go on
+#          from the first survey not finished (the full run outlasts a working session); the
+#          table is written at the end.
 # Environment: UWSFM_BENCHMARK_DIR (workspaces; default /tmp/uwsfm-benchmarks-MODE).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -31,6 +32,13 @@ mkdir -p "$work"
 rows=$work/rows.jsonl
 touch "$rows"
 [ -f "$work/started" ] || date -u '+%Y-%m-%d %H:%M UTC' >"$work/started"
+# One commit's figures: a run resumed on another would mix two versions in one table.
+commit=$(git rev-parse --short HEAD)$(git diff --quiet || echo '+local changes')
+[ -f "$work/commit" ] || echo "$commit" >"$work/commit"
+if [ "$(cat "$work/commit")" != "$commit" ]; then
+  echo "run.sh: $work holds a run of $(cat "$work/commit"), this is $commit: run without --resume" >&2
+  exit 1
+fi
 # A survey is done once all its mappers ran (its .done marker); one that was interrupted loses
 # its rows and runs again whole.
 finished() {
@@ -106,7 +114,7 @@ memory=$(free -g | awk '/^Mem:/ {print $2}')
 preamble="## All benchmarks, $mode run (\`benchmarks/run.sh$([ "$mode" = quick ] && echo ' --quick') $threads\`), $(cat "$work/started")
 
 Machine: $(nproc) cores ($cpu), $memory GiB; Debian $(cat /etc/debian_version); uwsfm at commit
-$(git rev-parse --short HEAD)$(git diff --quiet || echo ' (with local changes)'); $(colmap help 2>&1 | grep -m1 -o 'COLMAP [0-9.]*' || echo 'COLMAP not found');
+$commit; $(colmap help 2>&1 | grep -m1 -o 'COLMAP [0-9.]*' || echo 'COLMAP not found');
 every mapper on $threads threads, one after the other on the same database of each survey; each
 peer stopped after $timeout s (uwsfm never), and one stopped at a scaling size not run at larger
 ones. The whole run took $minutes minutes$($resume && echo ' (summed over the invocations that finished its steps)').

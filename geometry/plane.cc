@@ -96,10 +96,10 @@ std::optional<PlanePose> PoseFromScenePlane(const std::vector<Eigen::Vector3d>& 
       t[r] = translations[k].at<double>(r);
       n[r] = normals[k].at<double>(r);
     }
-    const double angle = std::acos(std::clamp(n.normalized().dot(normal), -1.0, 1.0));
-    if (angle > options.max_normal_angle_rad || (best && angle >= best->normal_angle_rad)) continue;
+    const double angle_deg = std::acos(std::clamp(n.normalized().dot(normal), -1.0, 1.0)) * 180 / M_PI;
+    if (angle_deg > options.max_normal_angle_deg || (best && angle_deg >= best->normal_angle_deg)) continue;
     // The decomposition's translation is t / d: the scene's distance makes it metric.
-    best = PlanePose{Rigid3d(Eigen::Quaterniond(R), t * distance), static_cast<std::size_t>(inliers), angle};
+    best = PlanePose{Rigid3d(Eigen::Quaterniond(R), t * distance), static_cast<std::size_t>(inliers), angle_deg};
   }
   return best;
 }

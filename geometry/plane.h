@@ -29,13 +29,13 @@ struct PlanePoseOptions {
   double max_error_rad = 0.003;     // a match's homography error, as an angle
   int min_matches = 15;             // that fit the homography
   // Between the plane the homography was induced by and the scene's.
-  double max_normal_angle_rad = 15.0 * M_PI / 180;
+  double max_normal_angle_deg = 15.0;
 };
 
 struct PlanePose {
   Rigid3d cam2_from_cam1;       // its translation in the scene points' units
   std::size_t matches = 0;      // that fit it
-  double normal_angle_rad = 0;  // between the homography's plane and the scene's
+  double normal_angle_deg = 0;  // between the homography's plane and the scene's
 };
 
 // The pose of camera 2 relative to camera 1 from their matches (bearing in 1, bearing in 2)

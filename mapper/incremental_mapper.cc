@@ -369,7 +369,7 @@ std::optional<std::pair<image_t, Rigid3d>> PoseAcrossScenePlane(
     if (!accept(image_id, cam_from_world)) continue;
     spdlog::debug("map: {} posed across the scene plane from {} ({} matches, normals {:.1f} degrees apart)",
                   reconstruction.GetImage(image_id).name, anchor.name, plane_pose->matches,
-                  plane_pose->normal_angle_rad / kDegToRad);
+                  plane_pose->normal_angle_deg);
     return std::make_pair(image_id, cam_from_world);
   }
   return std::nullopt;

@@ -98,7 +98,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(BundleAdjustmentOptions, loss, l
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PriorAlignmentOptions, min_images, min_extent_stds, max_line_ratio)
 // Not max_error_rad: the mapper sets it from map.incremental.registration_max_error_px.
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PlanePoseOptions, plane_max_distance_ratio, min_plane_inlier_ratio,
-                                                min_matches, max_normal_angle_rad)
+                                                min_matches, max_normal_angle_deg)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(IncrementalMapperOptions, min_initial_inliers, min_initial_angle_deg,
                                                 initial_relaxations, absolute_pose, registration_max_error_px,
                                                 min_inliers_with_prior, prior_agreement_stds,

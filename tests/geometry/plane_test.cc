@@ -68,7 +68,7 @@ TEST(Plane, PoseFromTheScenePlaneIsTheOneSolutionAtScale) {
   EXPECT_LT((pose->cam2_from_cam1.translation - truth.translation).norm(), 0.02 * truth.translation.norm());
   EXPECT_LT(pose->cam2_from_cam1.rotation.angularDistance(truth.rotation), 0.5 * M_PI / 180);
   EXPECT_EQ(pose->matches, 40u);
-  EXPECT_LT(pose->normal_angle_rad, 2 * M_PI / 180);
+  EXPECT_LT(pose->normal_angle_deg, 2.0);
   // No plane to carry it: a scene of rocks a metre high.
   EXPECT_FALSE(PoseFromScenePlane(FloorPair(1.0).scene_in_cam1, pair.matches, PlanePoseOptions()));
   // Matches on a plane other than the scene's: a slope of 45 degrees under the same cameras.
