@@ -111,13 +111,13 @@ for done_marker in "$work"/*/.done; do minutes=$(( minutes + $(cat "$done_marker
 minutes=$(( minutes / 60 ))
 cpu=$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')
 memory=$(free -g | awk '/^Mem:/ {print $2}')
-preamble="## All benchmarks, $mode run (\`benchmarks/run.sh$([ "$mode" = quick ] && echo ' --quick') $threads\`), $(cat "$work/started")
+preamble="## All benchmarks, $mode run (\`benchmarks/run.sh$([ "$mode" = quick ] && echo ' --quick' || true) $threads\`), $(cat "$work/started")
 
 Machine: $(nproc) cores ($cpu), $memory GiB; Debian $(cat /etc/debian_version); uwsfm at commit
 $commit; $(colmap help 2>&1 | grep -m1 -o 'COLMAP [0-9.]*' || echo 'COLMAP not found');
 every mapper on $threads threads, one after the other on the same database of each survey; each
 peer stopped after $timeout s (uwsfm never), and one stopped at a scaling size not run at larger
-ones. The whole run took $minutes minutes$($resume && echo ' (summed over the invocations that finished its steps)').
+ones. The whole run took $minutes minutes$($resume && echo ' (summed over the invocations that finished its steps)' || true).
 Figures as measured: shortfalls against the targets are named below the tables by hand."
 "$driver" table --rows "$rows" --kernels "$work/kernels/kernels.json" "$work/kernels/simulator.json" --mode "$mode" \
   --preamble "$preamble" --results benchmarks/RESULTS.md
