@@ -3,16 +3,12 @@
 #include <gtest/gtest.h>
 
 #include "geometry/plane.h"
+#include "tests/geometry/looking_down.h"
 
 namespace uwsfm {
 namespace {
 
-Rigid3d LookingDownFrom(const Eigen::Vector3d& centre, double yaw) {
-  const Eigen::Matrix3d world_from_cam =
-      Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * Eigen::Vector3d(1, -1, -1).asDiagonal();
-  const Eigen::Quaterniond cam_from_world(Eigen::Matrix3d(world_from_cam.transpose()));
-  return Rigid3d(cam_from_world, -(cam_from_world * centre));
-}
+using testing::LookingDownFrom;
 
 TEST(Plane, RobustFitIgnoresPointsOffThePlane) {
   std::mt19937 random(3);

@@ -4,17 +4,12 @@
 
 #include "geometry/absolute_pose.h"
 #include "geometry/triangulation.h"
+#include "tests/geometry/looking_down.h"
 
 namespace uwsfm {
 namespace {
 
-Rigid3d LookingDownFrom(const Eigen::Vector3d& centre, double yaw) {
-  // A camera 3 m above the floor looking down (camera z = world -z), turned by yaw.
-  const Eigen::Matrix3d world_from_cam =
-      Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * Eigen::Vector3d(1, -1, -1).asDiagonal();
-  const Eigen::Quaterniond cam_from_world(Eigen::Matrix3d(world_from_cam.transpose()));
-  return Rigid3d(cam_from_world, -(cam_from_world * centre));
-}
+using testing::LookingDownFrom;
 
 TEST(Triangulation, RecoversAPointFromNoisyBearings) {
   std::mt19937 random(1);
