@@ -177,6 +177,7 @@ json RunPeer(const RunOptions& options, const std::string& peer) {
       if (evaluated["vs_navigation"].is_object()) row["ate_nav_m"] = evaluated["vs_navigation"]["ate_m"];
       if (evaluated["vs_ground_truth"].is_object()) {
         row["ate_gt_m"] = evaluated["vs_ground_truth"]["ate_m"];
+        row["ate_gt_similarity_m"] = evaluated["vs_ground_truth"]["similarity_ate_m"];
         row["scale_gt"] = evaluated["vs_ground_truth"]["scale"];
       }
     }
@@ -223,9 +224,9 @@ void RenderTable1(const std::vector<json>& rows, std::ostream& out) {
   }
   if (order.empty()) return;
   out << "### Table 1: the four mappers on each survey (same database)\n\n"
-         "| survey | mapper | N | N_c | models | L | RE (px) | ATE nav (m) | ATE gt (m) | T (s) | T_peer / T_uwsfm | "
-         "peak memory (MB) | T_map / T_final_BA |\n"
-         "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+         "| survey | mapper | N | N_c | models | L | RE (px) | ATE nav (m) | ATE gt (m) | ATE gt, similarity (m) | "
+         "T (s) | T_peer / T_uwsfm | peak memory (MB) | T_map / T_final_BA |\n"
+         "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const std::string& survey : order) {
     const std::vector<json>& peers = by_survey[survey];
     const json* uwsfm = Find(peers, "uwsfm");
@@ -234,18 +235,19 @@ void RenderTable1(const std::vector<json>& rows, std::ostream& out) {
       const std::string floor = row.contains("final_ba_s") && row["final_ba_s"].get<double>() > 0
                                     ? fmt::format("{:.1f}", row["seconds"].get<double>() / row["final_ba_s"].get<double>())
                                     : "-";
-      out << fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.0f} | {} |\n", survey,
+      out << fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.0f} | {} |\n", survey,
                          row["peer"].get<std::string>(), row.value("images", json()).dump(),
                          status.empty() ? row.value("N_c", json()).dump() : status, row.value("models", 1),
                          Number(row.value("L", json()), "{:.2f}"), Number(row.value("RE_px", json()), "{:.3f}"),
                          Number(row.value("ate_nav_m", json()), "{:.3f}"), Number(row.value("ate_gt_m", json()), "{:.3f}"),
-                         Number(row["seconds"], "{:.1f}"), row["peer"] == "uwsfm" ? "1" : Ratio(row, uwsfm),
+                         Number(row.value("ate_gt_similarity_m", json()), "{:.3f}"), Number(row["seconds"], "{:.1f}"), row["peer"] == "uwsfm" ? "1" : Ratio(row, uwsfm),
                          row["peak_rss_mb"].get<double>(), floor);
     }
   }
   out << "\nN: images in the survey; N_c: registered in the largest model (COLMAP's largest of its models; "
          "ours also pose by the pose graph the few they cannot register, not counted here); models: how many "
-         "pieces the mapper left; ATE after a rigid (metric models) or similarity alignment; T_map / T_final_BA: "
+         "pieces the mapper left; ATE after a rigid (metric models) or similarity alignment, and after the same "
+         "robust similarity for every model (a metric model's error of shape, its error of scale taken out); T_map / T_final_BA: "
          "the mapper's time over that of its one final global bundle adjustment on the final tracks, work no "
          "pipeline avoids (target at most 3).\n\n";
 }
@@ -273,9 +275,11 @@ void RenderScaling(const std::vector<json>& rows, std::ostream& out) {
   }
   if (by_size.empty()) return;
   out << "### Scaling: geometry-only lawnmower surveys\n\n| images |";
-  for (const std::string& peer : peers) out << fmt::format(" {} T (s) | {} N_c | {} peak (MB) |", peer, peer, peer);
+  for (const std::string& peer : peers) {
+    out << fmt::format(" {} T (s) | {} N_c | {} ATE gt (m) | {} peak (MB) |", peer, peer, peer, peer);
+  }
   out << " T_COLMAP-DEF / T_uwsfm |\n|---:|";
-  for (std::size_t i = 0; i < peers.size(); ++i) out << "---:|---:|---:|";
+  for (std::size_t i = 0; i < peers.size(); ++i) out << "---:|---:|---:|---:|";
   out << "---:|\n";
   std::map<std::string, std::vector<std::pair<double, double>>> series;
   for (const auto& [images, by_peer] : by_size) {
@@ -283,19 +287,21 @@ void RenderScaling(const std::vector<json>& rows, std::ostream& out) {
     for (const std::string& peer : peers) {
       const auto it = by_peer.find(peer);
       if (it == by_peer.end()) {
-        out << " not run (stopped at a smaller size) | - | - |";
+        out << " not run (stopped at a smaller size) | - | - | - |";
         continue;
       }
       const json& row = it->second;
       const std::string status = Status(row);
-      out << fmt::format(" {} | {} | {:.0f} |", status.empty() ? Number(row["seconds"], "{:.1f}") : status,
-                         row.value("N_c", json()).dump(), row["peak_rss_mb"].get<double>());
+      out << fmt::format(" {} | {} | {} | {:.0f} |", status.empty() ? Number(row["seconds"], "{:.1f}") : status,
+                         row.value("N_c", json()).dump(), Number(row.value("ate_gt_similarity_m", json()), "{:.3f}"),
+                         row["peak_rss_mb"].get<double>());
       if (Finished(row)) series[peer].push_back({images, row["seconds"].get<double>()});
     }
     const auto uwsfm = by_peer.find("uwsfm"), colmap = by_peer.find("colmap-def");
     out << fmt::format(" {} |\n", uwsfm != by_peer.end() && colmap != by_peer.end() ? Ratio(colmap->second, &uwsfm->second) : "-");
   }
-  out << "\nFitted exponent of time against images (finished sizes only):";
+  out << "\nATE gt after the same robust similarity for every mapper. Fitted exponent of time against images "
+         "(finished sizes only):";
   for (const std::string& peer : peers) {
     const auto exponent = Exponent(series[peer]);
     out << fmt::format(" {} {};", peer, exponent ? fmt::format("{:.2f}", *exponent) : "-");

@@ -19,6 +19,7 @@ nlohmann::json ToJson(const std::optional<TrajectoryError>& error) {
   const auto finite = [](double value) { return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr); };
   return {{"compared", error->compared},
           {"ate_m", error->ate_m},
+          {"similarity_ate_m", finite(error->similarity_ate_m)},
           {"max_m", error->max_m},
           {"rotation_deg", finite(error->rotation_deg)},
           {"scale", error->scale},

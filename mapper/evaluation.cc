@@ -56,6 +56,12 @@ std::optional<Sim3d> FitRobustSimilarity(const std::vector<Correspondence>& pair
   return alignment;
 }
 
+double CentreRmse(const std::vector<Correspondence>& pairs, const Sim3d& alignment) {
+  double squared = 0;
+  for (const Correspondence& pair : pairs) squared += (alignment * pair.model_centre - pair.reference_centre).squaredNorm();
+  return std::sqrt(squared / pairs.size());
+}
+
 double PathLength(const std::vector<Eigen::Vector3d>& path) {
   double length = 0;
   for (std::size_t k = 1; k < path.size(); ++k) length += (path[k] - path[k - 1]).norm();
@@ -82,17 +88,18 @@ std::optional<TrajectoryError> EvaluateTrajectory(const Reconstruction& model,
   const std::optional<Sim3d> alignment = metric ? FitAlignment(pairs, true) : FitRobustSimilarity(pairs);
   if (!alignment) return std::nullopt;
   const std::optional<Sim3d> free_similarity = metric ? FitAlignment(pairs, false) : alignment;
+  const std::optional<Sim3d> robust_similarity = metric ? FitRobustSimilarity(pairs) : alignment;
 
   TrajectoryError error;
   error.compared = pairs.size();
   error.similarity = !metric;
   error.scale = free_similarity ? free_similarity->scale : 1.0;
-  double squared = 0, rotation = 0, rpe = 0;
+  error.similarity_ate_m = robust_similarity ? CentreRmse(pairs, *robust_similarity) : NAN;
+  double rotation = 0, rpe = 0;
   std::vector<Eigen::Vector3d> model_path, reference_path;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const Correspondence& pair = pairs[k];
     const double distance = ((*alignment) * pair.model_centre - pair.reference_centre).norm();
-    squared += distance * distance;
     error.max_m = std::max(error.max_m, distance);
     // cam_from_reference = cam_from_model * model_from_reference.
     const Eigen::Quaterniond aligned = pair.model_rotation * alignment->rotation.conjugate();
@@ -105,7 +112,7 @@ std::optional<TrajectoryError> EvaluateTrajectory(const Reconstruction& model,
       rpe += (model_step - reference_step).squaredNorm();
     }
   }
-  error.ate_m = std::sqrt(squared / pairs.size());
+  error.ate_m = CentreRmse(pairs, *alignment);
   error.rotation_deg = with_rotation ? rotation / pairs.size() : NAN;
   error.rpe_m = pairs.size() > 1 ? std::sqrt(rpe / (pairs.size() - 1)) : 0.0;
   const double reference_length = PathLength(reference_path);

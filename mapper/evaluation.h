@@ -15,6 +15,9 @@ namespace uwsfm {
 struct TrajectoryError {
   std::size_t compared = 0;
   double ate_m = 0;            // RMSE of camera centres after the alignment
+  // RMSE after the robust similarity a model without scale is aligned by: a metric model's
+  // error of shape with its error of scale taken out, to compare with such a model's ate_m.
+  double similarity_ate_m = 0;
   double max_m = 0;            // largest centre error after the alignment
   double rotation_deg = 0;     // mean rotation error after the alignment
   double scale = 1;            // reference/model scale of a free similarity (1: metric and right)

@@ -1,0 +1,73 @@
+// The trajectory errors Table 1 reports: a metric model is aligned rigidly, so an error of its
+// scale shows in its ATE; its ATE after a similarity (what a model without scale is measured by)
+// shows its shape alone.
+
+#include <gtest/gtest.h>
+
+#include "mapper/evaluation.h"
+
+namespace uwsfm {
+namespace {
+
+// Cameras looking down from 5 m over a 4 x 5 grid of 2 m, the model's centres `scale` times the
+// truth's, one of them `outlier_m` off along x.
+struct Grid {
+  Reconstruction model;
+  std::map<std::string, Rigid3d> truth;
+};
+
+Grid MakeGrid(double scale, double outlier_m) {
+  Grid grid;
+  Camera camera = MakeDefaultCamera(CameraModelId::kPinhole, 640, 480, 500);
+  camera.camera_id = 1;
+  grid.model.AddCamera(camera);
+  const Eigen::Quaterniond looking_down(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
+  image_t image_id = 1;
+  for (int row = 0; row < 4; ++row) {
+    for (int column = 0; column < 5; ++column, ++image_id) {
+      const Eigen::Vector3d centre(2.0 * column, 2.0 * row, -5.0);
+      Image image;
+      image.image_id = image_id;
+      image.name = "image_" + std::to_string(image_id) + ".png";
+      image.camera_id = camera.camera_id;
+      Eigen::Vector3d model_centre = scale * centre;
+      if (image_id == 7) model_centre.x() += outlier_m;
+      image.cam_from_world = Rigid3d(looking_down, -(looking_down * model_centre));
+      grid.truth[image.name] = Rigid3d(looking_down, -(looking_down * centre));
+      grid.model.AddImage(image);
+      grid.model.RegisterImage(image_id);
+    }
+  }
+  return grid;
+}
+
+TEST(Evaluation, AMetricModelsScaleErrorShowsInItsAteNotInItsShape) {
+  const Grid grid = MakeGrid(1.01, 0.0);
+  const auto metric = EvaluateTrajectory(grid.model, grid.truth, true, true);
+  ASSERT_TRUE(metric);
+  EXPECT_EQ(metric->compared, 20u);
+  EXPECT_FALSE(metric->similarity);
+  EXPECT_NEAR(metric->scale, 1.0 / 1.01, 1e-9);
+  EXPECT_GT(metric->ate_m, 0.02);  // 1% of centres up to 4.5 m from the grid's middle
+  EXPECT_LT(metric->similarity_ate_m, 1e-9);
+
+  const auto free = EvaluateTrajectory(grid.model, grid.truth, false, true);
+  ASSERT_TRUE(free);
+  EXPECT_TRUE(free->similarity);
+  EXPECT_LT(free->ate_m, 1e-9);
+  EXPECT_DOUBLE_EQ(free->similarity_ate_m, free->ate_m);
+}
+
+TEST(Evaluation, TheSimilarityIsFittedWithoutAMisplacedImage) {
+  const Grid grid = MakeGrid(1.0, 3.0);
+  const auto metric = EvaluateTrajectory(grid.model, grid.truth, true, true);
+  ASSERT_TRUE(metric);
+  // The one image 3 m off: its error counts in the RMSE, but it does not move the alignment,
+  // where the rigid fit by least squares spreads it over every image.
+  EXPECT_NEAR(metric->similarity_ate_m, 3.0 / std::sqrt(20.0), 1e-6);
+  EXPECT_LT(metric->ate_m, metric->similarity_ate_m);
+  EXPECT_GT(metric->max_m, 2.0);
+}
+
+}  // namespace
+}  // namespace uwsfm
