@@ -3,6 +3,7 @@ add_library(uwsfm_core
   camera_models.cc
   error.cc
   logging.cc
+  median.cc
   pose_prior.cc
   natural_order.cc
   progress.cc

@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "core/logging.h"
+#include "core/median.h"
 #include "core/progress.h"
 #include "core/thread_pool.h"
 #include "features/feature_cache.h"
@@ -27,8 +28,7 @@ std::optional<double> MedianAltitude(const Workspace& workspace) {
     if (record.altitude_m) altitudes.push_back(*record.altitude_m);
   }
   if (altitudes.empty()) return std::nullopt;
-  std::nth_element(altitudes.begin(), altitudes.begin() + altitudes.size() / 2, altitudes.end());
-  return altitudes[altitudes.size() / 2];
+  return Median(altitudes);
 }
 
 // Half the field of view across the image diagonal, the widest a camera sees.

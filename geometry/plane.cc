@@ -7,6 +7,9 @@
 #include <Eigen/Eigenvalues>
 #include <opencv2/calib3d.hpp>
 
+#include "core/median.h"
+#include "geometry/normalized_plane.h"
+
 namespace uwsfm {
 namespace {
 
@@ -28,11 +31,6 @@ Eigen::Hyperplane<double, 3> PlaneThrough(const std::vector<Eigen::Vector3d>& po
   for (const int k : indices) scatter += (points[k] - centroid) * (points[k] - centroid).transpose();
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(scatter);  // eigenvalues ascending
   return Eigen::Hyperplane<double, 3>(solver.eigenvectors().col(0), centroid);
-}
-
-double Median(std::vector<double> values) {
-  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
-  return values[values.size() / 2];
 }
 
 }  // namespace
@@ -73,15 +71,11 @@ std::optional<PlanePose> PoseFromScenePlane(const std::vector<Eigen::Vector3d>& 
   const double distance = std::abs(signed_distance);
   if (distance <= max_distance) return std::nullopt;  // the camera in the plane
 
-  std::vector<cv::Point2d> plane1, plane2;
-  for (const auto& [bearing1, bearing2] : bearing_matches) {
-    if (bearing1.z() < 0.1 || bearing2.z() < 0.1) continue;  // the normalized plane needs them ahead
-    plane1.emplace_back(bearing1.x() / bearing1.z(), bearing1.y() / bearing1.z());
-    plane2.emplace_back(bearing2.x() / bearing2.z(), bearing2.y() / bearing2.z());
-  }
-  if (static_cast<int>(plane1.size()) < std::max(4, options.min_matches)) return std::nullopt;
+  NormalizedPlaneMatches on_planes;
+  for (const auto& [bearing1, bearing2] : bearing_matches) on_planes.Add(bearing1, bearing2);
+  if (on_planes.size() < std::max(4, options.min_matches)) return std::nullopt;
   cv::Mat inlier_mask;
-  const cv::Mat H = cv::findHomography(plane1, plane2, cv::RANSAC, std::tan(options.max_error_rad), inlier_mask);
+  const cv::Mat H = cv::findHomography(on_planes.points1, on_planes.points2, cv::RANSAC, std::tan(options.max_error_rad), inlier_mask);
   if (H.empty()) return std::nullopt;
   const int inliers = cv::countNonZero(inlier_mask);
   if (inliers < options.min_matches) return std::nullopt;

@@ -4,7 +4,9 @@
 #include <cmath>
 #include <numeric>
 
+#include "core/median.h"
 #include "geometry/local_optimization.h"
+#include "geometry/normalized_plane.h"
 
 #include <opencv2/calib3d.hpp>
 #include <opengv/relative_pose/CentralRelativeAdapter.hpp>
@@ -106,16 +108,12 @@ TwoViewGeometry EstimateTwoViewGeometry(const Camera& camera1, const FeatureKeyp
   for (const int i : inliers) geometry.inlier_matches.push_back(usable[i]);
 
   // Homography on the normalized image plane of the inliers' bearings in front of both cameras.
-  std::vector<cv::Point2d> plane1, plane2;
-  for (const int i : inliers) {
-    if (bearings1[i].z() < 0.1 || bearings2[i].z() < 0.1) continue;
-    plane1.emplace_back(bearings1[i].x() / bearings1[i].z(), bearings1[i].y() / bearings1[i].z());
-    plane2.emplace_back(bearings2[i].x() / bearings2[i].z(), bearings2[i].y() / bearings2[i].z());
-  }
+  NormalizedPlaneMatches on_planes;
+  for (const int i : inliers) on_planes.Add(bearings1[i], bearings2[i]);
   int homography_inliers = 0;
-  if (plane1.size() >= 4) {
+  if (on_planes.size() >= 4) {
     cv::Mat inlier_mask;
-    const cv::Mat H = cv::findHomography(plane1, plane2, cv::RANSAC, std::tan(max_angle), inlier_mask,
+    const cv::Mat H = cv::findHomography(on_planes.points1, on_planes.points2, cv::RANSAC, std::tan(max_angle), inlier_mask,
                                          options.max_iterations, options.confidence);
     if (!H.empty()) {
       homography_inliers = cv::countNonZero(inlier_mask);
@@ -133,8 +131,7 @@ TwoViewGeometry EstimateTwoViewGeometry(const Camera& camera1, const FeatureKeyp
     std::vector<double> angles;
     const Eigen::Vector3d c2_in_1 = cam1_from_cam2.col(3).normalized();
     for (const int i : inliers) angles.push_back(TriangulationAngle(bearings1[i], R12 * bearings2[i], c2_in_1));
-    std::nth_element(angles.begin(), angles.begin() + angles.size() / 2, angles.end());
-    const double median_deg = angles[angles.size() / 2] * 180.0 / M_PI;
+    const double median_deg = Median(angles) * 180.0 / M_PI;
     geometry.config = median_deg < options.min_parallax_deg ? TwoViewGeometry::kPanoramic : TwoViewGeometry::kPlanar;
   }
   return geometry;

@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "core/median.h"
 #include "core/natural_order.h"
 #include "geometry/alignment.h"
 
@@ -41,9 +42,7 @@ std::optional<Sim3d> FitRobustSimilarity(const std::vector<Correspondence>& pair
   for (int round = 0; round < 3 && alignment; ++round) {
     std::vector<double> residuals;
     for (const Correspondence& pair : pairs) residuals.push_back(((*alignment) * pair.model_centre - pair.reference_centre).norm());
-    std::vector<double> sorted = residuals;
-    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-    const double threshold = 3.0 * sorted[sorted.size() / 2] + 1e-9;
+    const double threshold = 3.0 * Median(residuals) + 1e-9;
     std::vector<Correspondence> inliers;
     for (std::size_t k = 0; k < pairs.size(); ++k) {
       if (residuals[k] <= threshold) inliers.push_back(pairs[k]);

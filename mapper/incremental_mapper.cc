@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "core/logging.h"
+#include "core/median.h"
 #include "core/phase_timer.h"
 #include "core/progress.h"
 #include "geometry/plane.h"
@@ -241,14 +242,12 @@ bool Initialize(MapperState* state, const std::map<image_t, PosePrior>& priors, 
       if (-ray.z() >= cos_cone * ray.norm()) heights.push_back(-ray.z());
     }
     if (angles.size() < 2) continue;
-    std::nth_element(angles.begin(), angles.begin() + angles.size() / 2, angles.end());
-    if (angles[angles.size() / 2] < min_angle_deg * kDegToRad) continue;
+    if (Median(angles) < min_angle_deg * kDegToRad) continue;
     // The altimeter knows the scale far better than two position fixes' difference does.
     constexpr std::size_t kMinHeights = 10;
     if (with_priors && prior1->second.altitude_m && options.bundle_adjustment.use_altitude_priors &&
         heights.size() >= kMinHeights) {
-      std::nth_element(heights.begin(), heights.begin() + heights.size() / 2, heights.end());
-      const double height = heights[heights.size() / 2];
+      const double height = Median(heights);
       if (height > 0) {
         cam2_from_cam1.translation *= *prior1->second.altitude_m / height;
         cam2_from_world = cam2_from_cam1 * cam1_from_world;

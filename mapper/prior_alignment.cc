@@ -8,6 +8,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
+#include "core/median.h"
 #include "geometry/alignment.h"
 
 namespace uwsfm {
@@ -44,8 +45,7 @@ std::optional<Sim3d> WorldFromModelByPriorCentres(const Reconstruction& model, c
   // The prior centres' spread along and across their main axis.
   const auto [mean, eigen] = Spread(prior_centres);
   // The fixes' noise adds its variance to the spread in every direction: without it.
-  std::nth_element(stds.begin(), stds.begin() + stds.size() / 2, stds.end());
-  const double median_std = stds[stds.size() / 2];
+  const double median_std = Median(stds);
   const double noise = median_std * median_std;
   const double along = std::sqrt(std::max(0.0, eigen.eigenvalues()[2] - noise));
   const double across = std::sqrt(std::max(0.0, eigen.eigenvalues()[1] - noise));

@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/logging.h"
+#include "core/median.h"
 #include "core/progress.h"
 #include "core/thread_pool.h"
 #include "io/geo_frame.h"
@@ -128,8 +129,7 @@ RasterReport ExportRasters(const Reconstruction& model, const GeodeticOrigin& or
     const double height = frame.UtmFromWorld(image.CentreInWorld()).z() - seafloor;
     gsd.push_back(std::abs(height) / model.GetCamera(image.camera_id).MeanFocalLength());
   }
-  std::nth_element(gsd.begin(), gsd.begin() + gsd.size() / 2, gsd.end());
-  const double ortho_cell = options.orthomosaic_cell_m > 0 ? options.orthomosaic_cell_m : gsd[gsd.size() / 2];
+  const double ortho_cell = options.orthomosaic_cell_m > 0 ? options.orthomosaic_cell_m : Median(gsd);
   const double east = report.dem.west + report.dem.cols * report.dem.cell;
   const double south = report.dem.north - report.dem.rows * report.dem.cell;
   report.orthomosaic = GridOver(report.dem.west, east, south, report.dem.north, ortho_cell, options.max_raster_side,
