@@ -248,6 +248,8 @@ Reconstruction RunHierarchicalMapper(const Database& database, const std::map<im
 
   // Merge, re-triangulate, and the one global bundle adjustment.
   Reconstruction merged = timed("merge", [&] { return MergeSubModels(Models(sub_models), pose_graph.cams_from_world, options.merge); });
+  // The sub-models are in the merged model now: their memory is the global adjustment's.
+  for (SubModel& sub_model : sub_models) sub_model.model.reset();
   BundleAdjustmentOptions ba = options.global_ba;
   ba.threads = options.threads;
   timed("global_ba", [&] {

@@ -87,11 +87,11 @@ Reconstruction RunIncrementalModels(const Database& database, const std::map<ima
   result.UpdatePointErrors();
   IncrementalMapperReport& total = report->total;
   std::vector<image_t> wanted = images;
-  if (wanted.empty()) {
-    for (const DatabaseImage& image : database.ReadAllImages()) wanted.push_back(image.image_id);
-  }
   std::map<image_t, std::string> names;
-  for (const DatabaseImage& image : database.ReadAllImages()) names[image.image_id] = image.name;
+  for (const DatabaseImage& image : database.ReadAllImages()) {
+    names[image.image_id] = image.name;
+    if (images.empty()) wanted.push_back(image.image_id);
+  }
   total.num_images = wanted.size();
   total.registered = result.NumRegisteredImages();
   total.points = result.Points3D().size();
