@@ -240,15 +240,16 @@ void RenderTable1(const std::vector<json>& rows, std::ostream& out) {
                          status.empty() ? row.value("N_c", json()).dump() : status, row.value("models", 1),
                          Number(row.value("L", json()), "{:.2f}"), Number(row.value("RE_px", json()), "{:.3f}"),
                          Number(row.value("ate_nav_m", json()), "{:.3f}"), Number(row.value("ate_gt_m", json()), "{:.3f}"),
-                         Number(row.value("ate_gt_similarity_m", json()), "{:.3f}"), Number(row["seconds"], "{:.1f}"), row["peer"] == "uwsfm" ? "1" : Ratio(row, uwsfm),
+                         Number(row.value("ate_gt_similarity_m", json()), "{:.3f}"), Number(row["seconds"], "{:.1f}"),
+                         row["peer"] == "uwsfm" ? "1" : Ratio(row, uwsfm),
                          row["peak_rss_mb"].get<double>(), floor);
     }
   }
   out << "\nN: images in the survey; N_c: registered in the largest model (COLMAP's largest of its models; "
          "ours also pose by the pose graph the few they cannot register, not counted here); models: how many "
          "pieces the mapper left; ATE after a rigid (metric models) or similarity alignment, and after the same "
-         "robust similarity for every model (a metric model's error of shape, its error of scale taken out); T_map / T_final_BA: "
-         "the mapper's time over that of its one final global bundle adjustment on the final tracks, work no "
+         "robust similarity for every model (a metric model's error of shape, its error of scale taken out); "
+         "T_map / T_final_BA: the mapper's time over that of its one final global bundle adjustment on the final tracks, work no "
          "pipeline avoids (target at most 3).\n\n";
 }
 

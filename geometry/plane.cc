@@ -75,7 +75,8 @@ std::optional<PlanePose> PoseFromScenePlane(const std::vector<Eigen::Vector3d>& 
   for (const auto& [bearing1, bearing2] : bearing_matches) on_planes.Add(bearing1, bearing2);
   if (on_planes.size() < std::max(4, options.min_matches)) return std::nullopt;
   cv::Mat inlier_mask;
-  const cv::Mat H = cv::findHomography(on_planes.points1, on_planes.points2, cv::RANSAC, std::tan(options.max_error_rad), inlier_mask);
+  const cv::Mat H = cv::findHomography(on_planes.points1, on_planes.points2, cv::RANSAC,
+                                       std::tan(options.max_error_rad), inlier_mask);
   if (H.empty()) return std::nullopt;
   const int inliers = cv::countNonZero(inlier_mask);
   if (inliers < options.min_matches) return std::nullopt;

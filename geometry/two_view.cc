@@ -113,8 +113,8 @@ TwoViewGeometry EstimateTwoViewGeometry(const Camera& camera1, const FeatureKeyp
   int homography_inliers = 0;
   if (on_planes.size() >= 4) {
     cv::Mat inlier_mask;
-    const cv::Mat H = cv::findHomography(on_planes.points1, on_planes.points2, cv::RANSAC, std::tan(max_angle), inlier_mask,
-                                         options.max_iterations, options.confidence);
+    const cv::Mat H = cv::findHomography(on_planes.points1, on_planes.points2, cv::RANSAC, std::tan(max_angle),
+                                         inlier_mask, options.max_iterations, options.confidence);
     if (!H.empty()) {
       homography_inliers = cv::countNonZero(inlier_mask);
       Eigen::Matrix3d H_normalized;

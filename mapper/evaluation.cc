@@ -57,7 +57,9 @@ std::optional<Sim3d> FitRobustSimilarity(const std::vector<Correspondence>& pair
 
 double CentreRmse(const std::vector<Correspondence>& pairs, const Sim3d& alignment) {
   double squared = 0;
-  for (const Correspondence& pair : pairs) squared += (alignment * pair.model_centre - pair.reference_centre).squaredNorm();
+  for (const Correspondence& pair : pairs) {
+    squared += (alignment * pair.model_centre - pair.reference_centre).squaredNorm();
+  }
   return std::sqrt(squared / pairs.size());
 }
 
