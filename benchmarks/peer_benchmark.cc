@@ -249,8 +249,8 @@ void RenderTable1(const std::vector<json>& rows, std::ostream& out) {
          "ours also pose by the pose graph the few they cannot register, not counted here); models: how many "
          "pieces the mapper left; ATE after a rigid (metric models) or similarity alignment, and after the same "
          "robust similarity for every model (a metric model's error of shape, its error of scale taken out); "
-         "T_map / T_final_BA: the mapper's time over that of its one final global bundle adjustment on the final tracks, work no "
-         "pipeline avoids (target at most 3).\n\n";
+         "T_map / T_final_BA: the mapper's time over that of its one final global bundle adjustment on the final "
+         "tracks, work no pipeline avoids (target at most 3).\n\n";
 }
 
 // Least-squares slope of log T against log N over the finished sizes.
