@@ -148,8 +148,9 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
         nadir_height -= ray.z();
       }
       if (fixed_image) {
-        problem.AddResidualBlock(MakeFixedPoseReprojectionCost(camera, image.cam_from_world, point2D.xy), loss.get(),
-                                 point);
+        problem.AddResidualBlock(
+            MakeFixedPoseReprojectionCost(camera, packed.InPackedFrame(image.cam_from_world), point2D.xy), loss.get(),
+            point);
       } else if (fixed_camera) {
         problem.AddResidualBlock(MakeFixedCameraReprojectionCost(camera, point2D.xy), loss.get(), rotation, translation,
                                  point);
@@ -167,11 +168,13 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
     if (options.use_pose_priors && prior != priors.end()) {
       if (rig && prior->second.HasRotation()) {
         // T' = inverse(nominal) * body_from_world: the navigation's own pose, then the mounting.
-        const Rigid3d body_from_world = rig->nominal * prior->second.cam_from_world;
+        const Rigid3d body_from_world = rig->nominal * packed.InPackedFrame(prior->second.cam_from_world);
         problem.AddResidualBlock(RigPosePriorCost::Create(body_from_world, prior->second.covariance), nullptr, rotation,
                                  translation, packed.RigRotation(), packed.RigTranslation());
       } else {
-        problem.AddResidualBlock(PosePriorCost::Create(prior->second), nullptr, rotation, translation);
+        PosePrior packed_prior = prior->second;
+        packed_prior.cam_from_world = packed.InPackedFrame(prior->second.cam_from_world);
+        problem.AddResidualBlock(PosePriorCost::Create(packed_prior), nullptr, rotation, translation);
       }
       any_prior = true;
       if (options.use_altitude_priors && prior->second.altitude_m && !held.count(image_id)) {
@@ -241,7 +244,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
     problem.SetParameterBlockConstant(packed.Rotation(adjusted[0]));
     problem.SetParameterBlockConstant(packed.Translation(adjusted[0]));
     int largest = 0;
-    reconstruction->GetImage(adjusted[1]).cam_from_world.translation.cwiseAbs().maxCoeff(&largest);
+    Eigen::Map<const Eigen::Vector3d>(packed.Translation(adjusted[1])).cwiseAbs().maxCoeff(&largest);
     problem.SetManifold(packed.Translation(adjusted[1]), new ceres::SubsetManifold(3, {largest}));
     report.gauge_fixed = true;
   }

@@ -15,11 +15,21 @@ namespace uwsfm {
 // group by memory address, so packing makes that order the ids' (the same in every run and
 // process) and lets the Schur ordering be given rather than searched for, which is the larger
 // part of a large problem's set-up.
+//
+// The world is packed re-centred on the images' mean centre: with the ENU origin at the sea
+// surface a survey at 4,000 m lies 4,000 m from it, where a camera's rotation and translation
+// move its points almost alike and Levenberg-Marquardt takes many times the iterations. Every
+// term is unchanged by the shift (reprojection, DESIGN.md's pose difference T' inverse(T),
+// heights above points): terms made of poses that are not parameters take them through
+// InPackedFrame.
 class PackedParameters {
  public:
   // `points` sorted; the images and cameras in id order.
   PackedParameters(const Reconstruction& reconstruction, const std::vector<image_t>& images,
                    const std::vector<point3D_t>& points, const std::vector<camera_t>& cameras, const RigExtrinsic* rig);
+
+  // A world's cam_from_world (a prior, a held pose) in the packed, re-centred world.
+  Rigid3d InPackedFrame(const Rigid3d& cam_from_world) const;
 
   double* Rotation(image_t image_id) { return &others_[pose_offset_.at(image_id)]; }
   double* Translation(image_t image_id) { return &others_[pose_offset_.at(image_id) + 4]; }
@@ -31,11 +41,14 @@ class PackedParameters {
     return !points_.empty() && block >= points_.data() && block < points_.data() + points_.size();
   }
 
-  // The adjusted values into the model (rotations normalized) and the rig.
+  // The adjusted values into the model (rotations normalized) and the rig; a pose the
+  // adjustment did not move (one held constant) is left as it was, to the bit.
   void CopyBack(Reconstruction* reconstruction, RigExtrinsic* rig) const;
 
  private:
+  Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();  // of the packed world, in the model's
   std::vector<double> points_, others_;
+  std::vector<double> packed_others_;  // others_ as packed
   std::unordered_map<point3D_t, std::size_t> point_index_;
   std::map<image_t, std::size_t> pose_offset_;
   std::map<camera_t, std::size_t> camera_offset_;

@@ -88,6 +88,34 @@ TEST(BundleAdjustment, ConvergesToTheNoiseLevelInThePriorsFrame) {
   EXPECT_LT(MeanCentreError(scene.noisy, scene.truth), 0.5 * centre_error_before);
 }
 
+// The same scene with the world moved by `offset`: the points and the camera centres (and so
+// the priors) by offset, the rotations as they were.
+void MoveWorld(const Eigen::Vector3d& offset, Scene* scene) {
+  for (Reconstruction* model : {&scene->truth, &scene->noisy}) {
+    for (const image_t id : model->RegisteredImageIds()) {
+      Rigid3d& pose = model->GetImage(id).cam_from_world;
+      pose.translation -= pose.rotation * offset;
+    }
+    for (point3D_t id = 1; id <= model->Points3D().size(); ++id) model->GetPoint3D(id).xyz += offset;
+  }
+  for (auto& [id, prior] : scene->priors) prior.cam_from_world.translation -= prior.cam_from_world.rotation * offset;
+}
+
+TEST(BundleAdjustment, ASurveyThousandsOfMetresDeepConvergesAsOneNearTheSurface) {
+  // The ENU origin is at the sea surface: a nodule field at 4,100 m is 4,100 m from it, where
+  // a camera's rotation and translation move its points almost alike.
+  Scene near = MakeScene(5, 0.5), deep = MakeScene(5, 0.5);
+  const Eigen::Vector3d offset(30, -20, -4050);
+  MoveWorld(offset, &deep);
+  const BundleAdjustmentReport near_report = RunBundleAdjustment({}, near.priors, &near.noisy);
+  const BundleAdjustmentReport deep_report = RunBundleAdjustment({}, deep.priors, &deep.noisy);
+  EXPECT_LE(deep_report.iterations, near_report.iterations + 1);
+  EXPECT_NEAR(deep_report.final_cost, near_report.final_cost, 1e-6 * near_report.final_cost);
+  for (const image_t id : near.noisy.RegisteredImageIds()) {
+    EXPECT_LT((deep.noisy.GetImage(id).CentreInWorld() - offset - near.noisy.GetImage(id).CentreInWorld()).norm(), 1e-6);
+  }
+}
+
 TEST(BundleAdjustment, WithoutPriorsTheGaugeIsFixedAsCOLMAPDoes) {
   Scene scene = MakeScene(2, 0.3);
   const Rigid3d first = scene.noisy.GetImage(1).cam_from_world;
