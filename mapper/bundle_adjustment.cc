@@ -133,6 +133,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
     // A held image with fixed intrinsics has nothing to adjust: its residuals constrain the points
     // only (most residuals of a local adjustment), and its prior is a constant.
     const bool fixed_image = fixed_camera && held.count(image_id);
+    const Rigid3d packed_pose = packed.InPackedFrame(image.cam_from_world);  // a fixed image's, once
     // The points seen within the cone about the nadir, where the altimeter's beams hit, and
     // their mean depth below the camera.
     const Eigen::Vector3d centre = image.CentreInWorld();
@@ -148,9 +149,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
         nadir_height -= ray.z();
       }
       if (fixed_image) {
-        problem.AddResidualBlock(
-            MakeFixedPoseReprojectionCost(camera, packed.InPackedFrame(image.cam_from_world), point2D.xy), loss.get(),
-            point);
+        problem.AddResidualBlock(MakeFixedPoseReprojectionCost(camera, packed_pose, point2D.xy), loss.get(), point);
       } else if (fixed_camera) {
         problem.AddResidualBlock(MakeFixedCameraReprojectionCost(camera, point2D.xy), loss.get(), rotation, translation,
                                  point);
