@@ -294,7 +294,7 @@ void RenderScaling(const std::vector<json>& rows, std::ostream& out) {
       const json& row = it->second;
       const std::string status = Status(row);
       out << fmt::format(" {} | {} | {} | {:.0f} |", status.empty() ? Number(row["seconds"], "{:.1f}") : status,
-                         row.value("N_c", json()).dump(), Number(row.value("ate_gt_similarity_m", json()), "{:.3f}"),
+                         Number(row.value("N_c", json()), "{:.0f}"), Number(row.value("ate_gt_similarity_m", json()), "{:.3f}"),
                          row["peak_rss_mb"].get<double>());
       if (Finished(row)) series[peer].push_back({images, row["seconds"].get<double>()});
     }
