@@ -237,7 +237,7 @@ void RenderTable1(const std::vector<json>& rows, std::ostream& out) {
                                     : "-";
       out << fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.0f} | {} |\n", survey,
                          row["peer"].get<std::string>(), row.value("images", json()).dump(),
-                         status.empty() ? row.value("N_c", json()).dump() : status, row.value("models", 1),
+                         status.empty() ? Number(row.value("N_c", json()), "{:.0f}") : status, row.value("models", 1),
                          Number(row.value("L", json()), "{:.2f}"), Number(row.value("RE_px", json()), "{:.3f}"),
                          Number(row.value("ate_nav_m", json()), "{:.3f}"), Number(row.value("ate_gt_m", json()), "{:.3f}"),
                          Number(row.value("ate_gt_similarity_m", json()), "{:.3f}"), Number(row["seconds"], "{:.1f}"),
@@ -294,8 +294,8 @@ void RenderScaling(const std::vector<json>& rows, std::ostream& out) {
       const json& row = it->second;
       const std::string status = Status(row);
       out << fmt::format(" {} | {} | {} | {:.0f} |", status.empty() ? Number(row["seconds"], "{:.1f}") : status,
-                         Number(row.value("N_c", json()), "{:.0f}"), Number(row.value("ate_gt_similarity_m", json()), "{:.3f}"),
-                         row["peak_rss_mb"].get<double>());
+                         Number(row.value("N_c", json()), "{:.0f}"),
+                         Number(row.value("ate_gt_similarity_m", json()), "{:.3f}"), row["peak_rss_mb"].get<double>());
       if (Finished(row)) series[peer].push_back({images, row["seconds"].get<double>()});
     }
     const auto uwsfm = by_peer.find("uwsfm"), colmap = by_peer.find("colmap-def");
