@@ -9,9 +9,10 @@
 #   full:  presets easy, medium, featureless, turbid, nodules at ~300 images (640x480); scaling
 #          500 ... 16,000 images; each peer stopped after an hour (and not run at larger sizes),
 #          uwsfm never. About half a day on 2 cores.
-#   quick: presets easy and nodules at ~40 images; scaling 100 and 200 images (uwsfm and
-#          COLMAP-DEF only, both sizes within COLMAP-DEF's 3-minute stop on 2 cores, so the
-#          ratio is measured, not bounded); 3-minute stops. Under 15 minutes on 2 cores once built.
+#   quick: presets easy and nodules at their smallest (36 and 101 images); scaling 100 and 200
+#          images (uwsfm and COLMAP-DEF only, both sizes within COLMAP-DEF's 3-minute stop on 2
+#          cores, so the ratio is measured, not bounded); 3-minute stops. Under 15 minutes on 2
+#          cores once built.
 #   --resume: go on with an interrupted run of the same commit: the kernels and every mapper that
 #          has its row are kept, a survey whose workspace is gone or half-made is simulated and
 #          prepared again (same seed and threads, same database), and the mappers without a row
