@@ -558,6 +558,7 @@ void Database::WriteMatches(image_t image_id1, image_t image_id2, const FeatureM
     for (FeatureMatch& match : ordered) std::swap(match.point2D_idx1, match.point2D_idx2);
   }
   std::lock_guard lock(mutex_);
+  view_graph_.reset();
   Prepare("INSERT OR REPLACE INTO matches(pair_id, rows, cols, data) VALUES(?, ?, 2, ?)")
       .Bind(1, static_cast<std::int64_t>(PairId(image_id1, image_id2)))
       .Bind(2, static_cast<std::int64_t>(ordered.size()))
@@ -595,6 +596,7 @@ void Database::WriteTwoViewGeometry(image_t image_id1, image_t image_id2, const 
   const std::array<double, 4> qvec = {q.w(), q.x(), q.y(), q.z()};
   const Eigen::Vector3d& tvec = geometry.cam2_from_cam1.translation;
   std::lock_guard lock(mutex_);
+  view_graph_.reset();
   Prepare("INSERT OR REPLACE INTO two_view_geometries(pair_id, rows, cols, data, config, F, E, H, qvec, tvec)"
           " VALUES(?, ?, 2, ?, ?, ?, ?, ?, ?, ?)")
       .Bind(1, static_cast<std::int64_t>(PairId(image_id1, image_id2)))
@@ -646,12 +648,14 @@ bool Database::ExistsTwoViewGeometry(image_t image_id1, image_t image_id2) const
 
 void Database::DeleteAllMatches() {
   Transaction transaction(this);
+  view_graph_.reset();
   Execute("DELETE FROM matches; DELETE FROM two_view_geometries;");
   transaction.Commit();
 }
 
 ViewGraph Database::ReadViewGraph() const {
   std::lock_guard lock(mutex_);
+  if (view_graph_) return *view_graph_;
   std::map<pair_t, std::pair<int, int>> counts;  // matches, inliers
   {
     Statement& statement = Prepare("SELECT pair_id, rows FROM matches");
@@ -672,6 +676,7 @@ ViewGraph Database::ReadViewGraph() const {
     const auto [image_id1, image_id2] = ImagesFromPairId(pair_id);
     view_graph.AddPair(image_id1, image_id2, count.first, count.second);
   }
+  view_graph_ = view_graph;
   return view_graph;
 }
 
@@ -681,6 +686,7 @@ Database::Transaction::Transaction(Database* database) : database_(database), lo
 
 Database::Transaction::~Transaction() {
   if (!committed_) {
+    database_->view_graph_.reset();  // it may hold what is rolled back
     try {
       database_->Execute("ROLLBACK");
     } catch (...) {

@@ -88,7 +88,10 @@ class Database {
   void DeleteAllMatches();
 
   // Every pair with matches, its match count and verified inlier count (0 where unverified or
-  // failed): the view graph, from row counts only, without loading any match data.
+  // failed): the view graph, from row counts only, without loading any match data. Read once
+  // and kept: scanning the pair tables touches a page per pair (seconds at 10,000 images), and
+  // every cluster job asks for it. This object's writes of matches or geometries drop the copy;
+  // another connection's writes to the same file are not seen.
   ViewGraph ReadViewGraph() const;
 
   // All-or-nothing group of writes; rolls back unless Commit is called.
@@ -116,6 +119,7 @@ class Database {
   sqlite3* connection_ = nullptr;
   mutable std::recursive_mutex mutex_;
   mutable std::unordered_map<std::string, std::unique_ptr<Statement>> statements_;
+  mutable std::optional<ViewGraph> view_graph_;  // ReadViewGraph's, until a write of a pair
 };
 
 }  // namespace uwsfm

@@ -128,6 +128,34 @@ TEST(Database, FeaturesMatchesAndGeometriesInEitherOrder) {
   EXPECT_EQ(database.ReadKeypoints(a).size(), 2u);  // features stay
 }
 
+// ReadViewGraph keeps what it read: every write of a pair through this connection, committed or
+// rolled back, must show in the next read.
+TEST(Database, ViewGraphFollowsThisConnectionsWrites) {
+  TempDir dir;
+  Database database((dir / "database.db").string());
+  const camera_t camera_id = database.WriteCamera(MakeDefaultCamera(CameraModelId::kPinhole, 64, 48, 50));
+  const image_t a = database.WriteImage({0, "a.png", camera_id});
+  const image_t b = database.WriteImage({0, "b.png", camera_id});
+  const image_t c = database.WriteImage({0, "c.png", camera_id});
+  database.WriteMatches(a, b, {{0, 0}, {1, 1}, {2, 2}});
+  EXPECT_EQ(database.ReadViewGraph().FindPair(a, b)->num_inliers, 0);  // matched, not verified
+
+  TwoViewGeometry geometry;
+  geometry.config = TwoViewGeometry::kCalibrated;
+  geometry.inlier_matches = {{0, 0}, {1, 1}};
+  database.WriteTwoViewGeometry(a, b, geometry);
+  EXPECT_EQ(database.ReadViewGraph().FindPair(a, b)->num_inliers, 2);
+
+  database.WriteMatches(b, c, {{0, 0}});
+  EXPECT_EQ(database.ReadViewGraph().NumPairs(), 2u);
+  {
+    Database::Transaction transaction(&database);
+    database.WriteMatches(a, c, {{0, 0}});
+    EXPECT_EQ(database.ReadViewGraph().NumPairs(), 3u);  // the transaction's own writes are seen
+  }  // rolled back
+  EXPECT_EQ(database.ReadViewGraph().NumPairs(), 2u);
+}
+
 TEST(Database, TransactionsAreAllOrNothing) {
   TempDir dir;
   Database database((dir / "database.db").string());
