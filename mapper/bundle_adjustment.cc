@@ -276,8 +276,14 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   report.converged = summary.termination_type == ceres::CONVERGENCE;
   report.message = summary.BriefReport();
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  spdlog::debug("bundle adjustment: {} images, {} residuals, {} iterations, {:.3f} s", registered.size(),
-                report.residuals, report.iterations, report.seconds);
+  // Where a solve's time goes (problem building, Ceres' preprocessing, residuals and Jacobians,
+  // the linear solver): what a faster local adjustment has to cut.
+  spdlog::debug("bundle adjustment: {} images, {} residuals, {} iterations, {:.3f} s (build {:.3f}, preprocess {:.3f}, "
+                "evaluate {:.3f}, jacobians {:.3f}, linear solver {:.3f})",
+                registered.size(), report.residuals, report.iterations, report.seconds,
+                report.seconds - summary.total_time_in_seconds, summary.preprocessor_time_in_seconds,
+                summary.residual_evaluation_time_in_seconds, summary.jacobian_evaluation_time_in_seconds,
+                summary.linear_solver_time_in_seconds);
   return report;
 }
 
