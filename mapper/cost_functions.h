@@ -50,62 +50,126 @@ class ReprojectionCost {
   const Eigen::Vector2d observed_px_;
 };
 
-// The same with the intrinsics held fixed (the usual case): they are not a parameter block, so
-// the derivatives carry 10 dimensions instead of 10 + the model's parameters.
+// The pixel of a point in the camera, and where asked its 2x3 derivative with respect to that
+// point: automatic differentiation through the camera model only (3 derivative dimensions).
 template <typename Model>
-class FixedCameraReprojectionCost {
+bool ImgFromCamWithJacobian(const double* params, const Eigen::Vector3d& point_in_cam, Eigen::Vector2d* pixel,
+                            Eigen::Matrix<double, 2, 3, Eigen::RowMajor>* jacobian) {
+  if (!jacobian) return ImgFromCam<Model>(params, point_in_cam.data(), pixel->data());
+  using Jet = ceres::Jet<double, 3>;
+  const Jet point[3] = {Jet(point_in_cam.x(), 0), Jet(point_in_cam.y(), 1), Jet(point_in_cam.z(), 2)};
+  Jet jet_params[Model::kNumParams];
+  for (int i = 0; i < Model::kNumParams; ++i) jet_params[i] = Jet(params[i]);
+  Jet jet_pixel[2];
+  if (!ImgFromCam<Model>(jet_params, point, jet_pixel)) return false;
+  *pixel = Eigen::Vector2d(jet_pixel[0].a, jet_pixel[1].a);
+  jacobian->row(0) = jet_pixel[0].v.transpose();
+  jacobian->row(1) = jet_pixel[1].v.transpose();
+  return true;
+}
+
+// Eigen's q * X for quaternion coefficients (x, y, z, w) = (v, w), X + 2w (v x X) + 2 v x (v x X),
+// and its derivatives with respect to X (the rotation matrix, for a unit q) and to the
+// coefficients: the expression autodiff differentiated.
+inline Eigen::Matrix3d CrossMatrix(const Eigen::Vector3d& a) {
+  Eigen::Matrix3d cross;
+  cross << 0, -a.z(), a.y(), a.z(), 0, -a.x(), -a.y(), a.x(), 0;
+  return cross;
+}
+inline Eigen::Vector3d RotatePoint(const double* rotation, const Eigen::Vector3d& point) {
+  const Eigen::Map<const Eigen::Vector3d> v(rotation);
+  const Eigen::Vector3d v_x_point = v.cross(point);
+  return point + 2 * rotation[3] * v_x_point + 2 * v.cross(v_x_point);
+}
+inline Eigen::Matrix3d RotatePointByPoint(const double* rotation) {
+  const Eigen::Matrix3d v_cross = CrossMatrix(Eigen::Map<const Eigen::Vector3d>(rotation));
+  return Eigen::Matrix3d::Identity() + 2 * rotation[3] * v_cross + 2 * v_cross * v_cross;
+}
+inline Eigen::Matrix<double, 3, 4> RotatePointByRotation(const double* rotation, const Eigen::Vector3d& point) {
+  const Eigen::Map<const Eigen::Vector3d> v(rotation);
+  Eigen::Matrix<double, 3, 4> jacobian;
+  jacobian.leftCols<3>() = -2 * rotation[3] * CrossMatrix(point) +
+                           2 * (v * point.transpose() + v.dot(point) * Eigen::Matrix3d::Identity() -
+                                2 * point * v.transpose());
+  jacobian.col(3) = 2 * v.cross(point);
+  return jacobian;
+}
+
+// The reprojection error with the intrinsics held fixed (the usual case), its Jacobians by the
+// chain rule: the camera model's derivative (above) times the point's with respect to the
+// rotation, the translation and the 3D point. ReprojectionCost's values and derivatives at a
+// fraction of its autodiff's cost, which carried 10 derivative dimensions through the rotation
+// and the distortion (residuals and Jacobians were 62% of a local adjustment's time). It holds
+// only its observation and a pointer to the intrinsics, which must outlive it (they are the
+// adjusted reconstruction's camera): one object per observation of a global adjustment.
+template <typename Model>
+class FixedCameraReprojectionCost : public ceres::SizedCostFunction<2, 4, 3, 3> {
  public:
   FixedCameraReprojectionCost(const Eigen::Vector2d& observed_px, const double* params)
-      : observed_px_(observed_px) {
-    std::copy(params, params + Model::kNumParams, params_.begin());
-  }
+      : observed_px_(observed_px), params_(params) {}
 
   static ceres::CostFunction* Create(const Eigen::Vector2d& observed_px, const double* params) {
-    return new ceres::AutoDiffCostFunction<FixedCameraReprojectionCost, 2, 4, 3, 3>(
-        new FixedCameraReprojectionCost(observed_px, params));
+    return new FixedCameraReprojectionCost(observed_px, params);
   }
 
-  template <typename T>
-  bool operator()(const T* rotation, const T* translation, const T* point, T* residuals) const {
-    T params[Model::kNumParams];
-    for (int i = 0; i < Model::kNumParams; ++i) params[i] = T(params_[i]);
-    return ReprojectionCost<Model>(observed_px_)(rotation, translation, point, params, residuals);
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const Eigen::Map<const Eigen::Vector3d> point(parameters[2]);
+    const Eigen::Vector3d point_in_cam = RotatePoint(parameters[0], point) + Eigen::Map<const Eigen::Vector3d>(parameters[1]);
+    Eigen::Vector2d pixel;
+    Eigen::Matrix<double, 2, 3, Eigen::RowMajor> by_point_in_cam;
+    if (!ImgFromCamWithJacobian<Model>(params_, point_in_cam, &pixel, jacobians ? &by_point_in_cam : nullptr)) {
+      return false;  // behind the camera
+    }
+    Eigen::Map<Eigen::Vector2d>{residuals} = pixel - observed_px_;
+    if (jacobians) {
+      using Jacobian4 = Eigen::Matrix<double, 2, 4, Eigen::RowMajor>;
+      using Jacobian3 = Eigen::Matrix<double, 2, 3, Eigen::RowMajor>;
+      if (jacobians[0]) Eigen::Map<Jacobian4>{jacobians[0]} = by_point_in_cam * RotatePointByRotation(parameters[0], point);
+      if (jacobians[1]) Eigen::Map<Jacobian3>{jacobians[1]} = by_point_in_cam;
+      if (jacobians[2]) Eigen::Map<Jacobian3>{jacobians[2]} = by_point_in_cam * RotatePointByPoint(parameters[0]);
+    }
+    return true;
   }
 
  private:
   const Eigen::Vector2d observed_px_;
-  std::array<double, Model::kNumParams> params_;
+  const double* params_;
 };
 
 // The same with the pose held too (an image held constant in a local bundle adjustment): the
-// point is the only parameter block, so the derivatives carry 3 dimensions instead of 10.
+// point is the only parameter block.
 template <typename Model>
-class FixedPoseReprojectionCost {
+class FixedPoseReprojectionCost : public ceres::SizedCostFunction<2, 3> {
  public:
   FixedPoseReprojectionCost(const Eigen::Vector2d& observed_px, const Rigid3d& cam_from_world, const double* params)
-      : observed_px_(observed_px), cam_from_world_(cam_from_world) {
-    std::copy(params, params + Model::kNumParams, params_.begin());
-  }
+      : observed_px_(observed_px),
+        rotation_(RotatePointByPoint(cam_from_world.rotation.coeffs().data())),
+        translation_(cam_from_world.translation),
+        params_(params) {}
 
   static ceres::CostFunction* Create(const Eigen::Vector2d& observed_px, const Rigid3d& cam_from_world,
                                      const double* params) {
-    return new ceres::AutoDiffCostFunction<FixedPoseReprojectionCost, 2, 3>(
-        new FixedPoseReprojectionCost(observed_px, cam_from_world, params));
+    return new FixedPoseReprojectionCost(observed_px, cam_from_world, params);
   }
 
-  template <typename T>
-  bool operator()(const T* point, T* residuals) const {
-    T rotation[4], translation[3], params[Model::kNumParams];
-    for (int i = 0; i < 4; ++i) rotation[i] = T(cam_from_world_.rotation.coeffs()[i]);
-    for (int i = 0; i < 3; ++i) translation[i] = T(cam_from_world_.translation[i]);
-    for (int i = 0; i < Model::kNumParams; ++i) params[i] = T(params_[i]);
-    return ReprojectionCost<Model>(observed_px_)(rotation, translation, point, params, residuals);
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const Eigen::Vector3d point_in_cam = rotation_ * Eigen::Map<const Eigen::Vector3d>(parameters[0]) + translation_;
+    const bool derivatives = jacobians && jacobians[0];
+    Eigen::Vector2d pixel;
+    Eigen::Matrix<double, 2, 3, Eigen::RowMajor> by_point_in_cam;
+    if (!ImgFromCamWithJacobian<Model>(params_, point_in_cam, &pixel, derivatives ? &by_point_in_cam : nullptr)) {
+      return false;
+    }
+    Eigen::Map<Eigen::Vector2d>{residuals} = pixel - observed_px_;
+    if (derivatives) Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>>{jacobians[0]} = by_point_in_cam * rotation_;
+    return true;
   }
 
  private:
   const Eigen::Vector2d observed_px_;
-  const Rigid3d cam_from_world_;
-  std::array<double, Model::kNumParams> params_;
+  const Eigen::Matrix3d rotation_;
+  const Eigen::Vector3d translation_;
+  const double* params_;
 };
 
 // S d(T, T'), with d of core/pose_error.h.
