@@ -76,11 +76,19 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   const auto start = std::chrono::steady_clock::now();
   BundleAdjustmentReport report;
   // One loss shared by every reprojection residual, owned here (a problem that owned it would
-  // delete it once per block).
+  // delete it once per block). The cost functions are owned here too: a problem that owns them
+  // keeps a reference count of each in a std::map, a tree node per observation (about 64 bytes
+  // and a logarithmic insertion each, for millions of observations in a global adjustment).
   const std::unique_ptr<ceres::LossFunction> loss(MakeLoss(options));
+  std::vector<std::unique_ptr<ceres::CostFunction>> costs;
   ceres::Problem::Options problem_options;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
+  const auto add_residual = [&](ceres::CostFunction* cost, ceres::LossFunction* loss_function, auto*... blocks) {
+    costs.emplace_back(cost);
+    problem.AddResidualBlock(cost, loss_function, blocks...);
+  };
 
   std::vector<image_t> registered = reconstruction->RegisteredImageIds();
   std::set<image_t> held = constant_images;
@@ -149,13 +157,12 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
         nadir_height -= ray.z();
       }
       if (fixed_image) {
-        problem.AddResidualBlock(MakeFixedPoseReprojectionCost(camera, packed_pose, point2D.xy), loss.get(), point);
+        add_residual(MakeFixedPoseReprojectionCost(camera, packed_pose, point2D.xy), loss.get(), point);
       } else if (fixed_camera) {
-        problem.AddResidualBlock(MakeFixedCameraReprojectionCost(camera, point2D.xy), loss.get(), rotation, translation,
-                                 point);
+        add_residual(MakeFixedCameraReprojectionCost(camera, point2D.xy), loss.get(), rotation, translation, point);
       } else {
-        problem.AddResidualBlock(MakeReprojectionCost(camera.model_id, point2D.xy), loss.get(), rotation, translation,
-                                 point, packed.Params(image.camera_id));
+        add_residual(MakeReprojectionCost(camera.model_id, point2D.xy), loss.get(), rotation, translation, point,
+                     packed.Params(image.camera_id));
       }
       ++report.residuals;
       has_observation = true;
@@ -168,12 +175,12 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
       if (rig && prior->second.HasRotation()) {
         // T' = inverse(nominal) * body_from_world: the navigation's own pose, then the mounting.
         const Rigid3d body_from_world = rig->nominal * packed.InPackedFrame(prior->second.cam_from_world);
-        problem.AddResidualBlock(RigPosePriorCost::Create(body_from_world, prior->second.covariance), nullptr, rotation,
-                                 translation, packed.RigRotation(), packed.RigTranslation());
+        add_residual(RigPosePriorCost::Create(body_from_world, prior->second.covariance), nullptr, rotation,
+                     translation, packed.RigRotation(), packed.RigTranslation());
       } else {
         PosePrior packed_prior = prior->second;
         packed_prior.cam_from_world = packed.InPackedFrame(prior->second.cam_from_world);
-        problem.AddResidualBlock(PosePriorCost::Create(packed_prior), nullptr, rotation, translation);
+        add_residual(PosePriorCost::Create(packed_prior), nullptr, rotation, translation);
       }
       any_prior = true;
       if (options.use_altitude_priors && prior->second.altitude_m && !held.count(image_id)) {
@@ -184,7 +191,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
         if (nadir.size() >= 3 && plausible) {
           const double std_per_point = prior->second.altitude_std_m * std::sqrt(static_cast<double>(nadir.size()));
           for (double* point : nadir) {
-            problem.AddResidualBlock(AltitudeCost::Create(altitude, std_per_point), nullptr, rotation, translation, point);
+            add_residual(AltitudeCost::Create(altitude, std_per_point), nullptr, rotation, translation, point);
           }
         }
       }
@@ -211,7 +218,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
       drawing.covariance.setZero();
       drawing.covariance.diagonal().head<3>().setConstant(std::pow(options.rig_rotation_std_deg * M_PI / 180.0, 2));
       drawing.covariance.diagonal().tail<3>().setConstant(std::pow(options.rig_translation_std_m, 2));
-      problem.AddResidualBlock(PosePriorCost::Create(drawing), nullptr, packed.RigRotation(), packed.RigTranslation());
+      add_residual(PosePriorCost::Create(drawing), nullptr, packed.RigRotation(), packed.RigTranslation());
     }
   }
   for (const camera_t camera_id : used_cameras) {
@@ -226,9 +233,9 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
     if (options.refine_focal_length && focal_prior != options.focal_length_priors.end()) {
       const FocalLengthPrior& prior = focal_prior->second;
       const double relative_std = prior.from_exif ? options.exif_focal_length_std : options.guessed_focal_length_std;
-      problem.AddResidualBlock(new FocalLengthPriorCost(FocalLengthIndices(camera), static_cast<int>(camera.params.size()),
-                                                        prior.focal_length_px, relative_std * prior.focal_length_px),
-                               nullptr, packed.Params(camera_id));
+      add_residual(new FocalLengthPriorCost(FocalLengthIndices(camera), static_cast<int>(camera.params.size()),
+                                            prior.focal_length_px, relative_std * prior.focal_length_px),
+                   nullptr, packed.Params(camera_id));
     }
   }
   // The images in the problem (one whose points were all filtered away is not), in id order.
@@ -248,6 +255,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
     report.gauge_fixed = true;
   }
 
+  costs.shrink_to_fit();  // before the solver's own allocations
   ceres::Solver::Options solver;
   // The Schur ordering given, points first (packed: in id order within each group).
   auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
