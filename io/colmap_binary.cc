@@ -46,7 +46,9 @@ class BinaryReader {
     const std::uint64_t count = Get<std::uint64_t>(where);
     const std::uint64_t left = size_ - static_cast<std::uint64_t>(file_.tellg());
     if (bytes_per_item > 0 && count > left / bytes_per_item) {
-      throw InputError(where + ": count " + std::to_string(count) + " exceeds the file size");
+      // A cut anywhere in a record ends up here as often as in Get(): name both causes.
+      throw InputError(where + ": count " + std::to_string(count) + " exceeds the file size (" + std::to_string(left) +
+                       " bytes left; file is truncated or corrupt)");
     }
     return count;
   }

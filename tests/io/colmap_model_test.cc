@@ -130,6 +130,11 @@ TEST(ColmapModel, BinaryReaderRefusesTruncatedAndCorruptFiles) {
   const std::string points = ReadText(dir / "points3D.bin");
   WriteText(dir / "points3D.bin", points.substr(0, points.size() - 5));
   EXPECT_NE(testing::InputErrorOf([&] { ReadModelBinary(dir.path()); }).find("points3D.bin: point record 40: "), std::string::npos);
+  // Every cut, whether it falls in a fixed-size field or after a count, says the file is truncated.
+  for (std::size_t size = 8; size < points.size(); size += 7) {
+    WriteText(dir / "points3D.bin", points.substr(0, size));
+    EXPECT_NE(testing::InputErrorOf([&] { ReadModelBinary(dir.path()); }).find("truncated"), std::string::npos) << size;
+  }
   WriteText(dir / "points3D.bin", points.substr(0, 4));
   EXPECT_NE(testing::InputErrorOf([&] { ReadModelBinary(dir.path()); }).find("points3D.bin: header: file is truncated"),
             std::string::npos);
