@@ -6,6 +6,7 @@ add_library(uwsfm_mapper
   eval_stage.cc
   hierarchical_mapper.cc
   evaluation.cc
+  global_adjustment.cc
   incremental_mapper.cc
   incremental_models.cc
   map_stage.cc
@@ -13,5 +14,6 @@ add_library(uwsfm_mapper
   observation_filter.cc
   packed_parameters.cc
   prior_alignment.cc
+  track_selection.cc
   weak_areas.cc)
 target_link_libraries(uwsfm_mapper PUBLIC uwsfm_pgo uwsfm_geometry uwsfm_io uwsfm_core PRIVATE Ceres::ceres Spectra::Spectra OpenBLAS::OpenBLAS nlohmann_json::nlohmann_json)

@@ -72,7 +72,8 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
                                            Reconstruction* reconstruction,
                                            const std::set<image_t>& constant_images,
                                            const std::set<image_t>* variable_images,
-                                           RigExtrinsic* rig) {
+                                           RigExtrinsic* rig,
+                                           const std::vector<point3D_t>* points) {
   const auto start = std::chrono::steady_clock::now();
   BundleAdjustmentReport report;
   // One loss shared by every reprojection residual, owned here (a problem that owned it would
@@ -113,7 +114,8 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   // Every point the images see (those of the variable images only, in a local adjustment) and
   // every camera, packed in id order.
   const auto adjusted_point = [&](const Point2D& point2D) {
-    return point2D.HasPoint3D() && (!variable_images || local_points.count(point2D.point3D_id));
+    return point2D.HasPoint3D() && (!variable_images || local_points.count(point2D.point3D_id)) &&
+           (!points || std::binary_search(points->begin(), points->end(), point2D.point3D_id));
   };
   std::vector<point3D_t> point_ids;
   std::set<camera_t> cameras;
@@ -266,6 +268,11 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
 
   solver.linear_solver_type =
       static_cast<int>(registered.size()) < options.dense_below_images ? ceres::DENSE_SCHUR : ceres::SPARSE_SCHUR;
+  if (adjusted.empty() && used_cameras.empty()) {
+    // Points alone at held poses: a block-diagonal system, nothing to eliminate them into.
+    solver.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+    solver.linear_solver_ordering.reset();
+  }
   solver.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
   solver.max_num_iterations = options.max_iterations;
   solver.function_tolerance = options.function_tolerance;

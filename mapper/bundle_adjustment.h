@@ -3,6 +3,7 @@
 #include <map>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "core/pose_prior.h"
 #include "core/reconstruction.h"
@@ -72,12 +73,14 @@ struct BundleAdjustmentReport {
 // With `variable_images` (local BA around a new image) only the points those images observe are
 // adjusted, and every other image observing them is held constant. With `rig`, the priors are
 // taken relative to its current mounting, which is refined where options ask for it (not in a
-// local adjustment).
+// local adjustment). With `points` (sorted ids), only those points and their observations are
+// in the problem: a global adjustment on a subset of the tracks, or points refined at held poses.
 BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& options,
                                            const std::map<image_t, PosePrior>& priors,
                                            Reconstruction* reconstruction,
                                            const std::set<image_t>& constant_images = {},
                                            const std::set<image_t>* variable_images = nullptr,
-                                           RigExtrinsic* rig = nullptr);
+                                           RigExtrinsic* rig = nullptr,
+                                           const std::vector<point3D_t>* points = nullptr);
 
 }  // namespace uwsfm

@@ -12,6 +12,7 @@
 #include "core/natural_order.h"
 #include "io/database.h"
 #include "mapper/cluster_jobs.h"
+#include "mapper/global_adjustment.h"
 #include "mapper/observation_filter.h"
 
 namespace uwsfm {
@@ -253,15 +254,15 @@ Reconstruction RunHierarchicalMapper(const Database& database, const std::map<im
   BundleAdjustmentOptions ba = options.global_ba;
   ba.threads = options.threads;
   timed("global_ba", [&] {
-    const BundleAdjustmentReport first = RunBundleAdjustment(ba, priors, &merged, {}, nullptr, rig);
-    spdlog::info("map: global bundle adjustment: {}", first.message);
+    spdlog::info("map: global bundle adjustment: {}",
+                 AdjustGlobally(ba, options.global_ba_tracks, priors, &merged, rig).message);
     const std::size_t observations = merged.NumObservations();
     const std::size_t removed = FilterObservations(options.merge.max_reprojection_error_px,
                                                    options.merge.min_triangulation_angle_deg, {}, &merged);
     // Once more only where the filter changed the problem noticeably.
     if (removed > 0.01 * observations) {
       spdlog::info("map: global bundle adjustment after filtering: {}",
-                   RunBundleAdjustment(ba, priors, &merged, {}, nullptr, rig).message);
+                   AdjustGlobally(ba, options.global_ba_tracks, priors, &merged, rig).message);
     }
   });
   for (const image_t image_id : merged.RegisteredImageIds()) {

@@ -9,6 +9,7 @@
 #include "mapper/clustering.h"
 #include "mapper/incremental_mapper.h"
 #include "mapper/model_merging.h"
+#include "mapper/track_selection.h"
 #include "mapper/weak_areas.h"
 #include "pgo/pose_graph.h"
 
@@ -33,6 +34,7 @@ struct HierarchicalMapperOptions {
   double cluster_global_ba_growth = 0.3;
   MergeOptions merge;
   BundleAdjustmentOptions global_ba;
+  TrackSelectionOptions global_ba_tracks;  // a large survey's global BA on a subset of its tracks
   // The paper's ablation before the global BA: direct triangulation of all verified matches at
   // the prior poses (DT), at the pose-graph poses (PGO), and of the sub-models' inlier tracks
   // at the pose-graph poses (PGO-inlier); observations beyond ablation_max_error_px dropped.

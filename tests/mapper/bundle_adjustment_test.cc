@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include "mapper/cost_functions.h"
+#include "mapper/global_adjustment.h"
+#include "mapper/track_selection.h"
 
 namespace uwsfm {
 namespace {
@@ -203,6 +205,108 @@ TEST(BundleAdjustment, RefinesTheCameraMountingFromTheNavigationAttitude) {
   EXPECT_LT(RotationDistance(rig.refined.rotation, body_from_camera.rotation) * 180 / M_PI, 0.2);
   EXPECT_LT((rig.refined.translation - body_from_camera.translation).norm(), 0.02);
   EXPECT_LT(MeanCentreError(scene.noisy, scene.truth), 0.02);
+}
+
+// The selected observations of each cell of each registered image, and the points in that cell.
+struct CellCount {
+  int selected = 0, points = 0;
+};
+std::map<std::pair<image_t, int>, CellCount> CountCells(const Reconstruction& model, const std::vector<point3D_t>& selected,
+                                                       int cells_per_side) {
+  std::map<std::pair<image_t, int>, CellCount> cells;
+  for (const image_t id : model.RegisteredImageIds()) {
+    const Image& image = model.GetImage(id);
+    const Camera& camera = model.GetCamera(image.camera_id);
+    for (const Point2D& point2D : image.points2D) {
+      if (!point2D.HasPoint3D()) continue;
+      const int col = std::clamp(static_cast<int>(point2D.xy.x() / camera.width * cells_per_side), 0, cells_per_side - 1);
+      const int row = std::clamp(static_cast<int>(point2D.xy.y() / camera.height * cells_per_side), 0, cells_per_side - 1);
+      CellCount& cell = cells[{id, row * cells_per_side + col}];
+      ++cell.points;
+      cell.selected += std::binary_search(selected.begin(), selected.end(), point2D.point3D_id);
+    }
+  }
+  return cells;
+}
+
+TEST(TrackSelection, EveryCellOfEveryImageKeepsItsLongestBestTracks) {
+  Scene scene = MakeScene(6, 0.5);
+  Reconstruction& model = scene.truth;
+  model.UpdatePointErrors();
+  TrackSelectionOptions options;
+  options.grid_cells = 4;
+  options.observations_per_cell = 2;
+  // The first image's cells of 160 x 160 px, and the best-fitting point of each.
+  const Image& first = model.GetImage(1);
+  const auto cell_of = [](const Point2D& point2D) {
+    return std::min(static_cast<int>(point2D.xy.y() / 120), 3) * 4 + std::min(static_cast<int>(point2D.xy.x() / 160), 3);
+  };
+  const auto best_in = [&](int cell, point3D_t excluded) {
+    point3D_t best = 0;
+    for (const Point2D& point2D : first.points2D) {
+      if (cell_of(point2D) != cell || point2D.point3D_id == excluded) continue;
+      if (best == 0 || model.GetPoint3D(point2D.point3D_id).error < model.GetPoint3D(best).error) best = point2D.point3D_id;
+    }
+    return best;
+  };
+  // The best-fitting point of the fullest cell, seen by two images only: a short track loses
+  // to the longer ones however well it fits.
+  std::map<int, int> points_in_cell;
+  for (const Point2D& point2D : first.points2D) ++points_in_cell[cell_of(point2D)];
+  const int fullest = std::max_element(points_in_cell.begin(), points_in_cell.end(),
+                                       [](const auto& a, const auto& b) { return a.second < b.second; })->first;
+  ASSERT_GT(points_in_cell[fullest], 10);
+  const point3D_t short_track = best_in(fullest, 0);
+  const std::vector<TrackElement> track = model.GetPoint3D(short_track).track;
+  for (std::size_t i = 2; i < track.size(); ++i) model.DeleteObservation(track[i].image_id, track[i].point2D_idx);
+
+  const std::vector<point3D_t> selected = SelectTracks(model, options);
+  EXPECT_TRUE(std::is_sorted(selected.begin(), selected.end()));
+  EXPECT_EQ(SelectTracks(model, options), selected);
+  EXPECT_FALSE(std::binary_search(selected.begin(), selected.end(), short_track));
+  // Eight images of 16 cells and 300 points seen by all: a few dozen points hold them all.
+  EXPECT_LT(selected.size(), 80u);
+  for (const auto& [cell, count] : CountCells(model, selected, options.grid_cells)) {
+    EXPECT_GE(count.selected, std::min(count.points, options.observations_per_cell))
+        << "image " << cell.first << " cell " << cell.second;
+  }
+  // The first image visited chose in each of its cells the best-fitting of the long tracks.
+  for (const auto& [cell, count] : points_in_cell) {
+    EXPECT_TRUE(std::binary_search(selected.begin(), selected.end(), best_in(cell, short_track))) << "cell " << cell;
+  }
+}
+
+TEST(GlobalAdjustment, OnSelectedTracksHoldsThePosesAndRefinesEveryOtherPoint) {
+  Scene scene = MakeScene(1, 0.5);
+  Scene whole = scene;
+  BundleAdjustmentOptions options;
+  options.threads = 1;  // the same sums in the same order, for the comparison to the digit
+  const BundleAdjustmentReport whole_report = RunBundleAdjustment(options, whole.priors, &whole.noisy);
+  TrackSelectionOptions selection;
+  selection.grid_cells = 4;
+  selection.refine_batch_observations = 400;  // of 8 observations each: batches of 50 points
+
+  // Up to its size the model is adjusted whole, exactly as RunBundleAdjustment does.
+  selection.above_observations = scene.noisy.NumObservations();
+  Scene same = scene;
+  const GlobalAdjustmentReport same_report = AdjustGlobally(options, selection, same.priors, &same.noisy);
+  EXPECT_EQ(same_report.selected_points, 0u);
+  EXPECT_EQ(same_report.poses.final_cost, whole_report.final_cost);
+
+  selection.above_observations = 0;
+  const GlobalAdjustmentReport report = AdjustGlobally(options, selection, scene.priors, &scene.noisy);
+  EXPECT_GT(report.selected_points, 0u);
+  EXPECT_LT(report.selected_points, 80u);
+  EXPECT_EQ(report.selected_observations, 8 * report.selected_points);
+  EXPECT_EQ(report.selected_points + report.refined_points, 300u);
+  EXPECT_EQ(report.refine_batches, (300 - report.selected_points + 49) / 50);
+  EXPECT_LT(report.poses.residuals, whole_report.residuals);
+  // Poses as good as from every point, and every point fitted at them.
+  EXPECT_LT(MeanCentreError(scene.noisy, scene.truth), 1.5 * MeanCentreError(whole.noisy, whole.truth));
+  scene.noisy.UpdatePointErrors();
+  whole.noisy.UpdatePointErrors();
+  EXPECT_LT(scene.noisy.MeanReprojectionError(), 0.7);
+  EXPECT_NEAR(scene.noisy.MeanReprojectionError(), whole.noisy.MeanReprojectionError(), 0.05);
 }
 
 TEST(PosePriorCost, IsTheWhitenedPriorError) {

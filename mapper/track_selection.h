@@ -1,0 +1,31 @@
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "core/reconstruction.h"
+
+namespace uwsfm {
+
+// A subset of the tracks that holds every pose as well as all of them do: in each cell of a
+// grid over each image, a few observations of its longest and best-fitting tracks. A global
+// bundle adjustment on the subset needs memory in proportion to the images, not to the points
+// (Ceres' problem and solver take about 1.2 KB an observation); the other points are then
+// refined alone at the adjusted poses.
+struct TrackSelectionOptions {
+  // Select only in a model of more observations than this (0: always); a smaller one is
+  // adjusted whole. Two million observations are about 2.4 GB of bundle adjustment.
+  std::size_t above_observations = 2'000'000;
+  int grid_cells = 8;              // per side of the image
+  int observations_per_cell = 2;   // selected observations an image keeps in each cell it has points in
+  int long_track = 10;             // tracks this long rank as equally long; then the lower error first
+  // The other points are refined in batches of about this many observations.
+  std::size_t refine_batch_observations = 1'000'000;
+};
+
+// The selected points' ids, sorted. Ranks by the points' stored errors (UpdatePointErrors).
+// Images are visited in id order, and a track chosen for one image counts in the cells of every
+// image that sees it, so the subset stays small where images overlap.
+std::vector<point3D_t> SelectTracks(const Reconstruction& model, const TrackSelectionOptions& options);
+
+}  // namespace uwsfm
