@@ -14,8 +14,10 @@ namespace uwsfm {
 // refined alone at the adjusted poses.
 struct TrackSelectionOptions {
   // Select only in a model of more observations than this (0: always); a smaller one is
-  // adjusted whole. Two million observations are about 2.4 GB of bundle adjustment.
-  std::size_t above_observations = 2'000'000;
+  // adjusted whole. Four million (about 5,000 images of 800 observations) take about 5 GB in
+  // a whole adjustment; the subset's poses are less precise (on 500 images, 30% of the
+  // observations: rotation error 0.065 degrees against 0.038), so it is for what does not fit.
+  std::size_t above_observations = 4'000'000;
   int grid_cells = 8;              // per side of the image
   int observations_per_cell = 2;   // selected observations an image keeps in each cell it has points in
   int long_track = 10;             // tracks this long rank as equally long; then the lower error first
