@@ -7,11 +7,11 @@
 
 namespace uwsfm {
 
-// A subset of the tracks that holds every pose as well as all of them do: in each cell of a
-// grid over each image, a few observations of its longest and best-fitting tracks. A global
-// bundle adjustment on the subset needs memory in proportion to the images, not to the points
-// (Ceres' problem and solver take about 1.2 KB an observation); the other points are then
-// refined alone at the adjusted poses.
+// A subset of the tracks that holds every pose (as TheiaSfM selects tracks for its bundle
+// adjustment): in each cell of a grid over each image, a few observations of its longest and
+// best-fitting tracks. A global bundle adjustment on the subset needs memory in proportion to
+// the images, not to the points (Ceres' problem and solver take about 0.8 KB an observation);
+// the other points are then refined alone at the adjusted poses.
 struct TrackSelectionOptions {
   // Select only in a model of more observations than this (0: always); a smaller one is
   // adjusted whole. Four million (about 5,000 images of 800 observations) take about 5 GB in
