@@ -207,6 +207,13 @@ TEST(BundleAdjustment, RefinesTheCameraMountingFromTheNavigationAttitude) {
   EXPECT_LT(MeanCentreError(scene.noisy, scene.truth), 0.02);
 }
 
+// The cell of a 2D point in a grid of cells_per_side x cells_per_side over its image.
+int CellOf(const Point2D& point2D, const Camera& camera, int cells_per_side) {
+  const int col = std::clamp(static_cast<int>(point2D.xy.x() / camera.width * cells_per_side), 0, cells_per_side - 1);
+  const int row = std::clamp(static_cast<int>(point2D.xy.y() / camera.height * cells_per_side), 0, cells_per_side - 1);
+  return row * cells_per_side + col;
+}
+
 // The selected observations of each cell of each registered image, and the points in that cell.
 struct CellCount {
   int selected = 0, points = 0;
@@ -219,9 +226,7 @@ std::map<std::pair<image_t, int>, CellCount> CountCells(const Reconstruction& mo
     const Camera& camera = model.GetCamera(image.camera_id);
     for (const Point2D& point2D : image.points2D) {
       if (!point2D.HasPoint3D()) continue;
-      const int col = std::clamp(static_cast<int>(point2D.xy.x() / camera.width * cells_per_side), 0, cells_per_side - 1);
-      const int row = std::clamp(static_cast<int>(point2D.xy.y() / camera.height * cells_per_side), 0, cells_per_side - 1);
-      CellCount& cell = cells[{id, row * cells_per_side + col}];
+      CellCount& cell = cells[{id, CellOf(point2D, camera, cells_per_side)}];
       ++cell.points;
       cell.selected += std::binary_search(selected.begin(), selected.end(), point2D.point3D_id);
     }
@@ -236,11 +241,9 @@ TEST(TrackSelection, EveryCellOfEveryImageKeepsItsLongestBestTracks) {
   TrackSelectionOptions options;
   options.grid_cells = 4;
   options.observations_per_cell = 2;
-  // The first image's cells of 160 x 160 px, and the best-fitting point of each.
+  // The first image's cells, and the best-fitting point of each.
   const Image& first = model.GetImage(1);
-  const auto cell_of = [](const Point2D& point2D) {
-    return std::min(static_cast<int>(point2D.xy.y() / 120), 3) * 4 + std::min(static_cast<int>(point2D.xy.x() / 160), 3);
-  };
+  const auto cell_of = [&](const Point2D& point2D) { return CellOf(point2D, model.GetCamera(1), options.grid_cells); };
   const auto best_in = [&](int cell, point3D_t excluded) {
     point3D_t best = 0;
     for (const Point2D& point2D : first.points2D) {
