@@ -111,6 +111,15 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
       if (!variable_images->count(image_id)) held.insert(image_id);
     }
   }
+  if (points) {
+    // Only the images that see the given points: a batch of points refined at held poses must
+    // not scan every image of the survey (the batches grow with it too).
+    std::set<image_t> involved;
+    for (const point3D_t point3D_id : *points) {
+      for (const TrackElement& element : reconstruction->GetPoint3D(point3D_id).track) involved.insert(element.image_id);
+    }
+    std::erase_if(registered, [&](image_t image_id) { return !involved.count(image_id); });
+  }
   // Every point the images see (those of the variable images only, in a local adjustment) and
   // every camera, packed in id order.
   const auto adjusted_point = [&](const Point2D& point2D) {

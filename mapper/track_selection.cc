@@ -22,11 +22,11 @@ std::vector<point3D_t> SelectTracks(const Reconstruction& model, const TrackSele
     const Camera& camera = model.GetCamera(image.camera_id);
     selected_in_cell.assign(cells_per_side * cells_per_side, 0);
     candidates.assign(selected_in_cell.size(), {});
+    const auto cell_of = [&](double coordinate, int size) {
+      return std::clamp(static_cast<int>(coordinate / std::max(size, 1) * cells_per_side), 0, cells_per_side - 1);
+    };
     for (const Point2D& point2D : image.points2D) {
       if (!point2D.HasPoint3D()) continue;
-      const auto cell_of = [&](double coordinate, int size) {
-        return std::clamp(static_cast<int>(coordinate / std::max(size, 1) * cells_per_side), 0, cells_per_side - 1);
-      };
       const int cell = cell_of(point2D.xy.y(), camera.height) * cells_per_side + cell_of(point2D.xy.x(), camera.width);
       if (selected.count(point2D.point3D_id)) {
         ++selected_in_cell[cell];
