@@ -41,6 +41,16 @@ ceres::CostFunction* MakeFixedPoseReprojectionCost(const Camera& camera, const R
   });
 }
 
+// Every image in the tracks of the given points.
+template <typename PointIds>
+std::set<image_t> ImagesSeeing(const Reconstruction& reconstruction, const PointIds& point_ids) {
+  std::set<image_t> images;
+  for (const point3D_t point3D_id : point_ids) {
+    for (const TrackElement& element : reconstruction.GetPoint3D(point3D_id).track) images.insert(element.image_id);
+  }
+  return images;
+}
+
 // The parameter indices of a camera model that stay constant under the options.
 std::vector<int> ConstantIntrinsics(const Camera& camera, const BundleAdjustmentOptions& options) {
   return VisitCameraModel(camera.model_id, [&](auto model) {
@@ -96,16 +106,12 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   std::set<point3D_t> local_points;
   if (variable_images) {
     // The points the variable images see, and every image that sees them (held constant).
-    std::set<image_t> involved;
     for (const image_t image_id : *variable_images) {
       for (const Point2D& point2D : reconstruction->GetImage(image_id).points2D) {
-        if (!point2D.HasPoint3D()) continue;
-        local_points.insert(point2D.point3D_id);
-        for (const TrackElement& element : reconstruction->GetPoint3D(point2D.point3D_id).track) {
-          involved.insert(element.image_id);
-        }
+        if (point2D.HasPoint3D()) local_points.insert(point2D.point3D_id);
       }
     }
+    const std::set<image_t> involved = ImagesSeeing(*reconstruction, local_points);
     registered.assign(involved.begin(), involved.end());
     for (const image_t image_id : involved) {
       if (!variable_images->count(image_id)) held.insert(image_id);
@@ -114,10 +120,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   if (points) {
     // Only the images that see the given points: a batch of points refined at held poses must
     // not scan every image of the survey (the batches grow with it too).
-    std::set<image_t> involved;
-    for (const point3D_t point3D_id : *points) {
-      for (const TrackElement& element : reconstruction->GetPoint3D(point3D_id).track) involved.insert(element.image_id);
-    }
+    const std::set<image_t> involved = ImagesSeeing(*reconstruction, *points);
     std::erase_if(registered, [&](image_t image_id) { return !involved.count(image_id); });
   }
   // Every point the images see (those of the variable images only, in a local adjustment) and
