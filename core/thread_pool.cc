@@ -3,52 +3,15 @@
 #include <algorithm>
 #include <atomic>
 #include <exception>
+#include <mutex>
+#include <thread>
+#include <vector>
 
 namespace uwsfm {
 
 int EffectiveNumThreads(int num_threads) {
   if (num_threads > 0) return num_threads;
   return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-}
-
-ThreadPool::ThreadPool(int num_threads, int max_queued) {
-  const int threads = EffectiveNumThreads(num_threads);
-  max_queued_ = max_queued > 0 ? max_queued : 4 * threads;
-  workers_.reserve(threads);
-  for (int i = 0; i < threads; ++i) workers_.emplace_back([this] { WorkerLoop(); });
-}
-
-ThreadPool::~ThreadPool() {
-  {
-    std::lock_guard lock(mutex_);
-    stopping_ = true;
-  }
-  task_available_.notify_all();
-  for (std::thread& worker : workers_) worker.join();
-}
-
-void ThreadPool::Enqueue(std::function<void()> task) {
-  {
-    std::unique_lock lock(mutex_);
-    space_available_.wait(lock, [this] { return queue_.size() < max_queued_; });
-    queue_.push_back(std::move(task));
-  }
-  task_available_.notify_one();
-}
-
-void ThreadPool::WorkerLoop() {
-  for (;;) {
-    std::function<void()> task;
-    {
-      std::unique_lock lock(mutex_);
-      task_available_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
-      if (queue_.empty()) return;  // stopping and drained
-      task = std::move(queue_.front());
-      queue_.pop_front();
-    }
-    space_available_.notify_one();
-    task();
-  }
 }
 
 void ParallelFor(std::size_t count, int num_threads, const std::function<void(std::size_t)>& body) {

@@ -2,6 +2,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -13,6 +14,10 @@ namespace uwsfm::fuzz {
 struct FuzzTarget {
   std::string_view name;  // also the corpus folder: tests/fuzz_corpus/<name>/
   int (*run)(const std::uint8_t* data, std::size_t size);
+  // What the reader made of the input, for the corpus replay to compare with what it must make:
+  // "read: " and the values it parsed, or "error: " and the InputError's message (the scratch
+  // folder left out of it).
+  std::string (*outcome)(const std::uint8_t* data, std::size_t size);
 };
 
 int FuzzNavCsv(const std::uint8_t* data, std::size_t size);

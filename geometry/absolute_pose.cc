@@ -24,6 +24,7 @@ std::optional<AbsolutePose> EstimateAbsolutePose(const std::vector<Eigen::Vector
   using Problem = opengv::sac_problems::absolute_pose::AbsolutePoseSacProblem;
   opengv::sac::Ransac<Problem> ransac;
   ransac.sac_model_ = std::make_shared<Problem>(adapter, Problem::KNEIP, /*randomSeed=*/false);
+  // OpenGV scores a 2D-3D match by its one observation's 1 - cos against the projected point.
   ransac.threshold_ = 1.0 - std::cos(options.max_error_rad);
   ransac.max_iterations_ = options.max_iterations;
   ransac.probability_ = options.confidence;

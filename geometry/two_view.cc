@@ -73,7 +73,9 @@ TwoViewGeometry EstimateTwoViewGeometry(const Camera& camera1, const FeatureKeyp
   using Problem = opengv::sac_problems::relative_pose::CentralRelativePoseSacProblem;
   opengv::sac::Ransac<Problem> ransac;
   ransac.sac_model_ = std::make_shared<Problem>(adapter, Problem::NISTER, /*randomSeed=*/false);
-  ransac.threshold_ = 1.0 - std::cos(max_angle);
+  // OpenGV scores a match by the sum of its two observations' (1 - cos) against the point it
+  // triangulates to: twice one observation's, so that each may be max_error_px from it.
+  ransac.threshold_ = 2.0 * (1.0 - std::cos(max_angle));
   ransac.max_iterations_ = options.max_iterations;
   ransac.probability_ = options.confidence;
   if (!ransac.computeModel() || static_cast<int>(ransac.inliers_.size()) < options.min_inliers) return geometry;

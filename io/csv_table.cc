@@ -25,14 +25,42 @@ std::string Lower(std::string_view text) {
   return lower;
 }
 
-std::vector<std::string> SplitFields(std::string_view line) {
+// A line's fields. A field may be quoted as spreadsheet tools write them (RFC 4180): "a, b" is
+// one field, "" inside quotes is one quote. A quoted field must close on its line.
+std::vector<std::string> SplitFields(std::string_view line, const std::string& path, int line_number) {
   std::vector<std::string> fields;
-  std::size_t start = 0;
+  std::size_t at = 0;
   for (;;) {
-    const std::size_t comma = line.find(',', start);
-    fields.emplace_back(Trim(line.substr(start, comma - start)));
+    const std::size_t column = fields.size() + 1;
+    std::size_t start = at;
+    while (start < line.size() && (line[start] == ' ' || line[start] == '\t')) ++start;
+    if (start < line.size() && line[start] == '"') {
+      std::string field;
+      std::size_t k = start + 1;
+      for (;; ++k) {
+        if (k >= line.size()) throw InputError(path, line_number, column, "quoted field has no closing quote on its line");
+        if (line[k] != '"') {
+          field += line[k];
+        } else if (k + 1 < line.size() && line[k + 1] == '"') {
+          field += '"';
+          ++k;
+        } else {
+          break;
+        }
+      }
+      const std::size_t comma = line.find(',', k + 1);
+      if (!Trim(line.substr(k + 1, comma - (k + 1))).empty()) {
+        throw InputError(path, line_number, column, "text after the closing quote of a quoted field");
+      }
+      fields.push_back(std::move(field));
+      if (comma == std::string_view::npos) break;
+      at = comma + 1;
+      continue;
+    }
+    const std::size_t comma = line.find(',', at);
+    fields.emplace_back(Trim(line.substr(at, comma - at)));
     if (comma == std::string_view::npos) break;
-    start = comma + 1;
+    at = comma + 1;
   }
   return fields;
 }
@@ -73,7 +101,7 @@ CsvTable CsvTable::Parse(std::string_view text, const std::string& path) {
     ++line_number;
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     if (Trim(line).empty()) continue;
-    std::vector<std::string> fields = SplitFields(line);
+    std::vector<std::string> fields = SplitFields(line, path, line_number);
     if (table.header_.empty()) {
       for (std::string& name : fields) name = Lower(name);
       for (std::size_t i = 0; i < fields.size(); ++i) {

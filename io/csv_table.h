@@ -9,7 +9,8 @@ namespace uwsfm {
 
 // A comma-separated file with a header line naming its columns, as users write them by hand
 // or export them from navigation software: a UTF-8 BOM, CRLF line ends, blank lines, spaces
-// around fields and extra columns are all accepted. Column names compare case-insensitively.
+// around fields and extra columns are all accepted, and so are fields in double quotes as
+// spreadsheet tools write them ("a, b"; "" for a quote). Column names compare case-insensitively.
 class CsvTable {
  public:
   struct Row {
@@ -17,8 +18,8 @@ class CsvTable {
     std::vector<std::string> fields;
   };
 
-  // Throws InputError naming the file for a missing or unreadable file, an empty file, or a
-  // row whose field count differs from the header's.
+  // Throws InputError naming the file for a missing or unreadable file, an empty file, a
+  // row whose field count differs from the header's, or a quoted field left open on its line.
   static CsvTable Read(const std::string& path);
   static CsvTable Parse(std::string_view text, const std::string& path_for_messages);
 

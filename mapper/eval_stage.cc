@@ -20,6 +20,7 @@ nlohmann::json ToJson(const std::optional<TrajectoryError>& error) {
   return {{"compared", error->compared},
           {"ate_m", error->ate_m},
           {"similarity_ate_m", finite(error->similarity_ate_m)},
+          {"unaligned_ate_m", finite(error->unaligned_ate_m)},
           {"max_m", error->max_m},
           {"rotation_deg", finite(error->rotation_deg)},
           {"scale", error->scale},
@@ -95,11 +96,14 @@ EvalResult RunEval(const EvalOptions& options) {
   nlohmann::json ablation = nullptr;
   const nlohmann::json ours = ReadMapReport(workspace.Sparse());
   if (ours.contains("hierarchical") && !ours["hierarchical"].value("ablation", nlohmann::json::array()).empty()) {
-    std::string table = "\n| ablation (before the global BA) | N_c | points | L | RE (px) |\n|---|---:|---:|---:|---:|\n";
+    std::string table =
+        "\n| ablation (before the global BA) | N_c | points | L | RE (px) | RE, every observation (px) | dropped |\n"
+        "|---|---:|---:|---:|---:|---:|---:|\n";
     for (const auto& row : ours["hierarchical"]["ablation"]) {
-      table += fmt::format("| {} | {} | {} | {:.2f} | {:.3f} |\n", row["method"].get<std::string>(),
+      table += fmt::format("| {} | {} | {} | {:.2f} | {:.3f} | {:.3f} | {:.1f}% |\n", row["method"].get<std::string>(),
                            row["registered"].get<std::size_t>(), row["points"].get<std::size_t>(),
-                           row["mean_track_length"].get<double>(), row["mean_reprojection_error_px"].get<double>());
+                           row["mean_track_length"].get<double>(), row["mean_reprojection_error_px"].get<double>(),
+                           row.value("mean_reprojection_error_all_px", NAN), 100 * row.value("dropped_fraction", NAN));
     }
     result.table += table;
     ablation = ours["hierarchical"]["ablation"];

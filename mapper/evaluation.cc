@@ -96,6 +96,7 @@ std::optional<TrajectoryError> EvaluateTrajectory(const Reconstruction& model,
   error.similarity = !metric;
   error.scale = free_similarity ? free_similarity->scale : 1.0;
   error.similarity_ate_m = robust_similarity ? CentreRmse(pairs, *robust_similarity) : NAN;
+  if (metric) error.unaligned_ate_m = CentreRmse(pairs, Sim3d());
   double rotation = 0, rpe = 0;
   std::vector<Eigen::Vector3d> model_path, reference_path;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
@@ -152,6 +153,7 @@ std::string EvaluationTable(const std::vector<ModelEvaluation>& rows) {
           << number(row.mean_track_length, "{:.2f}") << " | " << number(row.mean_reprojection_error_px, "{:.3f}")
           << " | " << number(nav ? std::optional(nav->ate_m) : std::nullopt, "{:.3f}") << " | "
           << number(row.sfm_minutes, "{:.2f}") << " | " << number(gt ? std::optional(gt->ate_m) : std::nullopt, "{:.3f}")
+          << " | " << number(gt ? std::optional(gt->unaligned_ate_m) : std::nullopt, "{:.3f}")
           << " | " << number(gt ? std::optional(gt->rotation_deg) : std::nullopt, "{:.3f}") << " | "
           << number(gt ? std::optional(gt->rpe_m) : std::nullopt, "{:.4f}") << " | "
           << number(gt ? std::optional(gt->scale) : std::nullopt, "{:.4f}") << " |\n";

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cmath>
 #include <map>
 #include <optional>
 #include <string>
@@ -18,6 +19,9 @@ struct TrajectoryError {
   // RMSE after the robust similarity a model without scale is aligned by: a metric model's
   // error of shape with its error of scale taken out, to compare with such a model's ate_m.
   double similarity_ate_m = 0;
+  // A metric, geo-referenced model's RMSE of camera centres with no alignment at all: the error
+  // a user gets in the world frame. NaN for a model without scale.
+  double unaligned_ate_m = NAN;
   double max_m = 0;            // largest centre error after the alignment
   double rotation_deg = 0;     // mean rotation error after the alignment
   double scale = 1;            // reference/model scale of a free similarity (1: metric and right)

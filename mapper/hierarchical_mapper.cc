@@ -78,10 +78,18 @@ std::map<image_t, int> ConstraintsPerImage(const std::vector<RelativePoseEdge>& 
   return counts;
 }
 
-AblationRow Summarize(const std::string& method, Reconstruction* model) {
+AblationRow Triangulated(const std::string& method, const std::vector<std::vector<TrackElement>>& tracks,
+                         const MergeOptions& options, Reconstruction* model) {
+  TriangulationStats stats;
+  TriangulateTracks(tracks, options, model, &stats);
   model->UpdatePointErrors();
-  return {method, model->NumRegisteredImages(), model->Points3D().size(), model->MeanTrackLength(),
-          model->MeanReprojectionError()};
+  return {method,
+          model->NumRegisteredImages(),
+          model->Points3D().size(),
+          model->MeanTrackLength(),
+          model->MeanReprojectionError(),
+          stats.MeanErrorAllPx(),
+          stats.DroppedFraction()};
 }
 
 // DT, PGO and PGO-inlier (HierarchicalMapperOptions::ablation).
@@ -106,13 +114,10 @@ std::vector<AblationRow> Ablation(const Database& database, const ViewGraph& gra
   const std::vector<std::vector<TrackElement>> all_tracks = matches.Tracks();
   std::vector<AblationRow> rows;
   Reconstruction direct = PosedImages(models, prior_poses);
-  TriangulateTracks(all_tracks, options, &direct);
-  rows.push_back(Summarize("DT", &direct));
-  TriangulateTracks(all_tracks, options, &posed);
-  rows.push_back(Summarize("PGO", &posed));
+  rows.push_back(Triangulated("DT", all_tracks, options, &direct));
+  rows.push_back(Triangulated("PGO", all_tracks, options, &posed));
   Reconstruction inlier = PosedImages(models, pose_graph_poses);
-  TriangulateTracks(SubModelTracks(models), options, &inlier);
-  rows.push_back(Summarize("PGO-inlier", &inlier));
+  rows.push_back(Triangulated("PGO-inlier", SubModelTracks(models), options, &inlier));
   return rows;
 }
 
@@ -193,16 +198,11 @@ Reconstruction RunHierarchicalMapper(const Database& database, const std::map<im
                  clusters, round.weak_pairs, round.unregistered, round.few_constraints, options.few_constraints);
     return areas;
   };
+  // Each round retries what is still weak or unregistered, in a larger neighbourhood.
   WeakAreas areas = assess(sub_models.size());
-  std::set<image_t> revisited;  // a weak image is revisited once: another try would find the same
   for (int round = 0; round < options.weak_areas.rounds; ++round) {
-    for (std::vector<image_t>& area : areas.areas) {
-      std::erase_if(area, [&](image_t image_id) { return revisited.count(image_id) > 0; });
-      revisited.insert(area.begin(), area.end());
-    }
-    std::erase_if(areas.areas, [](const std::vector<image_t>& area) { return area.empty(); });
     const std::size_t first = sub_models.size();
-    for (std::vector<image_t>& cluster : RevisitClusters(graph, areas, options.weak_areas)) {
+    for (std::vector<image_t>& cluster : RevisitClusters(graph, areas, options.weak_areas, round)) {
       sub_models.push_back({std::move(cluster), nullptr});
     }
     if (sub_models.size() == first) break;
@@ -235,9 +235,9 @@ Reconstruction RunHierarchicalMapper(const Database& database, const std::map<im
   PoseGraphOptions pose_graph_options = options.pose_graph;
   pose_graph_options.threads = options.threads;
   report->pose_graph = timed("pose_graph", [&] { return OptimizePoseGraph(pose_graph_options, &pose_graph); });
-  spdlog::info("map: pose graph of {} vertices, {} relative edges, {} smooth-motion terms: {}",
-               report->pose_graph.vertices, report->pose_graph.relative_edges, report->pose_graph.smooth_motion_terms,
-               report->pose_graph.message);
+  spdlog::info("map: pose graph of {} vertices, {} relative edges ({} rejected as wrong), {} smooth-motion terms: {}",
+               report->pose_graph.vertices, report->pose_graph.relative_edges, report->pose_graph.rejected_edges,
+               report->pose_graph.smooth_motion_terms, report->pose_graph.message);
 
   if (options.ablation) {
     MergeOptions loose = options.merge;

@@ -46,7 +46,10 @@ struct HierarchicalMapperOptions {
 struct AblationRow {
   std::string method;  // DT, PGO, PGO-inlier
   std::size_t registered = 0, points = 0;
-  double mean_track_length = 0, mean_reprojection_error_px = 0;
+  double mean_track_length = 0, mean_reprojection_error_px = 0;  // of the points kept
+  // Over every observation of the tracks, at their triangulation from all of them (what the
+  // threshold cut is not hidden), and the share of observations the threshold dropped.
+  double mean_reprojection_error_all_px = 0, dropped_fraction = 0;
 };
 
 // What the survey looked like after each pass of local SfM (0: the clusters, then each revisit).

@@ -71,7 +71,9 @@ nlohmann::json HierarchicalJson(const HierarchicalMapperReport& report, const st
                         {"registered", row.registered},
                         {"points", row.points},
                         {"mean_track_length", row.mean_track_length},
-                        {"mean_reprojection_error_px", row.mean_reprojection_error_px}});
+                        {"mean_reprojection_error_px", row.mean_reprojection_error_px},
+                        {"mean_reprojection_error_all_px", row.mean_reprojection_error_all_px},
+                        {"dropped_fraction", row.dropped_fraction}});
   }
   return {{"clusters", report.clusters.size()},
           {"cluster_images", clusters},
@@ -82,6 +84,7 @@ nlohmann::json HierarchicalJson(const HierarchicalMapperReport& report, const st
           {"pose_graph",
            {{"vertices", report.pose_graph.vertices},
             {"relative_edges", report.pose_graph.relative_edges},
+            {"rejected_edges", report.pose_graph.rejected_edges},
             {"smooth_motion_terms", report.pose_graph.smooth_motion_terms},
             {"isolated", report.pose_graph.isolated.size()},
             {"iterations", report.pose_graph.iterations},

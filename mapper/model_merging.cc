@@ -99,43 +99,62 @@ Reconstruction PosedImages(const std::vector<const Reconstruction*>& sub_models,
 }
 
 void TriangulateTracks(const std::vector<std::vector<TrackElement>>& tracks, const MergeOptions& options,
-                       Reconstruction* model) {
+                       Reconstruction* model, TriangulationStats* stats) {
+  TriangulationStats counted;
   for (const std::vector<TrackElement>& all : tracks) {
+    // The observations in registered images whose keypoint has a bearing (a keypoint where the
+    // lens model does not invert is left out, not the whole track).
     std::vector<TrackElement> track;
+    std::vector<BearingObservation> observations;
     for (const TrackElement& element : all) {
-      if (model->HasImage(element.image_id) && model->GetImage(element.image_id).registered) track.push_back(element);
+      if (!model->HasImage(element.image_id) || !model->GetImage(element.image_id).registered) continue;
+      const Image& image = model->GetImage(element.image_id);
+      const auto bearing = model->GetCamera(image.camera_id).CamFromImg(image.points2D[element.point2D_idx].xy);
+      if (!bearing || !bearing->allFinite()) continue;
+      track.push_back(element);
+      observations.push_back({image.cam_from_world, *bearing});
     }
+    if (track.size() >= 2) counted.observations += track.size();
     // Triangulate, drop what does not fit, and once more without it.
     for (int pass = 0; pass < 2 && track.size() >= 2; ++pass) {
-      std::vector<BearingObservation> observations;
-      for (const TrackElement& element : track) {
-        const Image& image = model->GetImage(element.image_id);
-        const auto bearing = model->GetCamera(image.camera_id).CamFromImg(image.points2D[element.point2D_idx].xy);
-        observations.push_back({image.cam_from_world, bearing.value_or(Eigen::Vector3d::Constant(NAN))});
-      }
       const auto xyz = TriangulatePoint(observations);
-      if (!xyz || !xyz->allFinite()) break;
+      if (!xyz || !xyz->allFinite()) {
+        if (pass == 0) counted.unprojected += track.size();
+        break;
+      }
       std::vector<TrackElement> fitting;
+      std::vector<BearingObservation> fitting_observations;
       std::vector<Eigen::Vector3d> centres;
       for (std::size_t k = 0; k < track.size(); ++k) {
         const Image& image = model->GetImage(track[k].image_id);
         const auto pixel = model->GetCamera(image.camera_id).ImgFromCam(image.cam_from_world * *xyz);
-        if (!observations[k].bearing.allFinite() || !IsInFront(observations[k], *xyz) || !pixel ||
+        if (pass == 0) {
+          if (IsInFront(observations[k], *xyz) && pixel) {
+            counted.sum_error_px += (*pixel - image.points2D[track[k].point2D_idx].xy).norm();
+          } else {
+            ++counted.unprojected;
+          }
+        }
+        if (!IsInFront(observations[k], *xyz) || !pixel ||
             (*pixel - image.points2D[track[k].point2D_idx].xy).norm() > options.max_reprojection_error_px) {
           continue;
         }
         fitting.push_back(track[k]);
+        fitting_observations.push_back(observations[k]);
         centres.push_back(image.CentreInWorld());
       }
       if (fitting.size() == track.size()) {
         if (MaxTriangulationAngle(centres, *xyz) >= options.min_triangulation_angle_deg * M_PI / 180.0) {
           model->AddPoint3D(*xyz, track);
+          counted.kept += track.size();
         }
         break;
       }
       track = std::move(fitting);
+      observations = std::move(fitting_observations);
     }
   }
+  if (stats) *stats = counted;
 }
 
 Reconstruction MergeSubModels(const std::vector<const Reconstruction*>& sub_models,

@@ -45,8 +45,19 @@ Reconstruction PosedImages(const std::vector<const Reconstruction*>& sub_models,
 // Triangulates each track on bearings into `model`, whose images hold the poses: observations
 // that do not fit (behind the camera, reprojecting worse than the threshold) leave their track,
 // which is triangulated again without them; points with too little parallax are dropped.
+// The tracks' observations (in registered images, with a bearing) before any was dropped, and
+// their reprojection errors at each track's first triangulation from all of them: the error of
+// triangulating every observation, which the threshold then cuts.
+struct TriangulationStats {
+  std::size_t observations = 0;   // in tracks of two or more
+  std::size_t kept = 0;           // in the points added
+  std::size_t unprojected = 0;    // behind a camera at the first triangulation, or none made
+  double sum_error_px = 0;        // over the others
+  double MeanErrorAllPx() const { return observations > unprojected ? sum_error_px / (observations - unprojected) : 0; }
+  double DroppedFraction() const { return observations ? 1.0 - static_cast<double>(kept) / observations : 0; }
+};
 void TriangulateTracks(const std::vector<std::vector<TrackElement>>& tracks, const MergeOptions& options,
-                       Reconstruction* model);
+                       Reconstruction* model, TriangulationStats* stats = nullptr);
 
 // One model from the sub-models: their images at `poses` (the pose graph's) and their tracks
 // merged and re-triangulated there.

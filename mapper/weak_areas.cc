@@ -1,6 +1,7 @@
 #include "mapper/weak_areas.h"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <set>
 
@@ -100,8 +101,9 @@ std::vector<image_t> BreadthFirst(const ViewGraph& graph, const std::vector<imag
 }  // namespace
 
 std::vector<std::vector<image_t>> RevisitClusters(const ViewGraph& graph, const WeakAreas& areas,
-                                                  const WeakAreaOptions& options) {
-  const std::size_t limit = static_cast<std::size_t>(options.revisit_cluster_images);
+                                                  const WeakAreaOptions& options, int round) {
+  const std::size_t limit =
+      static_cast<std::size_t>(std::lround(options.revisit_cluster_images * std::pow(options.neighbourhood_growth, round)));
   std::vector<std::vector<image_t>> clusters;
   for (const std::vector<image_t>& unordered : areas.areas) {
     const std::vector<image_t> area = BreadthFirst(graph, unordered);

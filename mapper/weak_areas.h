@@ -13,7 +13,10 @@ struct WeakAreaOptions {
   double min_shared_fraction = 0.2;  // a pair is weak if its shared 3D points N_p < this * N_m ...
   int min_matches = 60;              // ... and its verified matches N_m exceed this (the paper's mu)
   int revisit_cluster_images = 30;   // a weak area and its strongest neighbours, up to this many images
-  int rounds = 2;                    // each weak image is revisited once, in the round that finds it
+  // Rounds of revisits: each retries every image still weak or unregistered after the last, in
+  // a neighbourhood this many times the last round's (more context for what failed with less).
+  int rounds = 2;
+  double neighbourhood_growth = 2.0;
 };
 
 // The 3D points each pair of images (smaller id first) shares in one model.
@@ -35,8 +38,9 @@ WeakAreas FindWeakAreas(const ViewGraph& graph, const std::map<pair_t, int>& sha
                         const WeakAreaOptions& options);
 
 // A small cluster centred on each weak area: the area (a large one in pieces) and, breadth-first
-// by the strongest edges, its surrounding images, up to options.revisit_cluster_images.
+// by the strongest edges, its surrounding images, up to options.revisit_cluster_images times
+// neighbourhood_growth to the power `round` (0 for the first round).
 std::vector<std::vector<image_t>> RevisitClusters(const ViewGraph& graph, const WeakAreas& areas,
-                                                  const WeakAreaOptions& options);
+                                                  const WeakAreaOptions& options, int round = 0);
 
 }  // namespace uwsfm

@@ -33,13 +33,21 @@ struct PoseGraphOptions {
   double rho_abs = 0.001; // the absolute prior of every vertex
   double rho_sm = 2.0;    // constant velocity through vertices without relative edges
   double loss_scale = 0.1;  // Cauchy scale on the relative edges' residuals (about 5 degrees / 0.1 m)
+  // After the robust solve, an edge still this far from the optimum (|d|, about 17 degrees or
+  // 0.3 m) is a wrong sub-model pose: it is removed and the graph solved again without it, since
+  // the Cauchy loss alone leaves a single wrong edge on a chain of images bending it by tenths of
+  // a degree. 0: keep every edge.
+  double outlier_threshold = 0.3;
   int max_iterations = 200;
   int threads = 0;
 };
 
 struct PoseGraphReport {
   std::size_t vertices = 0, relative_edges = 0, smooth_motion_terms = 0;
-  std::vector<image_t> isolated;  // vertices without a relative edge: posed by smooth motion and prior
+  std::size_t rejected_edges = 0;  // beyond outlier_threshold after the robust solve
+  // Vertices without a pose from vision on entry: posed by smooth motion and their prior. (A
+  // vertex with a pose but no relative edge keeps its pose.)
+  std::vector<image_t> isolated;
   double initial_cost = 0, final_cost = 0;
   int iterations = 0;
   double seconds = 0;

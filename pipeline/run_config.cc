@@ -111,8 +111,9 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(IncrementalMapperOptions, min_in
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ClusteringOptions, max_cluster_images, overlap, min_edge_inliers,
                                                 min_side_fraction)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(WeakAreaOptions, min_shared_fraction, min_matches,
-                                                revisit_cluster_images, rounds)
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PoseGraphOptions, rho_rel, rho_abs, rho_sm, loss_scale, max_iterations)
+                                                revisit_cluster_images, rounds, neighbourhood_growth)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PoseGraphOptions, rho_rel, rho_abs, rho_sm, loss_scale, outlier_threshold,
+                                                max_iterations)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MergeOptions, max_reprojection_error_px, min_triangulation_angle_deg)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TrackSelectionOptions, above_observations, grid_cells,
                                                 observations_per_cell, long_track, refine_batch_observations)

@@ -11,7 +11,7 @@ packages=(
   cmake ninja-build g++ pkg-config
   libeigen3-dev libceres-dev libsuitesparse-dev libopencv-dev libopengv-dev
   libgeographiclib-dev libflann-dev libspectra-dev libsqlite3-dev libopenblas-dev
-  libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev libtbb-dev
+  libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   libgdal-dev libexiv2-dev libyaml-cpp-dev libgtest-dev libbenchmark-dev libopenmpi-dev openmpi-bin
 )
 # shellcheck disable=SC2206

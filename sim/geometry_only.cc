@@ -6,6 +6,7 @@
 
 #include "core/progress.h"
 #include "core/thread_pool.h"
+#include "geometry/two_view.h"
 #include "io/database.h"
 #include "sim/noise.h"
 
@@ -45,6 +46,29 @@ struct ImageObservations {
   std::vector<std::pair<std::size_t, point2D_t>> point_to_keypoint;  // sorted by point
 };
 
+// The true relative pose, and the matches within max_error_deg of its epipolar planes: what a
+// perfect RANSAC would return.
+TwoViewGeometry TrueTwoViewGeometry(const Camera& camera, const FeatureKeypoints& keypoints1,
+                                    const FeatureKeypoints& keypoints2, const FeatureMatches& matches,
+                                    const Rigid3d& cam2_from_cam1, double max_error_deg) {
+  TwoViewGeometry geometry;
+  geometry.config = TwoViewGeometry::kCalibrated;
+  geometry.cam2_from_cam1 = Rigid3d(cam2_from_cam1.rotation, cam2_from_cam1.translation.normalized());
+  geometry.E = EssentialMatrix(cam2_from_cam1);
+  const double max_error = std::sin(max_error_deg * M_PI / 180);
+  for (const FeatureMatch& match : matches) {
+    const FeatureKeypoint& k1 = keypoints1[match.point2D_idx1];
+    const FeatureKeypoint& k2 = keypoints2[match.point2D_idx2];
+    const auto f1 = camera.CamFromImg(Eigen::Vector2d(k1.x, k1.y));
+    const auto f2 = camera.CamFromImg(Eigen::Vector2d(k2.x, k2.y));
+    if (!f1 || !f2) continue;
+    // Angle between f2 and the epipolar plane of f1.
+    const Eigen::Vector3d normal = geometry.E * *f1;
+    if (std::abs(f2->dot(normal)) <= max_error * normal.norm()) geometry.inlier_matches.push_back(match);
+  }
+  return geometry;
+}
+
 }  // namespace
 
 GeometryOnlySummary WriteGeometryOnlySurvey(const Terrain& terrain, const Camera& camera,
@@ -53,6 +77,8 @@ GeometryOnlySummary WriteGeometryOnlySurvey(const Terrain& terrain, const Camera
                                             const GeometryOnlyOptions& options, std::uint64_t seed, int threads,
                                             Database* database) {
   GeometryOnlySummary summary;
+  TwoViewOptions verification;
+  verification.min_inliers = options.min_matches;
   const std::size_t num_images = names.size();
   // The farthest any image sees on the floor: bearings at the image corners, over the highest camera.
   double max_tan = 0, max_height = 0;
@@ -138,23 +164,12 @@ GeometryOnlySummary WriteGeometryOnlySurvey(const Terrain& terrain, const Camera
         matches.push_back({static_cast<point2D_t>(Hash(h) % a.keypoints.size()),
                            static_cast<point2D_t>(Hash(h + 1) % b.keypoints.size())});
       }
-      // Verification against the true relative pose, as a perfect RANSAC would do it.
-      TwoViewGeometry geometry;
-      const Rigid3d cam2_from_cam1 = cams_from_world[j2] * cams_from_world[j1].Inverse();
-      geometry.config = TwoViewGeometry::kCalibrated;
-      geometry.cam2_from_cam1 = Rigid3d(cam2_from_cam1.rotation, cam2_from_cam1.translation.normalized());
-      geometry.E = EssentialMatrix(cam2_from_cam1);
-      const double max_error = std::sin(options.max_epipolar_error_deg * M_PI / 180);
-      for (const FeatureMatch& match : matches) {
-        const FeatureKeypoint& k1 = a.keypoints[match.point2D_idx1];
-        const FeatureKeypoint& k2 = b.keypoints[match.point2D_idx2];
-        const auto f1 = camera.CamFromImg(Eigen::Vector2d(k1.x, k1.y));
-        const auto f2 = camera.CamFromImg(Eigen::Vector2d(k2.x, k2.y));
-        if (!f1 || !f2) continue;
-        // Angle between f2 and the epipolar plane of f1.
-        const Eigen::Vector3d normal = geometry.E * *f1;
-        if (std::abs(f2->dot(normal)) <= max_error * normal.norm()) geometry.inlier_matches.push_back(match);
-      }
+      TwoViewGeometry geometry = options.true_geometry
+                                     ? TrueTwoViewGeometry(camera, a.keypoints, b.keypoints, matches,
+                                                           cams_from_world[j2] * cams_from_world[j1].Inverse(),
+                                                           options.max_epipolar_error_deg)
+                                     : EstimateTwoViewGeometry(camera, a.keypoints, camera, b.keypoints, matches, verification);
+      if (geometry.config == TwoViewGeometry::kDegenerate) continue;
       if (static_cast<int>(geometry.inlier_matches.size()) < options.min_matches) continue;
       pair_geometries[j1].emplace_back(static_cast<image_t>(j2), std::move(geometry));
       pair_matches[j1].push_back(std::move(matches));

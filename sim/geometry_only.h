@@ -24,8 +24,14 @@ struct GeometryOnlyOptions {
   double outlier_fraction = 0.1;    // wrong matches added to each pair, relative to its true matches
   double weak_image_fraction = 0.02;  // images that see almost nothing (murky water, a bad frame)
   double weak_detection_rate = 0.03;
-  double max_epipolar_error_deg = 0.3;  // verification threshold on the true relative pose
   int min_matches = 15;             // fewer verified matches: no pair
+  // Each pair's two-view geometry is estimated from its own noisy keypoints and matches by the
+  // verification `uwsfm match` runs (geometry/two_view.h, its defaults), so a mapper test sees
+  // the relative poses a real survey gives it. true: the true relative pose and the matches
+  // within max_epipolar_error_deg of its epipolar planes (a perfect RANSAC), for a test that
+  // wants the truth explicitly.
+  bool true_geometry = false;
+  double max_epipolar_error_deg = 0.3;  // the true geometry's inlier threshold
 };
 
 struct GeometryOnlySummary {
@@ -34,6 +40,7 @@ struct GeometryOnlySummary {
 };
 
 // Writes camera, images (named `names`), keypoints, matches and two-view geometries.
+// Deterministic for a seed, whatever the thread count.
 GeometryOnlySummary WriteGeometryOnlySurvey(const Terrain& terrain, const Camera& camera,
                                             const std::vector<std::string>& names,
                                             const std::vector<Rigid3d>& cams_from_world,

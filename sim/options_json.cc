@@ -51,7 +51,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(NavigationErrorOptions, heading_
                                                 altitude_noise_m)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GeometryOnlyOptions, points_per_image, detection_rate, pixel_noise,
                                                 outlier_fraction, weak_image_fraction, weak_detection_rate,
-                                                max_epipolar_error_deg, min_matches)
+                                                min_matches, true_geometry, max_epipolar_error_deg)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SimulationOptions, preset, seed, width, height, horizontal_fov_deg,
                                                 approximate_images, square_area, geometry_only, jpeg, jpeg_quality,
                                                 seafloor_depth_m, origin_lat_deg, origin_lon_deg, body_from_camera,

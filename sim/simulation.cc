@@ -82,7 +82,7 @@ SimulationSummary RunSimulation(const SimulationOptions& options, const std::fil
   const auto [min_xy, max_xy] = LawnmowerExtent(trajectory, camera);
   TerrainOptions terrain_options = options.terrain;
   if (options.geometry_only) terrain_options.grid_resolution_m = std::max(terrain_options.grid_resolution_m, 0.1);
-  const Terrain terrain(terrain_options, min_xy, max_xy, -options.seafloor_depth_m, options.seed);
+  const Terrain terrain(terrain_options, min_xy, max_xy, -options.seafloor_depth_m, options.seed, options.threads);
   const std::vector<TrajectoryPoint> truth = PlanLawnmower(trajectory, camera, terrain, options.seed + 1);
   std::vector<NavRecord> navigation = SimulateNavigation(truth, options.navigation, options.seed + 2);
 

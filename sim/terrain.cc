@@ -59,13 +59,13 @@ constexpr double kNoduleMinRadius = 0.02, kNoduleMaxRadius = 0.08;
 }  // namespace
 
 Terrain::Terrain(const TerrainOptions& options, const Eigen::Vector2d& min_xy, const Eigen::Vector2d& max_xy,
-                 double base_height_m, std::uint64_t seed)
+                 double base_height_m, std::uint64_t seed, int threads)
     : options_(options), min_xy_(min_xy), max_xy_(max_xy), base_height_m_(base_height_m), seed_(seed) {
   const double resolution = options_.grid_resolution_m;
   cols_ = static_cast<int>(std::ceil((max_xy.x() - min_xy.x()) / resolution)) + 2;
   rows_ = static_cast<int>(std::ceil((max_xy.y() - min_xy.y()) / resolution)) + 2;
   heights_.resize(static_cast<std::size_t>(cols_) * rows_);
-  ParallelFor(rows_, 0, [&](std::size_t row) {
+  ParallelFor(rows_, threads, [&](std::size_t row) {
     for (int col = 0; col < cols_; ++col) {
       heights_[row * cols_ + col] =
           static_cast<float>(ProceduralHeight(min_xy.x() + col * resolution, min_xy.y() + row * resolution));

@@ -32,8 +32,9 @@ struct TerrainOptions {
 // (the world z of the mean seafloor, i.e. minus its depth).
 class Terrain {
  public:
+  // Its grid is sampled on `threads` threads (0: all); the same terrain whatever the count.
   Terrain(const TerrainOptions& options, const Eigen::Vector2d& min_xy, const Eigen::Vector2d& max_xy,
-          double base_height_m, std::uint64_t seed);
+          double base_height_m, std::uint64_t seed, int threads = 0);
 
   // World z of the seafloor at (x, y); bilinear in the grid, clamped at its border.
   double Height(double x, double y) const;

@@ -1,3 +1,4 @@
+#include <cstdlib>
 #include "tests/test_utils.h"
 
 #include "core/error.h"
@@ -97,6 +98,11 @@ std::string FindColmap() {
 std::filesystem::path SharedDataDir() {
   const std::filesystem::path data = std::filesystem::path(UWSFM_SOURCE_DIR) / ".." / "shared" / "data";
   return std::filesystem::is_directory(data) ? std::filesystem::canonical(data) : std::filesystem::path();
+}
+
+bool DataRequired() {
+  const char* value = std::getenv("UWSFM_REQUIRE_DATA");
+  return value && std::string(value) == "1";
 }
 
 }  // namespace uwsfm::testing

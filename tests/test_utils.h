@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <iostream>
 #include <string>
 
 namespace uwsfm::testing {
@@ -42,5 +43,29 @@ std::string FindColmap();
 
 // ../shared/data relative to the source tree, or empty where absent.
 std::filesystem::path SharedDataDir();
+
+// Whether a test must have its data and peers (../shared/data, COLMAP, GDAL, Chromium, MPI):
+// UWSFM_REQUIRE_DATA=1, as .ci/run sets it, since CI has them all. Local runs may lack them.
+bool DataRequired();
+
+}  // namespace uwsfm::testing
+
+// A test that cannot run without what is missing: skipped in a local run, failed where required.
+#define UWSFM_SKIP_OR_FAIL(message)                                                               \
+  do {                                                                                            \
+    if (::uwsfm::testing::DataRequired()) GTEST_FAIL() << (message) << " (UWSFM_REQUIRE_DATA=1)"; \
+    GTEST_SKIP() << (message);                                                                    \
+  } while (0)
+
+// After a test's main assertions, a further check that needs what is missing: failed where
+// required, else the test ends here and passes on what it checked (it is not "skipped").
+#define UWSFM_END_WITHOUT(message)                                                                \
+  do {                                                                                            \
+    if (::uwsfm::testing::DataRequired()) GTEST_FAIL() << (message) << " (UWSFM_REQUIRE_DATA=1)"; \
+    std::cout << "[   NOTE   ] " << (message) << ": the checks that need it did not run\n";          \
+    return;                                                                                       \
+  } while (0)
+
+namespace uwsfm::testing {
 
 }  // namespace uwsfm::testing

@@ -21,6 +21,9 @@ int main(int argc, char** argv) {
   app.add_option("--log-level", global.log_level, "trace, debug, info, warn, error, critical or off")
       ->capture_default_str();
   app.add_option("--threads", global.threads, "worker threads (0: all hardware threads)")->capture_default_str();
+  // The shared options may also follow the sub-command: `uwsfm simulate --threads 1`. Every
+  // sub-command made below inherits this.
+  app.fallthrough();
 
   std::map<CLI::App*, tools::CommandRunner> runners;
   auto add = [&](const char* name, const char* description, auto add_command) {

@@ -130,7 +130,7 @@ TEST(FeaturesOnSimulatedSurvey, OverlappingPairsAreVerifiedWithCorrectInliers) {
 
   // Debian's COLMAP maps our database: the schema and the verified geometries are real.
   const std::string colmap = testing::FindColmap();
-  if (colmap.empty()) GTEST_SKIP() << "Debian's colmap is not installed: COLMAP mapping not checked";
+  if (colmap.empty()) UWSFM_END_WITHOUT("Debian's colmap is not installed: COLMAP mapping not checked");
   std::filesystem::create_directories(dir / "colmap");
   const auto mapped = testing::RunCommand(colmap + " mapper --database_path " + (dir / "database.db").string() +
                                           " --image_path " + (dir / "normalized").string() + " --output_path " +
@@ -192,7 +192,7 @@ INSTANTIATE_TEST_SUITE_P(Presets, NormalizationRaisesInliers, ::testing::Values(
 TEST(NormalizationRaisesInliersOnRealImages, Haltbrekken) {
   const std::filesystem::path data = testing::SharedDataDir();
   if (data.empty() || !std::filesystem::is_directory(data / "haltbrekken" / "Left")) {
-    GTEST_SKIP() << "../shared/data/haltbrekken is absent: real-image check skipped";
+    UWSFM_SKIP_OR_FAIL("../shared/data/haltbrekken is absent: real-image check not run");
   }
   TempDir dir;
   std::filesystem::create_directory_symlink(data / "haltbrekken" / "Left", dir / "images");
@@ -209,7 +209,7 @@ TEST(NormalizationRaisesInliersOnRealImages, Haltbrekken) {
 TEST(FeaturesOnRealImages, MosaicExample5NearNadirSeafloor) {
   const std::filesystem::path data = testing::SharedDataDir();
   if (data.empty() || !std::filesystem::is_directory(data / "mosaic-example5")) {
-    GTEST_SKIP() << "../shared/data/mosaic-example5 is absent: real-image check skipped";
+    UWSFM_SKIP_OR_FAIL("../shared/data/mosaic-example5 is absent: real-image check not run");
   }
   // Six 4008x2672 frames in two strips (1-2-3, 4-5-6); detection at 1600 px keeps the test short.
   TempDir dir;

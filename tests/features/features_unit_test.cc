@@ -166,6 +166,38 @@ TEST(EstimateTwoViewGeometry, FlatSeafloorIsPlanarAndNoiseIsDegenerate) {
   EXPECT_TRUE(degenerate.inlier_matches.empty());
 }
 
+// max_error_px is each observation's distance from the point the match triangulates to. A match
+// whose second keypoint is moved e px across its epipolar line sits about e/2 px from it in each
+// image: at 4 px, e = 7 px is an inlier and e = 11 px is not. (A threshold on the sum of the two
+// observations' errors, as OpenGV scores them, would refuse e above 5.7 px.)
+TEST(EstimateTwoViewGeometry, TheThresholdIsEachObservationsError) {
+  TwoViewScene scene = MakeScene(false, 300, 0.0, 8);
+  const Eigen::Matrix3d E = EssentialMatrix(scene.cam2_from_cam1);
+  const auto move_across_epipolar_line = [&](int i, double pixels) {
+    const FeatureKeypoint& k1 = scene.keypoints1[i];
+    const Eigen::Vector3d line = E * *scene.camera.CamFromImg(Eigen::Vector2d(k1.x, k1.y));  // normalized plane
+    // Either side of the line in turn: a shift all to one side would look like another pose.
+    const Eigen::Vector2d across = line.head<2>().normalized() * (i % 2 ? pixels : -pixels);
+    scene.keypoints2[i].x += static_cast<float>(across.x());
+    scene.keypoints2[i].y += static_cast<float>(across.y());
+  };
+  for (int i = 0; i < 10; ++i) move_across_epipolar_line(i, 7.0);
+  for (int i = 10; i < 20; ++i) move_across_epipolar_line(i, 11.0);
+  TwoViewOptions options;
+  options.max_error_px = 4.0;
+  const TwoViewGeometry geometry =
+      EstimateTwoViewGeometry(scene.camera, scene.keypoints1, scene.camera, scene.keypoints2, scene.matches, options);
+  ASSERT_EQ(geometry.config, TwoViewGeometry::kCalibrated);
+  int moved_7 = 0, moved_11 = 0;
+  for (const FeatureMatch& match : geometry.inlier_matches) {
+    moved_7 += match.point2D_idx1 < 10;
+    moved_11 += match.point2D_idx1 >= 10 && match.point2D_idx1 < 20;
+  }
+  EXPECT_GE(moved_7, 8);  // of 10 (0.5 px noise on top)
+  EXPECT_LE(moved_11, 2);
+  EXPECT_GE(geometry.inlier_matches.size(), 285u);  // and the 280 others
+}
+
 TEST(Pairing, ModesSelectTheExpectedPairs) {
   std::vector<DatabaseImage> images;
   std::map<image_t, PosePrior> priors;

@@ -160,7 +160,7 @@ std::vector<std::string> SortedLines(const std::string& text) {
 
 TEST(ColmapInterop, ColmapConvertsOurBinaryToTheTextWeWrite) {
   const std::string colmap = testing::FindColmap();
-  if (colmap.empty()) GTEST_SKIP() << "Debian's colmap is not installed: interoperability not checked";
+  if (colmap.empty()) UWSFM_SKIP_OR_FAIL("Debian's colmap is not installed: interoperability not checked");
   TempDir dir;
   const Reconstruction model = testing::RandomReconstruction(6, 60, 9);
   WriteModelBinary(dir / "ours_bin", model);
@@ -182,7 +182,7 @@ TEST(ColmapInterop, ColmapConvertsOurBinaryToTheTextWeWrite) {
 
 TEST(ColmapInterop, ModelAnalyzerReportsOurNumbers) {
   const std::string colmap = testing::FindColmap();
-  if (colmap.empty()) GTEST_SKIP() << "Debian's colmap is not installed: interoperability not checked";
+  if (colmap.empty()) UWSFM_SKIP_OR_FAIL("Debian's colmap is not installed: interoperability not checked");
   TempDir dir;
   const Reconstruction model = testing::RandomReconstruction(6, 60, 5);
   WriteModelBinary(dir.path(), model);

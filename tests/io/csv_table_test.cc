@@ -41,6 +41,31 @@ TEST(CsvTable, RejectsRaggedRowsEmptyFilesAndDuplicateColumns) {
   EXPECT_THROW(CsvTable::Read("/nonexistent/nav.csv"), InputError);
 }
 
+// As LibreOffice or Excel save a CSV: text fields in quotes, commas and quotes inside them.
+TEST(CsvTable, ReadsQuotedFieldsAsSpreadsheetsWriteThem) {
+  const CsvTable table =
+      CsvTable::Parse("\"image\",\"lat\",\"note\"\n\"dive 3/a, left.png\", \"54.5\" ,\"say \"\"hi\"\"\"\n\"\",1,x\n", "nav.csv");
+  ASSERT_EQ(table.Rows().size(), 2u);
+  EXPECT_EQ(table.Header(), (std::vector<std::string>{"image", "lat", "note"}));
+  EXPECT_EQ(table.Text(table.Rows()[0], 0), "dive 3/a, left.png");
+  EXPECT_DOUBLE_EQ(table.Number(table.Rows()[0], 1), 54.5);
+  EXPECT_EQ(table.Text(table.Rows()[0], 2), "say \"hi\"");
+  EXPECT_EQ(table.Text(table.Rows()[1], 0), "");
+}
+
+TEST(CsvTable, RefusesAQuotedFieldLeftOpenOrFollowedByText) {
+  const auto message = [](const std::string& text) {
+    try {
+      CsvTable::Parse(text, "nav.csv");
+    } catch (const InputError& error) {
+      return std::string(error.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message("image,lat\na.png,\"54.5\n"), "nav.csv:2:2: quoted field has no closing quote on its line");
+  EXPECT_EQ(message("image,lat\n\"a\"b.png,54.5\n"), "nav.csv:2:1: text after the closing quote of a quoted field");
+}
+
 TEST(ParseFiniteDouble, AcceptsOnlyWholeFiniteNumbers) {
   EXPECT_EQ(*ParseFiniteDouble("-12.5e-1"), -1.25);
   EXPECT_EQ(*ParseFiniteDouble("+3"), 3);

@@ -184,7 +184,7 @@ TEST(Database, RefusesAFileThatIsNotADatabase) {
 
 TEST(ColmapInterop, SchemaIsCOLMAPsPlusOurPriorAndOriginTables) {
   const std::string colmap = testing::FindColmap();
-  if (colmap.empty()) GTEST_SKIP() << "Debian's colmap is not installed: schema not compared";
+  if (colmap.empty()) UWSFM_SKIP_OR_FAIL("Debian's colmap is not installed: schema not compared");
   TempDir dir;
   const auto created = testing::RunCommand(colmap + " database_creator --database_path " + (dir / "colmap.db").string());
   ASSERT_EQ(created.exit_code, 0) << created.output;
@@ -200,7 +200,7 @@ TEST(ColmapInterop, SchemaIsCOLMAPsPlusOurPriorAndOriginTables) {
 // COLMAP matches and verifies features we stored, and maps them: the schema is really COLMAP's.
 TEST(ColmapInterop, ColmapMatchesAndMapsOurDatabase) {
   const std::string colmap = testing::FindColmap();
-  if (colmap.empty()) GTEST_SKIP() << "Debian's colmap is not installed: database interoperability not checked";
+  if (colmap.empty()) UWSFM_SKIP_OR_FAIL("Debian's colmap is not installed: database interoperability not checked");
   TempDir dir;
   std::mt19937 random(3);
   std::normal_distribution<double> normal;

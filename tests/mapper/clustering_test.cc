@@ -105,6 +105,10 @@ TEST(WeakAreas, PairsSharingFewPointsAndUnregisteredImages) {
   const auto clusters = RevisitClusters(graph, areas, options);
   ASSERT_EQ(clusters.size(), 1u);  // image 6 has no neighbour: nothing to revisit it with
   EXPECT_EQ(clusters[0], (std::vector<image_t>{1, 2, 3, 4}));
+  // The next round retries the area in a neighbourhood twice as large.
+  const auto second_round = RevisitClusters(graph, areas, options, 1);
+  ASSERT_EQ(second_round.size(), 1u);
+  EXPECT_EQ(second_round[0], (std::vector<image_t>{1, 2, 3, 4, 5}));
 }
 
 }  // namespace

@@ -28,7 +28,9 @@ Evaluation Evaluate(const ceres::CostFunction& cost, const std::vector<double*>&
   Eigen::Vector2d residuals_only;
   const bool ok = cost.Evaluate(blocks.data(), residuals_only.data(), nullptr);
   EXPECT_EQ(ok, evaluation.ok);
-  if (ok) EXPECT_LT((residuals_only - evaluation.residuals).norm(), 1e-12);
+  if (ok) {
+    EXPECT_LT((residuals_only - evaluation.residuals).norm(), 1e-12);
+  }
   return evaluation;
 }
 

@@ -69,5 +69,21 @@ TEST(Evaluation, TheSimilarityIsFittedWithoutAMisplacedImage) {
   EXPECT_GT(metric->max_m, 2.0);
 }
 
+// A geo-referenced model 0.5 m east of the truth: no shape error, but the user's world-frame error.
+TEST(Evaluation, AMetricModelsErrorWithNoAlignmentIsTheUsers) {
+  Grid grid = MakeGrid(1.0, 0.0);
+  for (const image_t image_id : grid.model.RegisteredImageIds()) {
+    Rigid3d& pose = grid.model.GetImage(image_id).cam_from_world;
+    pose.translation -= pose.rotation * Eigen::Vector3d(0.5, 0, 0);  // centre + 0.5 m east
+  }
+  const auto metric = EvaluateTrajectory(grid.model, grid.truth, true, true);
+  ASSERT_TRUE(metric);
+  EXPECT_LT(metric->ate_m, 1e-9);
+  EXPECT_NEAR(metric->unaligned_ate_m, 0.5, 1e-9);
+  const auto free = EvaluateTrajectory(grid.model, grid.truth, false, true);
+  ASSERT_TRUE(free);
+  EXPECT_TRUE(std::isnan(free->unaligned_ate_m));  // a model without scale has no world frame
+}
+
 }  // namespace
 }  // namespace uwsfm

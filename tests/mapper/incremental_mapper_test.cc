@@ -73,7 +73,7 @@ TEST_F(IncrementalMapperOnSurvey, MetricModelBeatsTheNavigation) {
 
   // Debian's COLMAP reads the model and counts what we count.
   const std::string colmap = testing::FindColmap();
-  if (colmap.empty()) GTEST_SKIP() << "Debian's colmap is not installed: model_analyzer not checked";
+  if (colmap.empty()) UWSFM_END_WITHOUT("Debian's colmap is not installed: model_analyzer not checked");
   testing::TempDir sparse;
   WriteModelBinary(sparse.path(), model);
   const auto analyzed = testing::RunCommand(colmap + " model_analyzer --path " + sparse.path().string());

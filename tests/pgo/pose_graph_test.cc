@@ -2,8 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
+
 namespace uwsfm {
 namespace {
+
+double RotationErrorDeg(const Rigid3d& a, const Rigid3d& b) {
+  return a.rotation.angularDistance(b.rotation) * 180 / M_PI;
+}
 
 // Ten downward cameras along a line at 0.5 m spacing, turning slowly about the vertical.
 Rigid3d TruePose(int i) {
@@ -42,6 +48,7 @@ TEST(OptimizePoseGraph, RelativeEdgesShapeTheGraphAndSmoothMotionPosesTheIsolate
     const Rigid3d measured = graph.cams_from_world.at(id + 1) * graph.cams_from_world.at(id).Inverse();
     const Rigid3d truth = TruePose(id + 1) * TruePose(id).Inverse();
     EXPECT_LT((measured.translation - truth.translation).norm(), 2e-3) << id;
+    EXPECT_LT(RotationErrorDeg(measured, truth), 0.035) << id;  // 0.017 next to the isolated image
   }
   // The isolated image sits between its neighbours, not at its half-metre-off prior.
   const Eigen::Vector3d midpoint = 0.5 * (graph.cams_from_world.at(isolated - 1).InverseTranslation() +
@@ -59,6 +66,151 @@ TEST(OptimizePoseGraph, WithoutPriorsTheFirstVertexHoldsTheGauge) {
   OptimizePoseGraph(PoseGraphOptions{}, &graph);
   for (image_t id = 1; id <= 4; ++id) {
     EXPECT_LT((graph.cams_from_world.at(id).InverseTranslation() - TruePose(id).InverseTranslation()).norm(), 1e-4);
+  }
+}
+
+// A vertex posed by vision that shares too few points with any other image for an edge is not
+// isolated: it keeps its pose, although smooth motion would put it elsewhere.
+TEST(OptimizePoseGraph, AVisionPoseWithoutEdgesIsKept) {
+  PoseGraph graph;
+  const image_t lonely = 6;
+  for (image_t id = 1; id <= 10; ++id) {
+    graph.capture_order.push_back(id);
+    PosePrior prior;
+    prior.cam_from_world = TruePose(id);
+    prior.covariance = Matrix6d::Identity();
+    graph.priors[id] = prior;
+    graph.cams_from_world[id] = TruePose(id);
+  }
+  // The vehicle lurched at image 6: vision saw it 0.3 m off the line's constant velocity.
+  graph.cams_from_world[lonely].translation += Eigen::Vector3d(0.3, 0, 0);
+  const Rigid3d seen = graph.cams_from_world.at(lonely);
+  for (image_t id = 1; id < 10; ++id) {
+    if (id == lonely || id + 1 == lonely) continue;
+    graph.edges.push_back({id, id + 1, TruePose(id + 1) * TruePose(id).Inverse(), 100});
+  }
+  const PoseGraphReport report = OptimizePoseGraph(PoseGraphOptions{}, &graph);
+  EXPECT_TRUE(report.isolated.empty());
+  EXPECT_EQ(report.smooth_motion_terms, 0u);
+  EXPECT_LT((graph.cams_from_world.at(lonely).translation - seen.translation).norm(), 1e-12);
+  EXPECT_LT(RotationErrorDeg(graph.cams_from_world.at(lonely), seen), 1e-9);
+}
+
+// The ten-camera line with its exact relative edges, priors decimetres off, and one wrong edge
+// (from a sub-model that mismatched a repeated texture): 40 degrees and 1.5 m off.
+PoseGraph LineWithOneOutlierEdge() {
+  PoseGraph graph;
+  for (image_t id = 1; id <= 10; ++id) {
+    graph.capture_order.push_back(id);
+    PosePrior prior;
+    prior.cam_from_world = TruePose(id);
+    prior.cam_from_world.translation += 0.2 * Eigen::Vector3d(std::sin(3.0 * id), std::cos(2.0 * id), 0);
+    prior.covariance = Matrix6d::Identity();
+    graph.priors[id] = prior;
+    graph.cams_from_world[id] = prior.cam_from_world;
+  }
+  for (image_t id = 1; id < 10; ++id) graph.edges.push_back({id, id + 1, TruePose(id + 1) * TruePose(id).Inverse(), 100});
+  Rigid3d wrong = TruePose(8) * TruePose(2).Inverse();
+  wrong.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(40 * M_PI / 180, Eigen::Vector3d::UnitY())) * wrong.rotation;
+  wrong.translation += Eigen::Vector3d(1.5, 0, 0);
+  graph.edges.push_back({2, 8, wrong, 100});
+  return graph;
+}
+
+// The worst relative pose of consecutive vertices against the truth: metres and degrees.
+std::pair<double, double> WorstConsecutiveError(const PoseGraph& graph) {
+  double metres = 0, degrees = 0;
+  for (image_t id = 1; id < 10; ++id) {
+    const Rigid3d measured = graph.cams_from_world.at(id + 1) * graph.cams_from_world.at(id).Inverse();
+    const Rigid3d truth = TruePose(id + 1) * TruePose(id).Inverse();
+    metres = std::max(metres, (measured.translation - truth.translation).norm());
+    degrees = std::max(degrees, RotationErrorDeg(measured, truth));
+  }
+  return {metres, degrees};
+}
+
+TEST(OptimizePoseGraph, AWrongEdgeIsRejectedAndDoesNotBendTheGraph) {
+  PoseGraph graph = LineWithOneOutlierEdge();
+  const PoseGraphReport report = OptimizePoseGraph(PoseGraphOptions{}, &graph);
+  EXPECT_EQ(report.rejected_edges, 1u);
+  const auto [metres, degrees] = WorstConsecutiveError(graph);
+  // Achieved: 0.2 mm and 0.004 degrees (what the priors' 0.2 m errors leave after the edges).
+  EXPECT_LT(metres, 5e-4);
+  EXPECT_LT(degrees, 0.01);
+  // Every vertex where the graph without the wrong edge puts it (the line turned by the priors'
+  // position errors, 0.9 degrees: the weights trade radians for metres alike).
+  PoseGraph without = LineWithOneOutlierEdge();
+  without.edges.pop_back();
+  OptimizePoseGraph(PoseGraphOptions{}, &without);
+  for (image_t id = 1; id <= 10; ++id) {
+    EXPECT_LT((graph.cams_from_world.at(id).translation - without.cams_from_world.at(id).translation).norm(), 1e-4) << id;
+    EXPECT_LT(RotationErrorDeg(graph.cams_from_world.at(id), without.cams_from_world.at(id)), 1e-3) << id;
+  }
+
+  // The Cauchy loss alone holds most of it back (least squares bends the line by 11 degrees and
+  // 0.24 m an edge), but not all: 0.38 degrees and 4 mm an edge, every vertex a degree off.
+  PoseGraphOptions robust_only;
+  robust_only.outlier_threshold = 0;
+  PoseGraph robust = LineWithOneOutlierEdge();
+  OptimizePoseGraph(robust_only, &robust);
+  PoseGraphOptions least_squares = robust_only;
+  least_squares.loss_scale = 1e3;
+  PoseGraph quadratic = LineWithOneOutlierEdge();
+  OptimizePoseGraph(least_squares, &quadratic);
+  const auto [robust_metres, robust_degrees] = WorstConsecutiveError(robust);
+  const auto [bent_metres, bent_degrees] = WorstConsecutiveError(quadratic);
+  std::printf("worst consecutive error: rejected %.2g m %.2g deg, Cauchy only %.2g m %.2g deg, least squares %.2g m %.2g deg\n",
+              metres, degrees, robust_metres, robust_degrees, bent_metres, bent_degrees);
+  EXPECT_GT(robust_degrees, 0.1);
+  EXPECT_GT(bent_degrees, 5.0);
+  EXPECT_LT(robust_degrees, 0.2 * bent_degrees);
+}
+
+// Three vertices of one attitude in a row, the middle one without an edge: every term is linear in
+// the translations, so the optimum is the solution of the normal equations of
+//   rho_abs * sum_j (t_j - p_j)^2 + rho_rel * (t_3 - t_1 - m)^2 + rho_sm * (2 t_2 - t_1 - t_3)^2,
+// per axis. Each weight moves the answer, and the optimizer must find it for each setting.
+TEST(OptimizePoseGraph, EachWeightMovesTheOptimumToTheNormalEquationsSolution) {
+  const Rigid3d down = TruePose(0);
+  // Centimetres from the origin: a rotation then moves a translation residual by its angle
+  // times a few centimetres, so the rotations' part in the optimum is below the tolerance.
+  const Eigen::Vector3d p[3] = {{0, 0, 0}, {0.015, 0.003, 0}, {0.02, 0, 0.001}};  // priors' translations
+  const Eigen::Vector3d m(0.024, -0.002, 0);                                     // edge 1 -> 3
+  struct Weights {
+    double rho_abs, rho_rel, rho_sm;
+  };
+  for (const Weights w : {Weights{0.001, 1, 2}, Weights{1, 1, 2}, Weights{0.001, 1, 0.01}, Weights{0.5, 0.05, 2}}) {
+    PoseGraph graph;
+    for (image_t id = 1; id <= 3; ++id) {
+      graph.capture_order.push_back(id);
+      PosePrior prior;
+      prior.cam_from_world = Rigid3d(down.rotation, p[id - 1]);
+      prior.covariance = Matrix6d::Identity();
+      graph.priors[id] = prior;
+    }
+    graph.edges.push_back({1, 3, Rigid3d(Eigen::Quaterniond::Identity(), m), 100});
+    PoseGraphOptions options;
+    options.rho_abs = w.rho_abs;
+    options.rho_rel = w.rho_rel;
+    options.rho_sm = w.rho_sm;
+    options.loss_scale = 1e3;  // quadratic: the closed form has no robust loss
+    const PoseGraphReport report = OptimizePoseGraph(options, &graph);
+    ASSERT_EQ(report.smooth_motion_terms, 1u);
+
+    Eigen::Matrix3d normal = w.rho_abs * Eigen::Matrix3d::Identity();
+    normal += w.rho_rel * Eigen::Vector3d(-1, 0, 1) * Eigen::RowVector3d(-1, 0, 1);
+    normal += w.rho_sm * Eigen::Vector3d(-1, 2, -1) * Eigen::RowVector3d(-1, 2, -1);
+    for (int axis = 0; axis < 3; ++axis) {
+      const Eigen::Vector3d rhs = w.rho_abs * Eigen::Vector3d(p[0][axis], p[1][axis], p[2][axis]) +
+                                  w.rho_rel * m[axis] * Eigen::Vector3d(-1, 0, 1);
+      const Eigen::Vector3d expected = normal.ldlt().solve(rhs);
+      for (image_t id = 1; id <= 3; ++id) {
+        // Within 10 um of optima that differ by millimetres from one setting to the next.
+        EXPECT_NEAR(graph.cams_from_world.at(id).translation[axis], expected[id - 1], 1e-5)
+            << "rho_abs " << w.rho_abs << " rho_rel " << w.rho_rel << " rho_sm " << w.rho_sm << " vertex " << id;
+      }
+    }
+    EXPECT_LT(RotationErrorDeg(graph.cams_from_world.at(2), down), 0.01);
   }
 }
 

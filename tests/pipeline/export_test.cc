@@ -136,7 +136,7 @@ TEST(Export, GeoTiffsHaveTheSurveysUtmZoneAndExtentForGdalinfo) {
   EXPECT_GT(std::sqrt(sum2 / covered - (sum / covered) * (sum / covered)), 5.0);
 
   // gdalinfo, as a GIS user would check it.
-  if (testing::RunCommand("command -v gdalinfo").exit_code != 0) GTEST_SKIP() << "gdalinfo not installed";
+  if (testing::RunCommand("command -v gdalinfo").exit_code != 0) UWSFM_END_WITHOUT("gdalinfo not installed");
   const testing::CommandResult info = testing::RunCommand("gdalinfo -json " + dem_path.string() + " 2>/dev/null");
   ASSERT_EQ(info.exit_code, 0) << info.output;
   const nlohmann::json json = nlohmann::json::parse(info.output);
@@ -230,7 +230,7 @@ TEST(Export, TheOpenMvsWorkspaceIsPinholeAndSeesThePointsWhereTheModelDoes) {
   EXPECT_NE(testing::ReadText(root / "stereo" / "patch-match.cfg").find(image.name + "\n__auto__, 20"), std::string::npos);
   // COLMAP, whose layout OpenMVS's InterfaceCOLMAP reads, takes the sparse model as it is.
   const std::string colmap = testing::FindColmap();
-  if (colmap.empty()) GTEST_SKIP() << "Debian's colmap is not installed: model_analyzer not run";
+  if (colmap.empty()) UWSFM_END_WITHOUT("Debian's colmap is not installed: model_analyzer not run");
   const testing::CommandResult analyzed = testing::RunCommand(colmap + " model_analyzer --path " + (root / "sparse").string() + " 2>&1");
   EXPECT_EQ(analyzed.exit_code, 0) << analyzed.output;
   EXPECT_NE(analyzed.output.find("Registered images: " + std::to_string(undistorted.NumRegisteredImages())),

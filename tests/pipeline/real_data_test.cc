@@ -53,7 +53,7 @@ std::size_t SumOf(const nlohmann::json& counts) {
 // priors --from-exif makes of them: position-only, with the stated accuracy.
 TEST(RealData, LundPhoneImagesGivePriorsFromTheirExifGps) {
   const std::filesystem::path lund = DataSet("lund-gps/lund");
-  if (lund.empty()) GTEST_SKIP() << "../shared/data/lund-gps is absent: skipped";
+  if (lund.empty()) UWSFM_SKIP_OR_FAIL("../shared/data/lund-gps is absent");
   const CsvTable dump = CsvTable::Read((lund / "DERIVED_exif_gps.csv").string());
   for (const CsvTable::Row& row : dump.Rows()) {
     const std::string name = dump.Text(row, dump.RequireColumn("file"));
@@ -102,7 +102,7 @@ TEST(RealData, LundPhoneImagesGivePriorsFromTheirExifGps) {
 
 TEST(RealData, MosaicExample5BrokenNavigationIsRefusedByLineColumnAndProblem) {
   const std::filesystem::path data = DataSet("mosaic-example5");
-  if (data.empty()) GTEST_SKIP() << "../shared/data/mosaic-example5 is absent: skipped";
+  if (data.empty()) UWSFM_SKIP_OR_FAIL("../shared/data/mosaic-example5 is absent");
   testing::TempDir dir;
   std::filesystem::create_directory_symlink(data, dir / "images");
   std::filesystem::copy_file(data / "posAnd_dir.csv", dir / "nav.csv");
@@ -136,7 +136,7 @@ TEST(RealData, MosaicExample5BrokenNavigationIsRefusedByLineColumnAndProblem) {
 // 51 in all (asserted: 40 and 48; the target is 30 in one).
 TEST(RealData, HaltbrekkenRovFramesWithoutNavigationOrCalibrationGiveOneModelOfMost) {
   const std::filesystem::path frames = DataSet("haltbrekken/Left");
-  if (frames.empty()) GTEST_SKIP() << "../shared/data/haltbrekken is absent: skipped";
+  if (frames.empty()) UWSFM_SKIP_OR_FAIL("../shared/data/haltbrekken is absent");
   testing::TempDir dir;
   RunConfig config;
   config.extract.max_image_size = 1024;
@@ -157,7 +157,7 @@ TEST(RealData, HaltbrekkenRovFramesWithoutNavigationOrCalibrationGiveOneModelOfM
 // air: run leaves colour normalization out (it cost a third of the verified matches here).
 TEST(RealData, LundPhoneImagesGiveAGeoreferencedMetricModel) {
   const std::filesystem::path lund = DataSet("lund-gps/lund/images");
-  if (lund.empty()) GTEST_SKIP() << "../shared/data/lund-gps is absent: skipped";
+  if (lund.empty()) UWSFM_SKIP_OR_FAIL("../shared/data/lund-gps is absent");
   testing::TempDir dir;
   RunConfig config;
   config.priors.from_exif = true;
@@ -180,7 +180,7 @@ TEST(RealData, LundPhoneImagesGiveAGeoreferencedMetricModel) {
 // Posed across the seafloor's plane from 3, then 2, all 6 are in the model (the target).
 TEST(RealData, MosaicExample5SeafloorFramesGiveAModelOfAll) {
   const std::filesystem::path frames = DataSet("mosaic-example5");
-  if (frames.empty()) GTEST_SKIP() << "../shared/data/mosaic-example5 is absent: skipped";
+  if (frames.empty()) UWSFM_SKIP_OR_FAIL("../shared/data/mosaic-example5 is absent");
   testing::TempDir dir;
   RunConfig config;
   config.extract.max_image_size = 2000;

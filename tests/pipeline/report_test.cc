@@ -37,7 +37,7 @@ TEST(Report, ThePageIsSelfContainedWithEverySection) {
 
 TEST(Report, HeadlessChromiumLoadsThePageWithNoBrokenReference) {
   const std::string chromium = testing::RunCommand("command -v chromium").output;
-  if (chromium.empty()) GTEST_SKIP() << "chromium not installed (scripts/test.sh installs it)";
+  if (chromium.empty()) UWSFM_SKIP_OR_FAIL("chromium not installed (scripts/test.sh installs it)");
   const Workspace& workspace = testing::RunSurvey();
   testing::TempDir profile;
   const std::string page = "file://" + std::filesystem::absolute(workspace.Reports() / "report.html").string();

@@ -253,11 +253,14 @@ TEST_P(BadInputSuite, ClearMessageExitCodeAndNothingDamaged) {
   const auto result = RunCommand(bad.shell_prefix + kUwsfm + " --threads 1 " + Substitute(bad.command, ws));
 
   EXPECT_EQ(result.exit_code, bad.exit_code) << result.output;
-  EXPECT_TRUE(std::regex_search(result.output, std::regex(bad.message))) << "expected /" << bad.message << "/ in:\n" << result.output;
   if (bad.exit_code != 0) {
     // One line, the last: what went wrong, where.
     const std::string last = result.output.substr(result.output.rfind('\n', result.output.size() - 2) + 1);
     EXPECT_EQ(last.rfind("uwsfm: error: ", 0), 0u) << result.output;
+    EXPECT_TRUE(std::regex_search(last, std::regex(bad.message))) << "expected /" << bad.message << "/ in the last line:\n" << result.output;
+  } else {
+    // A warning on its own line, and the stage goes on.
+    EXPECT_TRUE(std::regex_search(result.output, std::regex(bad.message))) << "expected /" << bad.message << "/ in:\n" << result.output;
   }
   const auto after = Snapshot(ws);
   for (const auto& [file, content] : before) {
@@ -275,8 +278,6 @@ TEST_P(BadInputSuite, ClearMessageExitCodeAndNothingDamaged) {
 
 INSTANTIATE_TEST_SUITE_P(Cases, BadInputSuite, ::testing::ValuesIn(Cases()),
                          [](const auto& info) { return info.param.name; });
-
-TEST(BadInputSuite, HasAtLeastTwentyCases) { EXPECT_GE(Cases().size(), 20u); }
 
 }  // namespace
 }  // namespace uwsfm

@@ -103,6 +103,19 @@ TEST_F(CliPriors, BadLogLevelIsRefused) {
   EXPECT_NE(result.output.find("unknown log level 'loud'"), std::string::npos) << result.output;
 }
 
+// --threads and --log-level before the sub-command or after it: the same options.
+TEST_F(CliPriors, SharedOptionsMayFollowTheSubCommand) {
+  const auto after = RunCommand(Run("--threads 1"));
+  EXPECT_EQ(after.exit_code, 0) << after.output;
+  EXPECT_NE(after.output.find("priors: 2 images"), std::string::npos) << after.output;
+  const auto log_level = RunCommand(Run("--log-level loud"));
+  EXPECT_NE(log_level.exit_code, 0);
+  EXPECT_NE(log_level.output.find("unknown log level 'loud'"), std::string::npos) << log_level.output;
+  const auto threads = RunCommand(Run("--threads many"));
+  EXPECT_NE(threads.exit_code, 0);
+  EXPECT_NE(threads.output.find("--threads"), std::string::npos) << threads.output;
+}
+
 }  // namespace
 }  // namespace uwsfm
 
@@ -313,7 +326,7 @@ TEST(CliRun, PrintsItsConfigAndNamesAMistakeInOne) {
 
 TEST(CliEval, OurModelAndColmapsOfTheSameSurveyInOneTable) {
   const std::string colmap = testing::FindColmap();
-  if (colmap.empty()) GTEST_SKIP() << "Debian's colmap is not installed (scripts/test.sh installs it)";
+  if (colmap.empty()) UWSFM_SKIP_OR_FAIL("Debian's colmap is not installed (scripts/test.sh installs it)");
   TempDir dir;
   const std::string ws = dir.path().string();
   ASSERT_EQ(RunCommand(kUwsfm + " simulate --geometry-only --images 60 --out " + ws).exit_code, 0);

@@ -68,7 +68,7 @@ bool HaveMpi() {
 }
 
 TEST(Distributed, ThreeMpiRanksGiveTheThreadedModel) {
-  if (!HaveMpi()) GTEST_SKIP() << "uwsfm built without MPI, or no mpirun (openmpi-bin)";
+  if (!HaveMpi()) UWSFM_SKIP_OR_FAIL("uwsfm built without MPI, or no mpirun (openmpi-bin)");
   TempDir dir;
   const fs::path survey = FreshCopy(dir);
   const auto run = RunCommand(kMpirun + kUwsfm + kMapOptions + survey.string() + " --mpi");
@@ -80,7 +80,7 @@ TEST(Distributed, ThreeMpiRanksGiveTheThreadedModel) {
 }
 
 TEST(Distributed, AWorkerKilledMidJobIsRunAgainAndTheMapCompletes) {
-  if (!HaveMpi()) GTEST_SKIP() << "uwsfm built without MPI, or no mpirun (openmpi-bin)";
+  if (!HaveMpi()) UWSFM_SKIP_OR_FAIL("uwsfm built without MPI, or no mpirun (openmpi-bin)");
   TempDir dir;
   const fs::path survey = FreshCopy(dir);
   // The first job's worker process, killed as soon as it has started (its pid file).
