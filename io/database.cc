@@ -136,8 +136,10 @@ TwoViewGeometry Inverted(TwoViewGeometry geometry) {
 
 }  // namespace
 
-Database::Database(const std::string& path) : path_(path) {
-  if (sqlite3_open_v2(path.c_str(), &connection_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) != SQLITE_OK) {
+Database::Database(const std::string& path, Access access) : path_(path) {
+  const bool read_only = access == Access::kReadOnly;
+  const int flags = read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE;
+  if (sqlite3_open_v2(path.c_str(), &connection_, flags, nullptr) != SQLITE_OK) {
     const std::string message = connection_ ? sqlite3_errmsg(connection_) : "out of memory";
     sqlite3_close(connection_);
     throw InputError(path + ": cannot open database: " + message);
@@ -145,10 +147,12 @@ Database::Database(const std::string& path) : path_(path) {
   sqlite3_busy_timeout(connection_, 60000);
   try {
     CheckSchema();
-    Execute("PRAGMA journal_mode=WAL");
-    Execute("PRAGMA synchronous=NORMAL");
-    Execute("PRAGMA foreign_keys=ON");
-    CreateTables();
+    if (!read_only) {
+      Execute("PRAGMA journal_mode=WAL");
+      Execute("PRAGMA synchronous=NORMAL");
+      Execute("PRAGMA foreign_keys=ON");
+      CreateTables();
+    }
   } catch (const InputError&) {
     statements_.clear();
     sqlite3_close(connection_);
@@ -159,6 +163,12 @@ Database::Database(const std::string& path) : path_(path) {
     sqlite3_close(connection_);
     throw InputError(path + ": not a usable database (" + message + ")");
   }
+}
+
+void Database::LeaveWalMode() {
+  std::lock_guard lock(mutex_);
+  Execute("PRAGMA wal_checkpoint(TRUNCATE)");
+  Execute("PRAGMA journal_mode=DELETE");
 }
 
 Database::~Database() {

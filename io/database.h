@@ -43,12 +43,22 @@ struct DatabaseImage {
 // Use a Transaction around bulk writes: it is both faster and all-or-nothing.
 class Database {
  public:
-  explicit Database(const std::string& path);  // opens or creates, and creates missing tables
+  enum class Access {
+    kReadWrite,  // opens or creates, creates missing tables, WAL journal
+    // Reads what is there and never writes, nor switches the journal: what a job on another
+    // host opens over a shared disk, where SQLite's WAL (shared memory) does not work.
+    kReadOnly,
+  };
+  explicit Database(const std::string& path, Access access = Access::kReadWrite);
   ~Database();
   Database(const Database&) = delete;
   Database& operator=(const Database&) = delete;
 
   const std::string& Path() const { return path_; }
+
+  // Folds the WAL into the file and switches to a rollback journal, so that jobs on other hosts
+  // can open it read-only (`map --emit-jobs`). The next read-write open goes back to WAL.
+  void LeaveWalMode();
 
   // New ids are assigned by SQLite unless use_given_id is set.
   camera_t WriteCamera(const Camera& camera, bool use_given_id = false);

@@ -107,7 +107,7 @@ std::size_t EmittedJobs(const Workspace& workspace) {
 
 }  // namespace
 
-ClusterJobContext PrepareClusterJobs(const MapOptions& options) {
+ClusterJobContext PrepareClusterJobs(const MapOptions& options, Database::Access access) {
   const Workspace& workspace = options.workspace;
   if (options.mode != "hierarchical" && options.mode != "incremental") {
     throw InputError("map --mode " + options.mode + ": unknown (hierarchical or incremental)");
@@ -120,7 +120,7 @@ ClusterJobContext PrepareClusterJobs(const MapOptions& options) {
   // what ran before in the process: `match` leaves BLAS on one thread).
   openblas_set_num_threads(EffectiveNumThreads(options.threads));
   ClusterJobContext context;
-  context.database = std::make_unique<Database>(workspace.Database().string());
+  context.database = std::make_unique<Database>(workspace.Database().string(), access);
   const Database& database = *context.database;
   if (options.use_priors) context.priors = database.ReadAllPosePriors();
   for (const DatabaseImage& image : database.ReadAllImages()) context.names[image.image_id] = image.name;
@@ -147,7 +147,8 @@ ClusterJobContext PrepareClusterJobs(const MapOptions& options) {
 }
 
 LocalSfmSummary RunLocalSfm(const MapOptions& options, const std::filesystem::path& job) {
-  const ClusterJobContext context = PrepareClusterJobs(options);
+  // A batch job, maybe on another host than the database's disk: read-only, no WAL.
+  const ClusterJobContext context = PrepareClusterJobs(options, Database::Access::kReadOnly);
   const std::vector<image_t> images = ReadClusterJobImages(job, context.names);
   const std::unique_ptr<Reconstruction> model = RunClusterJob(context.Inputs(), images, job);
   return {images.size(), model->NumRegisteredImages(), model->Points3D().size()};

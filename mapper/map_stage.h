@@ -51,7 +51,8 @@ struct ClusterJobContext {
   HierarchicalMapperOptions hierarchical;   // its local and global_ba from `incremental`
   ClusterJobInputs Inputs() const { return {*database, priors, names, ClusterJobOptions(hierarchical)}; }
 };
-ClusterJobContext PrepareClusterJobs(const MapOptions& options);
+ClusterJobContext PrepareClusterJobs(const MapOptions& options,
+                                     Database::Access access = Database::Access::kReadWrite);
 
 struct LocalSfmSummary {
   std::size_t images = 0, registered = 0, points = 0;

@@ -1,5 +1,7 @@
 #include "pipeline/emitted_jobs.h"
 
+#include "io/database.h"
+
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
@@ -18,6 +20,8 @@ ClusterSummary EmitClusterJobs(const MapOptions& options) {
   RunConfig config;
   config.map = options;
   WriteFileAtomically(JobConfigPath(options.workspace), RunConfigToJson(config).dump(2) + "\n");
+  // The jobs open the database read-only, on hosts that share its disk: no WAL there.
+  Database(options.workspace.Database().string()).LeaveWalMode();
   return summary;
 }
 

@@ -7,9 +7,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 build_dir=${UWSFM_SANITIZE_BUILD_DIR:-build-sanitize}
 jobs=${UWSFM_JOBS:-$(nproc)}
-unit_tests=(core_test geometry_test io_test pgo_test features_test mapper_test fuzz_corpus_test)
-# Tests of those executables that run the mappers or the matcher on whole surveys.
-surveys='OnSurvey|OnSimulatedSurvey|OnSimulatedPreset|OnRealImages'
+unit_tests=(core_test geometry_test io_test pgo_test features_test mapper_test sim_test pipeline_test fuzz_corpus_test)
+# Tests of those executables that run the mappers, the matcher or the whole pipeline on surveys.
+surveys='OnSurvey|OnSimulatedSurvey|OnSimulatedPreset|OnRealImages|RunPipeline\.|Export\.|Report\.|RenderedImages|GiveAModel|GiveAGeoreferenced|GiveOneModel'
 
 # GCC 12 at -O1 with ASan reports std::regex's std::function members as maybe uninitialized
 # (false positives in libstdc++); the Release build keeps the warning.

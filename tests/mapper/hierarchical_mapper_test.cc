@@ -13,24 +13,24 @@
 namespace uwsfm {
 namespace {
 
-// A `medium` survey (a weak line among five) mapped by both mappers from one database.
+// A `medium` survey (a weak line among five) mapped by both mappers from one database,
+// simulated once for every test process of this binary (the tests only read it).
 class HierarchicalMapperOnSurvey : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    dir_ = new testing::TempDir;
-    sim::SimulationOptions options = sim::PresetOptions("medium");
-    options.approximate_images = 200;
-    testing::SimulateSurveyWithPriors(options, dir_->path());
+  static const std::filesystem::path& Survey() {
+    static const std::filesystem::path survey = testing::BuildOnce("hierarchical-mapper-survey", [](const auto& dir) {
+      sim::SimulationOptions options = sim::PresetOptions("medium");
+      options.approximate_images = 200;
+      testing::SimulateSurveyWithPriors(options, dir);
+    });
+    return survey;
   }
-  static void TearDownTestSuite() { delete dir_; }
-  static testing::TempDir* dir_;
 };
-testing::TempDir* HierarchicalMapperOnSurvey::dir_ = nullptr;
 
 TEST_F(HierarchicalMapperOnSurvey, RegistersAsManyAsIncrementalAsAccuratelyAndPosesEveryImage) {
-  const Database database((dir_->path() / "database.db").string());
+  const Database database((Survey() / "database.db").string());
   const auto priors = database.ReadAllPosePriors();
-  const auto truth = ReadGroundTruthPoses((dir_->path() / "gt_poses.csv").string());
+  const auto truth = ReadGroundTruthPoses((Survey() / "gt_poses.csv").string());
 
   IncrementalMapperReport incremental_report;
   Reconstruction incremental = RunIncrementalMapper(database, priors, {}, IncrementalMapperOptions{}, &incremental_report);
@@ -38,22 +38,27 @@ TEST_F(HierarchicalMapperOnSurvey, RegistersAsManyAsIncrementalAsAccuratelyAndPo
   options.clustering.max_cluster_images = 50;
   options.ablation = true;
   HierarchicalMapperReport report;
-  Reconstruction hierarchical = RunHierarchicalMapper(database, priors, options, dir_->path() / "clusters", &report);
+  const testing::TempDir jobs;
+  Reconstruction hierarchical = RunHierarchicalMapper(database, priors, options, jobs.path(), &report);
 
   EXPECT_GE(report.clusters.size(), 4u);
   EXPECT_TRUE(report.failed_clusters.empty());
   EXPECT_GE(report.registered, incremental_report.registered);
   // No image without a pose: registered, or flagged with its pose-graph estimate.
   EXPECT_EQ(report.registered + report.interpolated.size(), report.num_images);
-  EXPECT_LT(report.mean_reprojection_error_px, 0.8);
+  EXPECT_LT(report.mean_reprojection_error_px, 0.75);  // achieved 0.48 px
 
   const auto ate_incremental = EvaluateTrajectory(incremental, truth, true, true);
   const auto ate_hierarchical = EvaluateTrajectory(hierarchical, truth, true, true);
   ASSERT_TRUE(ate_incremental && ate_hierarchical);
-  std::printf("ATE against ground truth: hierarchical %.3f m, incremental %.3f m; scale %.4f\n",
-              ate_hierarchical->ate_m, ate_incremental->ate_m, ate_hierarchical->scale);
+  std::printf("ATE against ground truth: hierarchical %.4f m, incremental %.4f m; scale %.4f, path %.4f, RE %.3f px\n",
+              ate_hierarchical->ate_m, ate_incremental->ate_m, ate_hierarchical->scale,
+              ate_hierarchical->path_length_ratio, report.mean_reprojection_error_px);
+  // Achieved: 0.041 m both.
+  EXPECT_LT(ate_hierarchical->ate_m, 0.08);
   EXPECT_LE(ate_hierarchical->ate_m, 1.1 * ate_incremental->ate_m + 0.005);
   EXPECT_NEAR(ate_hierarchical->path_length_ratio, 1.0, 0.01);
+  EXPECT_NEAR(ate_hierarchical->scale, 1.0, 0.009);  // achieved 1.0043
 
   // Weak-area revisit: fewer weak pairs and weakly constrained images than the clusters left.
   ASSERT_GE(report.rounds.size(), 2u);
@@ -67,8 +72,10 @@ TEST_F(HierarchicalMapperOnSurvey, RegistersAsManyAsIncrementalAsAccuratelyAndPo
     for (const auto& [edges, images] : round->constraints_histogram) std::printf(" %d:%zu", edges, images);
     std::printf("\n");
   }
-  EXPECT_LT(after.weak_pairs, before.weak_pairs);
+  // Achieved: 110 -> 13 -> 0 weak pairs, 78 -> 48 weakly constrained images.
+  EXPECT_LE(after.weak_pairs, 0.1 * before.weak_pairs);
   EXPECT_LT(after.few_constraints, 0.8 * before.few_constraints);
+  EXPECT_LE(after.few_constraints, 65u);
   EXPECT_EQ(after.few_constraints, std::accumulate(after.constraints_histogram.begin(),
                                                    after.constraints_histogram.lower_bound(options.few_constraints),
                                                    std::size_t{0}, [](std::size_t sum, const auto& bin) { return sum + bin.second; }));
@@ -76,21 +83,28 @@ TEST_F(HierarchicalMapperOnSurvey, RegistersAsManyAsIncrementalAsAccuratelyAndPo
   // The paper's ablation: triangulating at the prior poses is far worse than at the pose graph's.
   ASSERT_EQ(report.ablation.size(), 3u);
   for (const AblationRow& row : report.ablation) {
-    std::printf("%s: %zu points, track length %.2f, reprojection error %.3f px\n", row.method.c_str(), row.points,
-                row.mean_track_length, row.mean_reprojection_error_px);
+    std::printf("%s: %zu points, track length %.2f, reprojection error %.3f px (%.3f px over every observation, "
+                "%.1f%% dropped)\n", row.method.c_str(), row.points, row.mean_track_length, row.mean_reprojection_error_px,
+                row.mean_reprojection_error_all_px, 100 * row.dropped_fraction);
   }
-  EXPECT_GT(report.ablation[0].mean_reprojection_error_px, 2 * report.ablation[2].mean_reprojection_error_px);
+  // Achieved: DT 3.55 px of the points kept (19.3 px over every observation, 29.8% dropped),
+  // PGO 0.53 px (5.7 px, 4.2%), PGO-inlier 0.51 px (0.57 px, none dropped).
+  EXPECT_GT(report.ablation[0].mean_reprojection_error_px, 4 * report.ablation[2].mean_reprojection_error_px);
   EXPECT_LT(report.ablation[2].mean_reprojection_error_px, 1.0);
+  // DT's error over all its observations is not capped by the threshold that drops them.
+  EXPECT_GT(report.ablation[0].mean_reprojection_error_all_px, 2.5 * report.ablation[0].mean_reprojection_error_px);
+  EXPECT_GT(report.ablation[0].dropped_fraction, 0.15);
+  EXPECT_LT(report.ablation[2].dropped_fraction, 0.01);
 
   // Every cluster is a job folder: image list in, sub-model out.
-  EXPECT_TRUE(std::filesystem::exists(dir_->path() / "clusters" / "0000" / "images.txt"));
-  EXPECT_TRUE(std::filesystem::exists(dir_->path() / "clusters" / "0000" / "sparse" / "images.txt"));
+  EXPECT_TRUE(std::filesystem::exists(jobs.path() / "0000" / "images.txt"));
+  EXPECT_TRUE(std::filesystem::exists(jobs.path() / "0000" / "sparse" / "images.txt"));
 }
 
 // Bit for bit on one thread. (On more, Ceres' multi-threaded Schur elimination adds the cameras'
 // blocks in the order its threads finish: poses then agree to about 1e-9 m, not to the bit.)
 TEST_F(HierarchicalMapperOnSurvey, SameResultRunToRun) {
-  const Database database((dir_->path() / "database.db").string());
+  const Database database((Survey() / "database.db").string());
   const auto priors = database.ReadAllPosePriors();
   HierarchicalMapperOptions options;
   options.clustering.max_cluster_images = 50;

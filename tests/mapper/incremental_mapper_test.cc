@@ -38,38 +38,42 @@ double NavigationAte(const Trajectories& t) {
   return AlignmentRmse(Sim3d(1.0, truth_from_nav->rotation, truth_from_nav->translation), t.navigation, t.truth);
 }
 
-// An `easy` survey of a few hundred images with the simulator's default navigation errors.
+// An `easy` survey of a few hundred images with the simulator's default navigation errors,
+// simulated once for every test process of this binary (the tests only read it).
 class IncrementalMapperOnSurvey : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    dir_ = new testing::TempDir;
-    sim::SimulationOptions options = sim::PresetOptions("easy");
-    options.approximate_images = 250;
-    options.geometry.weak_image_fraction = 0;
-    testing::SimulateSurveyWithPriors(options, dir_->path());
+  static const std::filesystem::path& Survey() {
+    static const std::filesystem::path survey = testing::BuildOnce("incremental-mapper-survey", [](const auto& dir) {
+      sim::SimulationOptions options = sim::PresetOptions("easy");
+      options.approximate_images = 250;
+      options.geometry.weak_image_fraction = 0;
+      testing::SimulateSurveyWithPriors(options, dir);
+    });
+    return survey;
   }
-  static void TearDownTestSuite() { delete dir_; }
-  static testing::TempDir* dir_;
 };
-testing::TempDir* IncrementalMapperOnSurvey::dir_ = nullptr;
 
 TEST_F(IncrementalMapperOnSurvey, MetricModelBeatsTheNavigation) {
-  const Database database((dir_->path() / "database.db").string());
+  const Database database((Survey() / "database.db").string());
   IncrementalMapperReport report;
   const Reconstruction model = RunIncrementalMapper(database, database.ReadAllPosePriors(), {}, {}, &report);
   EXPECT_EQ(report.registered, report.num_images) << "unregistered: " << report.unregistered.size();
-  EXPECT_LT(report.mean_reprojection_error_px, 0.8);  // pixel noise 0.5 px
-  const auto truth = ReadGroundTruthPoses((dir_->path() / "gt_poses.csv").string());
+  // Pixel noise 0.5 px; two-view geometries estimated from it (sim/geometry_only.h).
+  EXPECT_LT(report.mean_reprojection_error_px, 0.75);  // achieved 0.52 px
+  const auto truth = ReadGroundTruthPoses((Survey() / "gt_poses.csv").string());
   const auto error = EvaluateTrajectory(model, truth, /*metric=*/true, true);  // rigid: the model is metric
   ASSERT_TRUE(error.has_value());
-  const double navigation_ate = NavigationAte(Collect(model, dir_->path()));
+  const double navigation_ate = NavigationAte(Collect(model, Survey()));
   std::cout << "ATE against ground truth: model " << error->ate_m << " m, navigation " << navigation_ate
-            << " m; path length model/truth " << error->path_length_ratio << ", scale " << error->scale << "\n";
+            << " m; path length model/truth " << error->path_length_ratio << ", scale " << error->scale << ", RE "
+            << report.mean_reprojection_error_px << " px\n";
   // The navigation's local errors are gone, and its scale error (percents: a DVL scale error
-  // and a few USBL fixes) with them: the altimeter holds the scale.
-  EXPECT_LT(error->ate_m, 0.25 * navigation_ate);
-  EXPECT_NEAR(error->path_length_ratio, 1.0, 0.01);
-  EXPECT_NEAR(error->scale, 1.0, 0.01);
+  // and a few USBL fixes) with them: the altimeter holds the scale. Achieved: ATE 0.033 m
+  // (navigation 0.67 m), path length 0.996, scale 1.004.
+  EXPECT_LT(error->ate_m, 0.065);
+  EXPECT_LT(error->ate_m, 0.1 * navigation_ate);
+  EXPECT_NEAR(error->path_length_ratio, 1.0, 0.008);
+  EXPECT_NEAR(error->scale, 1.0, 0.008);
 
   // Debian's COLMAP reads the model and counts what we count.
   const std::string colmap = testing::FindColmap();
@@ -89,20 +93,20 @@ TEST_F(IncrementalMapperOnSurvey, MetricModelBeatsTheNavigation) {
 }
 
 TEST_F(IncrementalMapperOnSurvey, WithoutPriorsCorrectUpToASimilarity) {
-  const Database database((dir_->path() / "database.db").string());
+  const Database database((Survey() / "database.db").string());
   IncrementalMapperReport report;
   const Reconstruction model = RunIncrementalMapper(database, {}, {}, {}, &report);
   EXPECT_GE(report.registered, report.num_images - 2);
-  const Trajectories t = Collect(model, dir_->path());
+  const Trajectories t = Collect(model, Survey());
   const auto truth_from_model = EstimateSim3d(t.model, t.truth);
   ASSERT_TRUE(truth_from_model.has_value());
   const double ate = AlignmentRmse(*truth_from_model, t.model, t.truth);
   std::cout << "ATE without priors after a similarity alignment: " << ate << " m\n";
-  EXPECT_LT(ate, 0.02);
+  EXPECT_LT(ate, 0.0035);  // achieved 0.0017 m
 }
 
 TEST_F(IncrementalMapperOnSurvey, LooseAndWrongPriorsStillGiveACorrectModel) {
-  const Database database((dir_->path() / "database.db").string());
+  const Database database((Survey() / "database.db").string());
   // Priors claiming 5 m and 10 degrees of uncertainty, their attitude 3 degrees off and their
   // positions a metre off, each in its own direction.
   std::map<image_t, PosePrior> priors = database.ReadAllPosePriors();
@@ -117,13 +121,14 @@ TEST_F(IncrementalMapperOnSurvey, LooseAndWrongPriorsStillGiveACorrectModel) {
   IncrementalMapperReport report;
   const Reconstruction model = RunIncrementalMapper(database, priors, {}, {}, &report);
   EXPECT_EQ(report.registered, report.num_images);
-  EXPECT_LT(report.mean_reprojection_error_px, 0.8);
-  const auto truth = ReadGroundTruthPoses((dir_->path() / "gt_poses.csv").string());
+  EXPECT_LT(report.mean_reprojection_error_px, 0.75);  // achieved 0.52 px
+  const auto truth = ReadGroundTruthPoses((Survey() / "gt_poses.csv").string());
   const auto error = EvaluateTrajectory(model, truth, /*metric=*/true, true);
   ASSERT_TRUE(error.has_value());
-  std::cout << "with loose, wrong priors: ATE " << error->ate_m << " m, scale " << error->scale << "\n";
-  EXPECT_LT(error->ate_m, 0.1);
-  EXPECT_NEAR(error->scale, 1.0, 0.01);
+  std::cout << "with loose, wrong priors: ATE " << error->ate_m << " m, scale " << error->scale << ", RE "
+            << report.mean_reprojection_error_px << " px\n";
+  EXPECT_LT(error->ate_m, 0.047);  // achieved 0.023 m
+  EXPECT_NEAR(error->scale, 1.0, 0.006);  // achieved 1.0028
 }
 
 // One survey line whose consecutive images overlap by 45%: no three images see one point, so
@@ -155,7 +160,7 @@ TEST(IncrementalMapperOnAChain, ImagesSharingPointsWithOneOtherArePosedAcrossThe
   ASSERT_TRUE(error.has_value());
   std::cout << stopped.registered << " of " << report.num_images << " by P3P alone; across the plane all, ATE "
             << error->ate_m << " m after a similarity\n";
-  EXPECT_LT(error->ate_m, 0.1);
+  EXPECT_LT(error->ate_m, 0.034);  // achieved 0.017 m
 }
 
 }  // namespace

@@ -3,6 +3,8 @@
 #include <nlohmann/json.hpp>
 
 #include "io/colmap_model.h"
+#include "io/ground_truth.h"
+#include "mapper/evaluation.h"
 #include "pipeline/run_pipeline.h"
 #include "pipeline/run_state.h"
 #include "sim/simulation.h"
@@ -37,8 +39,28 @@ TEST(RunPipeline, EveryStageRunsAndWritesItsProducts) {
                            "export/dem.tif", "export/orthomosaic.tif"}) {
     EXPECT_TRUE(std::filesystem::exists(workspace.root / file)) << file;
   }
+  // What a user gets of the 40-image rendered survey (normalize, extract, match, map), against
+  // its truth. Achieved: all 36 registered, ATE 0.016 m rigid (0.94 m with no alignment: the
+  // navigation's offset, which the model's frame comes from), 0.0086 m after a similarity,
+  // scale 1.0045, rotation 0.12 degrees, RE 0.16 px.
   const Reconstruction model = ReadModel(workspace.Sparse());
-  EXPECT_GE(model.NumRegisteredImages(), 0.9 * ReadModel(workspace.root / "export" / "colmap").Images().size());
+  const auto truth = ReadGroundTruthPoses(workspace.GroundTruth().string());
+  EXPECT_EQ(model.NumRegisteredImages(), truth.size());
+  const auto metric = EvaluateTrajectory(model, truth, /*metric=*/true, true);
+  const auto shape = EvaluateTrajectory(model, truth, /*metric=*/false, true);
+  ASSERT_TRUE(metric && shape);
+  Reconstruction measured = model;
+  measured.UpdatePointErrors();
+  std::printf("%zu of %zu registered; ATE rigid %.4f m, no alignment %.4f m, similarity %.4f m, scale %.4f, "
+              "rotation %.3f deg, RE %.3f px\n",
+              model.NumRegisteredImages(), truth.size(), metric->ate_m, metric->unaligned_ate_m, shape->ate_m,
+              metric->scale, metric->rotation_deg, measured.MeanReprojectionError());
+  EXPECT_LT(metric->ate_m, 0.033);
+  EXPECT_LT(metric->unaligned_ate_m, 1.9);
+  EXPECT_LT(shape->ate_m, 0.017);
+  EXPECT_NEAR(metric->scale, 1.0, 0.009);
+  EXPECT_LT(metric->rotation_deg, 0.24);
+  EXPECT_LT(measured.MeanReprojectionError(), 0.33);
   const std::string log = testing::ReadText(workspace.Reports() / "stage_log.md");
   for (const std::string_view stage : kRunStages) EXPECT_NE(log.find("| " + std::string(stage) + " |"), std::string::npos);
 }

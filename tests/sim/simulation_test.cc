@@ -178,23 +178,55 @@ TEST(Simulation, GeometryOnlySurveyIsAMappableDatabase) {
   const ViewGraph graph = database.ReadViewGraph();
   EXPECT_EQ(graph.NumPairs(), summary.geometry.num_pairs);
   EXPECT_GT(summary.geometry.mean_keypoints, 300);
-  // Verified inliers agree with the true geometry; the outlier matches were mostly rejected.
+  // Each pair's geometry was estimated from its own noisy keypoints, as `match` verifies: close
+  // to the true relative pose, not it; the outlier matches were mostly rejected.
   const auto truth = ReadGroundTruthPoses((dir / "gt_poses.csv").string());
   const Camera camera = database.ReadAllCameras().front();
   const auto images = database.ReadAllImages();
-  int checked = 0;
+  std::vector<double> direction_errors, rotation_errors_deg;
+  std::size_t inliers = 0, matches = 0;
   for (const auto& [pair_id, pair] : graph.Pairs()) {
-    if (checked++ > 20) break;
     const auto geometry = database.ReadTwoViewGeometry(pair.image_id1, pair.image_id2);
     ASSERT_TRUE(geometry.has_value());
-    EXPECT_LT(geometry->inlier_matches.size(), database.ReadMatches(pair.image_id1, pair.image_id2).size());
-    const Rigid3d& cam1 = truth.at(images[pair.image_id1 - 1].name);
-    const Rigid3d& cam2 = truth.at(images[pair.image_id2 - 1].name);
-    EXPECT_LT((geometry->cam2_from_cam1.translation - (cam2 * cam1.Inverse()).translation.normalized()).norm(), 1e-9);
+    inliers += geometry->inlier_matches.size();
+    matches += database.ReadMatches(pair.image_id1, pair.image_id2).size();
+    const Rigid3d truth_2_from_1 = truth.at(images[pair.image_id2 - 1].name) * truth.at(images[pair.image_id1 - 1].name).Inverse();
+    direction_errors.push_back((geometry->cam2_from_cam1.translation - truth_2_from_1.translation.normalized()).norm());
+    rotation_errors_deg.push_back(geometry->cam2_from_cam1.rotation.angularDistance(truth_2_from_1.rotation) * 180 / M_PI);
     const FeatureKeypoints k1 = database.ReadKeypoints(pair.image_id1);
     for (const FeatureMatch& match : geometry->inlier_matches) {
       EXPECT_TRUE(camera.IsInImage(Eigen::Vector2d(k1[match.point2D_idx1].x, k1[match.point2D_idx1].y)));
     }
+  }
+  std::sort(direction_errors.begin(), direction_errors.end());
+  std::sort(rotation_errors_deg.begin(), rotation_errors_deg.end());
+  const std::size_t n = direction_errors.size();
+  const double off_by_5_deg =
+      static_cast<double>(rotation_errors_deg.end() - std::upper_bound(rotation_errors_deg.begin(), rotation_errors_deg.end(), 5.0)) / n;
+  std::printf("%zu pairs: translation direction error median %.4f; rotation error median %.3f deg, %.1f%% of the pairs "
+              "more than 5 deg off; %.1f%% of the matches inliers (10%% outliers added)\n",
+              n, direction_errors[n / 2], rotation_errors_deg[n / 2], 100 * off_by_5_deg, 100.0 * inliers / matches);
+  // Achieved at 200 images: 0.0065, 0.53 degrees, 12.9% (wide-baseline pairs at the edge of the
+  // overlap, a strip of 18 to 75 matches on a near-planar floor), 91.3%.
+  EXPECT_GT(direction_errors[n / 2], 1e-6);  // estimated, not the truth
+  EXPECT_LT(direction_errors[n / 2], 0.015);
+  EXPECT_LT(rotation_errors_deg[n / 2], 1.0);
+  EXPECT_LT(off_by_5_deg, 0.25);
+  EXPECT_LT(static_cast<double>(inliers) / matches, 0.93);  // 1 / 1.1 of the matches are true
+
+  // The truth on request: the true relative pose of every pair.
+  sim::SimulationOptions exact = options;
+  exact.geometry.true_geometry = true;
+  TempDir exact_dir;
+  sim::RunSimulation(exact, exact_dir.path());
+  const Database exact_database((exact_dir / "database.db").string());
+  const ViewGraph exact_graph = exact_database.ReadViewGraph();
+  ASSERT_GT(exact_graph.NumPairs(), 0u);
+  for (const auto& [pair_id, pair] : exact_graph.Pairs()) {
+    const auto geometry = exact_database.ReadTwoViewGeometry(pair.image_id1, pair.image_id2);
+    ASSERT_TRUE(geometry.has_value());
+    const Rigid3d truth_2_from_1 = truth.at(images[pair.image_id2 - 1].name) * truth.at(images[pair.image_id1 - 1].name).Inverse();
+    EXPECT_LT((geometry->cam2_from_cam1.translation - truth_2_from_1.translation.normalized()).norm(), 1e-9);
   }
   // `uwsfm priors` takes the image list from the database.
   PriorsOptions priors;

@@ -205,7 +205,9 @@ TEST(CliMap, HierarchicalThenIncrementalThenEvalOfBoth) {
 
   // INC-NAV into a second workspace on the same database, then one table for both models.
   testing::TempDir other;
-  std::filesystem::copy(dir.path() / "database.db", other.path() / "database.db");
+  for (const char* file : {"database.db", "camera.yaml", "rig.yaml"}) {
+    std::filesystem::copy(dir.path() / file, other.path() / file);  // with its calibration: not refined
+  }
   const auto incremental = testing::RunCommand(kUwsfm + " map --mode incremental --workspace " + other.path().string());
   ASSERT_EQ(incremental.exit_code, 0) << incremental.output;
   const auto eval = testing::RunCommand(kUwsfm + " eval --workspace " + ws + " --model " + ws + "/sparse --model " +
@@ -213,7 +215,27 @@ TEST(CliMap, HierarchicalThenIncrementalThenEvalOfBoth) {
   ASSERT_EQ(eval.exit_code, 0) << eval.output;
   EXPECT_NE(eval.output.find("| model | N | N_c |"), std::string::npos) << eval.output;
   EXPECT_NE(eval.output.find("| PGO-inlier |"), std::string::npos) << eval.output;
-  EXPECT_TRUE(std::filesystem::exists(dir.path() / "reports" / "eval.json"));
+  // What the two models are worth against the truth (geometry-only: two-view geometries
+  // estimated from noisy keypoints). Achieved: all 75 images registered by both; hierarchical
+  // ATE 0.011 m, 0.84 m with no alignment (the navigation's offset: the model takes its frame
+  // from it), scale 1.002; incremental the same to the millimetre.
+  const auto evaluated = nlohmann::json::parse(ReadText(dir.path() / "reports" / "eval.json"))["models"];
+  ASSERT_EQ(evaluated.size(), 2u);
+  for (const auto& model : evaluated) {
+    const auto& truth = model["vs_ground_truth"];
+    std::printf("%s: N_c %d of %d, ATE %.4f m, no alignment %.4f m, after a similarity %.4f m, scale %.4f, RE %.3f px\n",
+                model["model"].get<std::string>().c_str(), model["N_c"].get<int>(), model["N"].get<int>(),
+                truth["ate_m"].get<double>(), truth["unaligned_ate_m"].get<double>(),
+                truth["similarity_ate_m"].get<double>(), truth["scale"].get<double>(), model["RE_px"].get<double>());
+    std::fflush(stdout);
+    EXPECT_EQ(model["N_c"], model["N"]);
+    EXPECT_TRUE(model["metric"].get<bool>());
+    EXPECT_NEAR(truth["scale"].get<double>(), 1.0, 0.006);
+    EXPECT_LT(truth["unaligned_ate_m"].get<double>(), 1.7);
+    EXPECT_LT(model["RE_px"].get<double>(), 1.0);  // achieved 0.49 px
+  }
+  EXPECT_LT(evaluated[0]["vs_ground_truth"]["ate_m"].get<double>(), 0.022);
+  EXPECT_LT(evaluated[1]["vs_ground_truth"]["ate_m"].get<double>(), 0.022);
 
   // The clusters alone, as job folders for another machine.
   const auto clustered = testing::RunCommand(kUwsfm + " cluster --workspace " + ws + " --cluster-size 30");
@@ -280,6 +302,21 @@ TEST(CliRun, KilledAtRandomMomentsOfEveryStageThenResumedGivesTheUninterruptedMo
   const auto again = RunCommand(kUwsfm + " --threads 1 run --workspace " + whole.string());
   ASSERT_EQ(again.exit_code, 0) << again.output;
   EXPECT_NE(again.output.find("run: nothing to do"), std::string::npos) << again.output;
+  // The model the run made of 40 rendered images, against the truth. Achieved: all 36
+  // registered, ATE 0.016 m (0.94 m with no alignment, 0.0086 m after a similarity), scale
+  // 1.0045, RE 0.16 px.
+  const auto model = nlohmann::json::parse(ReadText(whole / "reports" / "eval.json"))["models"][0];
+  std::printf("run: N_c %d of %d, ATE %.4f m, no alignment %.4f m, after a similarity %.4f m, scale %.4f, RE %.3f px\n",
+              model["N_c"].get<int>(), model["N"].get<int>(), model["vs_ground_truth"]["ate_m"].get<double>(),
+              model["vs_ground_truth"]["unaligned_ate_m"].get<double>(), model["vs_ground_truth"]["similarity_ate_m"].get<double>(),
+              model["vs_ground_truth"]["scale"].get<double>(), model["RE_px"].get<double>());
+  std::fflush(stdout);  // before the forks below
+  EXPECT_EQ(model["N_c"], model["N"]);
+  EXPECT_LT(model["vs_ground_truth"]["ate_m"].get<double>(), 0.033);
+  EXPECT_LT(model["vs_ground_truth"]["similarity_ate_m"].get<double>(), 0.017);
+  EXPECT_LT(model["vs_ground_truth"]["unaligned_ate_m"].get<double>(), 1.9);
+  EXPECT_NEAR(model["vs_ground_truth"]["scale"].get<double>(), 1.0, 0.009);
+  EXPECT_LT(model["RE_px"].get<double>(), 0.33);
 
   // Two kills at random moments of every stage (a fixed seed: a failure reruns the same kills),
   // each run resuming what the one before left.

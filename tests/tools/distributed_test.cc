@@ -106,6 +106,13 @@ TEST(Distributed, EmittedJobsRunOneByOneThenCollectedGiveTheThreadedModel) {
   ASSERT_EQ(emitted.exit_code, 0) << emitted.output;
   EXPECT_NE(emitted.output.find("--collect"), std::string::npos) << emitted.output;
   ASSERT_TRUE(fs::exists(survey / "clusters" / "config.json"));
+  // The jobs may run on hosts that share the disk, where SQLite's WAL does not work: the
+  // database is left in rollback-journal mode, and the jobs open it read-only.
+  const auto journal_mode = [&] {
+    return RunCommand("sqlite3 " + (survey / "database.db").string() + " 'PRAGMA journal_mode'").output;
+  };
+  EXPECT_EQ(journal_mode(), "delete\n");
+  EXPECT_FALSE(fs::exists(survey / "database.db-wal"));
   std::vector<fs::path> jobs;
   for (const auto& entry : fs::directory_iterator(survey / "clusters")) {
     if (entry.is_directory()) jobs.push_back(entry.path());
@@ -118,6 +125,8 @@ TEST(Distributed, EmittedJobsRunOneByOneThenCollectedGiveTheThreadedModel) {
     ASSERT_EQ(job.exit_code, 0) << job.output;
     EXPECT_TRUE(fs::exists(jobs[k] / "report.json"));
   }
+  EXPECT_EQ(journal_mode(), "delete\n");
+  EXPECT_FALSE(fs::exists(survey / "database.db-wal"));
   const auto collected = RunCommand(kUwsfm + " --threads 1 map --workspace " + survey.string() + " --collect");
   ASSERT_EQ(collected.exit_code, 0) << collected.output;
   const std::string expected =
