@@ -1,6 +1,8 @@
 #include "features/extract_stage.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <map>
 #include <mutex>
 
@@ -16,6 +18,14 @@
 #include "io/workspace_images.h"
 
 namespace uwsfm {
+
+int DetectionSize(int width, int height, const ExtractOptions& options) {
+  const int larger = std::max(width, height), smaller = std::max(1, std::min(width, height));
+  if (options.max_image_size < 0) return larger;
+  if (options.max_image_size > 0) return std::min(larger, options.max_image_size);
+  const double chosen = std::sqrt(options.sift.max_features * options.area_per_feature_px * larger / smaller);
+  return std::min({larger, options.max_chosen_size, static_cast<int>(std::lround(chosen))});
+}
 
 ExtractSummary RunExtract(const ExtractOptions& options) {
   const auto start = std::chrono::steady_clock::now();
@@ -69,8 +79,7 @@ ExtractSummary RunExtract(const ExtractOptions& options) {
     cv::Mat gray;
     cv::cvtColor(color, gray, cv::COLOR_BGR2GRAY);
     const int larger_side = std::max(gray.cols, gray.rows);
-    const double downscale =
-        options.max_image_size > 0 && larger_side > options.max_image_size ? double(options.max_image_size) / larger_side : 1.0;
+    const double downscale = double(DetectionSize(gray.cols, gray.rows, options)) / larger_side;
     if (downscale < 1.0) cv::resize(gray, gray, cv::Size(), downscale, downscale, cv::INTER_AREA);
     cv::Mat image_mask;
     if (!mask.empty()) {

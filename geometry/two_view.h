@@ -6,7 +6,10 @@
 namespace uwsfm {
 
 struct TwoViewOptions {
-  double max_error_px = 4.0;        // inlier threshold, as an angle of this many pixels at the focal length
+  // Inlier threshold: each observation's distance from the point its match triangulates to, as
+  // an angle of this many pixels at the focal length. 2.83 px is COLMAP's 4 px on the Sampson
+  // error, which a match's error shares between its two observations (4 / sqrt(2)).
+  double max_error_px = 2.83;
   double confidence = 0.999;
   int max_iterations = 5000;
   int min_inliers = 15;             // fewer: the pair is not verified

@@ -123,7 +123,7 @@ std::string PlotCanvas::Svg() const {
                      "font-family=\"sans-serif\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n",
                      width_, height_, width_, height_);
   const double plot_right = width_ - right_, plot_bottom = height_ - bottom_;
-  svg << fmt::format("<text x=\"{}\" y=\"24\" font-size=\"16\" font-weight=\"bold\">{}</text>\n", left_, EscapeXml(title_));
+  svg << fmt::format("<text x=\"{}\" y=\"30\" font-size=\"16\" font-weight=\"bold\">{}</text>\n", left_, EscapeXml(title_));
   // Axes, ticks and grid.
   svg << "<g stroke=\"#dddddd\" stroke-width=\"1\">\n";
   std::ostringstream labels;
@@ -282,9 +282,12 @@ void PlotCanvas::Write(const std::filesystem::path& stem, int png_width_px) cons
     }
   }
   cv::rectangle(image, frame, cv::Scalar(0, 0, 0), 1);
-  text(title_, {left_, 24}, 16);
+  // The title's baseline one glyph height below the top edge (Hershey glyphs rise above the
+  // size asked for), the y label's on its own line between it and the frame.
+  const int title_height = cv::getTextSize(title_, cv::FONT_HERSHEY_SIMPLEX, 16 / 22.0, 1, nullptr).height;
+  text(title_, {left_, 10.0 + title_height}, 16);
   text(x_label_, {0.5 * (left_ + plot_right), height_ - 12.0}, 13, true);
-  text(y_label_, {8, top_ - 6}, 13);  // above the axis: OpenCV draws no rotated text
+  text(y_label_, {8, top_ - 8}, 13);  // above the axis: OpenCV draws no rotated text
   double y = top_ + 10;
   for (const auto& [label, color] : legend_) {
     cv::rectangle(image, cv::Rect(px({plot_right + 10, y}), px({plot_right + 22, y + 12})), OverWhite(color, 1), cv::FILLED);

@@ -55,7 +55,7 @@ class PlotCanvas {
   std::string title_, x_label_, y_label_;
   Eigen::Vector2d min_, max_;
   int width_ = 0, height_ = 0;
-  double left_ = 70, right_ = 170, top_ = 40, bottom_ = 55;  // margins, px
+  double left_ = 70, right_ = 170, top_ = 60, bottom_ = 55;  // margins, px: the title and, in PNG, the y label above
   std::vector<Element> elements_;
   std::vector<std::pair<std::string, PlotColor>> legend_;
   std::optional<std::pair<std::string, std::pair<double, double>>> color_bar_;

@@ -77,7 +77,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SiftOptions, max_features, octav
                                                 edge_threshold, sigma, upright, root_sift, domain_size_pooling,
                                                 dsp_min_scale, dsp_max_scale, dsp_num_scales, grid_cols, grid_rows)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ExtractOptions, sift, use_normalized, mask_path, max_image_size,
-                                                overwrite)
+                                                area_per_feature_px, max_chosen_size, overwrite)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PairingOptions, mode, max_neighbours, radius_m, max_altitude_m, window,
                                                 pairs_file)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(DescriptorMatchOptions, method, flann_trees, flann_checks, max_ratio,

@@ -252,24 +252,31 @@ std::optional<SurveyPlot> ConstraintsPlot(const SurveyData& data, const Workspac
 
 SurveyPlot PointsPlot(const SurveyData& data, const Workspace& workspace, int png_width) {
   Eigen::Vector2d min = data.min, max = data.max;
-  double low = 1e300, high = -1e300;
   std::vector<point3D_t> ids;
+  std::vector<double> heights;
   for (const auto& [point3D_id, point] : data.model.Points3D()) {
     ids.push_back(point3D_id);
     min = min.cwiseMin(TopView(point.xyz));
     max = max.cwiseMax(TopView(point.xyz));
-    low = std::min(low, point.xyz.z());
-    high = std::max(high, point.xyz.z());
+    heights.push_back(point.xyz.z());
   }
   std::sort(ids.begin(), ids.end());
+  // The colours span the 2nd to 98th percentile of the heights: a few stray points far above or
+  // below the floor would otherwise give every other point one colour.
+  std::sort(heights.begin(), heights.end());
+  const auto percentile = [&](double p) {
+    return heights.empty() ? 0.0 : heights[static_cast<std::size_t>(p * (heights.size() - 1))];
+  };
+  const double low = percentile(0.02), high = percentile(0.98);
   PlotCanvas canvas("Sparse points, coloured by height", "east (m)", "north (m)", min, max, true);
   const std::size_t step = std::max<std::size_t>(1, ids.size() / 40000);  // an SVG light enough to open
   for (std::size_t i = 0; i < ids.size(); i += step) {
     const Eigen::Vector3d& xyz = data.model.GetPoint3D(ids[i]).xyz;
-    canvas.Dot(TopView(xyz), 0.8, Ramp((xyz.z() - low) / std::max(high - low, 1e-9)));
+    canvas.Dot(TopView(xyz), 0.8, Ramp(std::clamp((xyz.z() - low) / std::max(high - low, 1e-9), 0.0, 1.0)));
   }
   canvas.ColorBar("height (m)", low, high);
-  return Finish("points", fmt::format("The model's {} 3D points seen from above{}, coloured by height (m, up).",
+  return Finish("points", fmt::format("The model's {} 3D points seen from above{}, coloured by height (m, up; the "
+                                      "colours span the 2nd to 98th percentile, higher and lower points take the ends).",
                                       ids.size(), step > 1 ? fmt::format(" (every {}th)", step) : ""),
                 canvas, workspace, png_width);
 }

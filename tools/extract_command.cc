@@ -14,7 +14,7 @@ CommandRunner AddExtractCommand(CLI::App& app, const GlobalOptions& global) {
   app.add_flag("--use-normalized", options->use_normalized, "read WS/normalized/ (from `uwsfm normalize`)");
   app.add_option("--mask", options->mask_path, "8-bit image: features only where non-zero (e.g. inside the light cone)");
   app.add_option("--max-features", sift.max_features, "strongest kept, spread over the image")->capture_default_str();
-  app.add_option("--max-image-size", options->max_image_size, "larger images are scaled down for detection (0: never)")
+  app.add_option("--max-image-size", options->max_image_size, "larger images are scaled down to this side for detection (0: chosen from the image and --max-features; -1: never)")
       ->capture_default_str();
   app.add_option("--contrast-threshold", sift.contrast_threshold, "SIFT contrast threshold (OpenCV units)")
       ->capture_default_str();

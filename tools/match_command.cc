@@ -23,7 +23,7 @@ CommandRunner AddMatchCommand(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str();
   app.add_option("--max-ratio", options->descriptors.max_ratio, "Lowe's ratio test")->capture_default_str();
   app.add_flag("!--no-cross-check", options->descriptors.cross_check, "keep matches that are not mutual");
-  app.add_option("--max-error", options->verification.max_error_px, "verification threshold, px")->capture_default_str();
+  app.add_option("--max-error", options->verification.max_error_px, "verification threshold: each observation's distance from its triangulated point, px")->capture_default_str();
   app.add_option("--min-inliers", options->verification.min_inliers, "fewer: pair not verified")->capture_default_str();
   app.add_option("--cache-images", options->cache_images, "images whose descriptors stay in memory")->capture_default_str();
   app.add_flag("--overwrite", options->overwrite, "redo pairs verified by an earlier run");

@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "features/descriptor_matching.h"
+#include "features/extract_stage.h"
 #include "features/pairing.h"
 #include "features/sift.h"
 #include "geometry/two_view.h"
@@ -168,8 +169,8 @@ TEST(EstimateTwoViewGeometry, FlatSeafloorIsPlanarAndNoiseIsDegenerate) {
 
 // max_error_px is each observation's distance from the point the match triangulates to. A match
 // whose second keypoint is moved e px across its epipolar line sits about e/2 px from it in each
-// image: at 4 px, e = 7 px is an inlier and e = 11 px is not. (A threshold on the sum of the two
-// observations' errors, as OpenGV scores them, would refuse e above 5.7 px.)
+// image: at 4 px, e = 7 px is an inlier and e = 11 px is not. (The same threshold on the sum of
+// the two observations' errors, as OpenGV scores them, would refuse e above 5.7 px.)
 TEST(EstimateTwoViewGeometry, TheThresholdIsEachObservationsError) {
   TwoViewScene scene = MakeScene(false, 300, 0.0, 8);
   const Eigen::Matrix3d E = EssentialMatrix(scene.cam2_from_cam1);
@@ -196,6 +197,24 @@ TEST(EstimateTwoViewGeometry, TheThresholdIsEachObservationsError) {
   EXPECT_GE(moved_7, 8);  // of 10 (0.5 px noise on top)
   EXPECT_LE(moved_11, 2);
   EXPECT_GE(geometry.inlier_matches.size(), 285u);  // and the 280 others
+}
+
+// The detection size follows the feature budget where it is not given: a 12-megapixel seafloor
+// frame is detected at about 2,000 px for 8,192 features, a small frame at its own size.
+TEST(DetectionSize, ChosenFromTheImageAndTheFeatureBudgetUnlessGiven) {
+  ExtractOptions options;
+  EXPECT_EQ(DetectionSize(4008, 2672, options), 1995);
+  EXPECT_EQ(DetectionSize(2672, 4008, options), 1995);
+  EXPECT_EQ(DetectionSize(640, 480, options), 640);
+  options.sift.max_features = 4096;
+  EXPECT_EQ(DetectionSize(4008, 2672, options), 1411);
+  options.sift.max_features = 100000;
+  EXPECT_EQ(DetectionSize(8000, 6000, options), 3200);  // at most max_chosen_size
+  options.max_image_size = 1600;
+  EXPECT_EQ(DetectionSize(4008, 2672, options), 1600);
+  EXPECT_EQ(DetectionSize(1000, 800, options), 1000);
+  options.max_image_size = -1;
+  EXPECT_EQ(DetectionSize(4008, 2672, options), 4008);
 }
 
 TEST(Pairing, ModesSelectTheExpectedPairs) {

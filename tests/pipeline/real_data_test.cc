@@ -129,19 +129,17 @@ TEST(RealData, MosaicExample5BrokenNavigationIsRefusedByLineColumnAndProblem) {
   EXPECT_FALSE(std::filesystem::exists(dir / "priors.csv"));
 }
 
-// 54 ROV frames, no navigation, no calibration (at 1024 px and 4096 features, to keep CI's time).
-// The ROV hovers, then moves on along a transect whose consecutive frames share few points with
-// the frame after next: P3P alone breaks it into pieces (the largest 10 images, COLMAP 3.8's 10).
-// Posed across the seafloor's plane where only two frames see a part of it, 42 are in one model,
-// 51 in all (asserted: 40 and 48; the target is 30 in one).
+// 54 ROV frames, no navigation, no calibration, as a user brings them: `uwsfm run` with its
+// defaults (1360x1024 at full size, 8,192 features; 3.3 minutes on 2 threads). The ROV hovers,
+// then moves on along a transect whose consecutive frames share few points with the frame after
+// next: P3P alone breaks it into pieces (the largest 10 images, COLMAP 3.8's 10). Posed across
+// the seafloor's plane where only two frames see a part of it, 42 are in one model, 51 in all
+// (asserted: 40 and 48; the target is 30 in one).
 TEST(RealData, HaltbrekkenRovFramesWithoutNavigationOrCalibrationGiveOneModelOfMost) {
   const std::filesystem::path frames = DataSet("haltbrekken/Left");
   if (frames.empty()) UWSFM_SKIP_OR_FAIL("../shared/data/haltbrekken is absent");
   testing::TempDir dir;
-  RunConfig config;
-  config.extract.max_image_size = 1024;
-  config.extract.sift.max_features = 4096;
-  const nlohmann::json map = RunOnRealImages(frames, dir.path(), config);
+  const nlohmann::json map = RunOnRealImages(frames, dir.path(), RunConfig{});
   EXPECT_EQ(map.at("images"), 54);
   EXPECT_FALSE(map.at("metric").get<bool>());  // no navigation: up to a similarity
   EXPECT_GE(map.at("registered").get<int>(), 40);
@@ -175,17 +173,16 @@ TEST(RealData, LundPhoneImagesGiveAGeoreferencedMetricModel) {
   EXPECT_NE(testing::ReadText(dir / "export" / "trajectory.csv").find("lat"), std::string::npos);
 }
 
-// 6 near-nadir seafloor frames, 4008x2672, no navigation. 3, 4, 5 and 6 share points; 1-2 and
-// 2-3 only verified matches (56 and 39) that no third frame sees, so P3P leaves 1 and 2 out.
-// Posed across the seafloor's plane from 3, then 2, all 6 are in the model (the target).
+// 6 near-nadir seafloor frames, 4008x2672, no navigation, as a user brings them: `uwsfm run`
+// with its defaults (detected at 1,995 px, the size the feature budget sets; sequential pairs,
+// all 15 here). 3, 4, 5 and 6 share points; 1-2 and 2-3 only verified matches that no third
+// frame sees, so P3P leaves 1 and 2 out. Posed across the seafloor's plane from 3, then 2, all
+// 6 are in the model (the target). At 2,400 and 3,200 px the same run registers 4.
 TEST(RealData, MosaicExample5SeafloorFramesGiveAModelOfAll) {
   const std::filesystem::path frames = DataSet("mosaic-example5");
   if (frames.empty()) UWSFM_SKIP_OR_FAIL("../shared/data/mosaic-example5 is absent");
   testing::TempDir dir;
-  RunConfig config;
-  config.extract.max_image_size = 2000;
-  config.match.pairing.mode = PairingOptions::Mode::kExhaustive;
-  const nlohmann::json map = RunOnRealImages(frames, dir.path(), config);
+  const nlohmann::json map = RunOnRealImages(frames, dir.path(), RunConfig{});
   EXPECT_EQ(map.at("images"), 6);
   EXPECT_EQ(map.at("registered").get<int>(), 6);
 }
