@@ -77,6 +77,11 @@ PoseGraphReport OptimizePoseGraph(const PoseGraphOptions& options, PoseGraph* gr
   for (const auto& [image_id, pose] : graph->cams_from_world) {
     if (problem.HasParameterBlock(pose.rotation.coeffs().data())) {
       problem.SetManifold(const_cast<double*>(pose.rotation.coeffs().data()), new ceres::EigenQuaternionManifold);
+      // A vision pose without edges that a neighbour's smooth-motion term reaches: held there.
+      if (vision_posed.count(image_id) && !with_edges.count(image_id)) {
+        problem.SetParameterBlockConstant(const_cast<double*>(pose.rotation.coeffs().data()));
+        problem.SetParameterBlockConstant(const_cast<double*>(pose.translation.data()));
+      }
     }
   }
   report.vertices = graph->cams_from_world.size();

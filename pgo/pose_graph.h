@@ -31,7 +31,7 @@ struct PoseGraphOptions {
   // The weights of DESIGN.md's PGO cost on d = [2 vec(q); t] (radians and metres).
   double rho_rel = 1.0;   // relative edges
   double rho_abs = 0.001; // the absolute prior of every vertex
-  double rho_sm = 2.0;    // constant velocity through vertices without relative edges
+  double rho_sm = 2.0;    // constant velocity through vertices without a pose from vision
   double loss_scale = 0.1;  // Cauchy scale on the relative edges' residuals (about 5 degrees / 0.1 m)
   // After the robust solve, an edge still this far from the optimum (|d|, about 17 degrees or
   // 0.3 m) is a wrong sub-model pose: it is removed and the graph solved again without it, since

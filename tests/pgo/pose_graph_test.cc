@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include <Eigen/Dense>
 
 namespace uwsfm {
@@ -19,19 +21,30 @@ Rigid3d TruePose(int i) {
   return Rigid3d(world_from_cam.inverse(), -(world_from_cam.inverse() * centre));
 }
 
-TEST(OptimizePoseGraph, RelativeEdgesShapeTheGraphAndSmoothMotionPosesTheIsolated) {
+// The line's vertices in capture order, each with a prior `prior_offset(id)` off the truth (its
+// translation, metres) of unit covariance; no poses, no edges yet.
+PoseGraph TenCameraLine(const std::function<Eigen::Vector3d(image_t)>& prior_offset) {
   PoseGraph graph;
-  const image_t isolated = 6;
   for (image_t id = 1; id <= 10; ++id) {
     graph.capture_order.push_back(id);
     PosePrior prior;
     prior.cam_from_world = TruePose(id);
-    // Navigation off by decimetres, the isolated image by half a metre.
-    const double offset = id == isolated ? 0.5 : 0.2 * std::sin(3.0 * id);
-    prior.cam_from_world.translation += Eigen::Vector3d(offset, -offset, 0.0);
+    prior.cam_from_world.translation += prior_offset(id);
     prior.covariance = Matrix6d::Identity();
     graph.priors[id] = prior;
-    if (id != isolated) graph.cams_from_world[id] = prior.cam_from_world;
+  }
+  return graph;
+}
+
+TEST(OptimizePoseGraph, RelativeEdgesShapeTheGraphAndSmoothMotionPosesTheIsolated) {
+  const image_t isolated = 6;
+  // Navigation off by decimetres, the isolated image by half a metre.
+  PoseGraph graph = TenCameraLine([&](image_t id) {
+    const double offset = id == isolated ? 0.5 : 0.2 * std::sin(3.0 * id);
+    return Eigen::Vector3d(offset, -offset, 0.0);
+  });
+  for (image_t id = 1; id <= 10; ++id) {
+    if (id != isolated) graph.cams_from_world[id] = graph.priors.at(id).cam_from_world;
   }
   for (image_t id = 1; id < 10; ++id) {
     const image_t next = id + 1 == isolated ? id + 2 : id + 1;
@@ -72,26 +85,21 @@ TEST(OptimizePoseGraph, WithoutPriorsTheFirstVertexHoldsTheGauge) {
 // A vertex posed by vision that shares too few points with any other image for an edge is not
 // isolated: it keeps its pose, although smooth motion would put it elsewhere.
 TEST(OptimizePoseGraph, AVisionPoseWithoutEdgesIsKept) {
-  PoseGraph graph;
   const image_t lonely = 6;
-  for (image_t id = 1; id <= 10; ++id) {
-    graph.capture_order.push_back(id);
-    PosePrior prior;
-    prior.cam_from_world = TruePose(id);
-    prior.covariance = Matrix6d::Identity();
-    graph.priors[id] = prior;
-    graph.cams_from_world[id] = TruePose(id);
-  }
-  // The vehicle lurched at image 6: vision saw it 0.3 m off the line's constant velocity.
+  PoseGraph graph = TenCameraLine([](image_t) { return Eigen::Vector3d::Zero(); });
+  for (image_t id = 1; id <= 10; ++id) graph.cams_from_world[id] = TruePose(id);
+  // The vehicle lurched at image 6: vision saw it 0.3 m off the line's constant velocity. Image
+  // 7 has no pose from vision: the smooth-motion term through it reaches image 6.
   graph.cams_from_world[lonely].translation += Eigen::Vector3d(0.3, 0, 0);
+  graph.cams_from_world.erase(lonely + 1);
   const Rigid3d seen = graph.cams_from_world.at(lonely);
   for (image_t id = 1; id < 10; ++id) {
-    if (id == lonely || id + 1 == lonely) continue;
+    if (id + 1 == lonely || id == lonely || id == lonely + 1) continue;  // no edge reaches 6 or 7
     graph.edges.push_back({id, id + 1, TruePose(id + 1) * TruePose(id).Inverse(), 100});
   }
   const PoseGraphReport report = OptimizePoseGraph(PoseGraphOptions{}, &graph);
-  EXPECT_TRUE(report.isolated.empty());
-  EXPECT_EQ(report.smooth_motion_terms, 0u);
+  EXPECT_EQ(report.isolated, std::vector<image_t>{lonely + 1});
+  EXPECT_EQ(report.smooth_motion_terms, 1u);
   EXPECT_LT((graph.cams_from_world.at(lonely).translation - seen.translation).norm(), 1e-12);
   EXPECT_LT(RotationErrorDeg(graph.cams_from_world.at(lonely), seen), 1e-9);
 }
@@ -99,16 +107,9 @@ TEST(OptimizePoseGraph, AVisionPoseWithoutEdgesIsKept) {
 // The ten-camera line with its exact relative edges, priors decimetres off, and one wrong edge
 // (from a sub-model that mismatched a repeated texture): 40 degrees and 1.5 m off.
 PoseGraph LineWithOneOutlierEdge() {
-  PoseGraph graph;
-  for (image_t id = 1; id <= 10; ++id) {
-    graph.capture_order.push_back(id);
-    PosePrior prior;
-    prior.cam_from_world = TruePose(id);
-    prior.cam_from_world.translation += 0.2 * Eigen::Vector3d(std::sin(3.0 * id), std::cos(2.0 * id), 0);
-    prior.covariance = Matrix6d::Identity();
-    graph.priors[id] = prior;
-    graph.cams_from_world[id] = prior.cam_from_world;
-  }
+  PoseGraph graph =
+      TenCameraLine([](image_t id) { return 0.2 * Eigen::Vector3d(std::sin(3.0 * id), std::cos(2.0 * id), 0); });
+  for (image_t id = 1; id <= 10; ++id) graph.cams_from_world[id] = graph.priors.at(id).cam_from_world;
   for (image_t id = 1; id < 10; ++id) graph.edges.push_back({id, id + 1, TruePose(id + 1) * TruePose(id).Inverse(), 100});
   Rigid3d wrong = TruePose(8) * TruePose(2).Inverse();
   wrong.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(40 * M_PI / 180, Eigen::Vector3d::UnitY())) * wrong.rotation;

@@ -206,12 +206,12 @@ TEST(Simulation, GeometryOnlySurveyIsAMappableDatabase) {
   std::printf("%zu pairs: translation direction error median %.4f; rotation error median %.3f deg, %.1f%% of the pairs "
               "more than 5 deg off; %.1f%% of the matches inliers (10%% outliers added)\n",
               n, direction_errors[n / 2], rotation_errors_deg[n / 2], 100 * off_by_5_deg, 100.0 * inliers / matches);
-  // Achieved at 200 images: 0.0065, 0.53 degrees, 12.9% (wide-baseline pairs at the edge of the
+  // Achieved at 200 images: 0.0048, 0.42 degrees, 10.3% (wide-baseline pairs at the edge of the
   // overlap, a strip of 18 to 75 matches on a near-planar floor), 91.3%.
   EXPECT_GT(direction_errors[n / 2], 1e-6);  // estimated, not the truth
-  EXPECT_LT(direction_errors[n / 2], 0.015);
-  EXPECT_LT(rotation_errors_deg[n / 2], 1.0);
-  EXPECT_LT(off_by_5_deg, 0.25);
+  EXPECT_LT(direction_errors[n / 2], 0.01);
+  EXPECT_LT(rotation_errors_deg[n / 2], 0.8);
+  EXPECT_LT(off_by_5_deg, 0.2);
   EXPECT_LT(static_cast<double>(inliers) / matches, 0.93);  // 1 / 1.1 of the matches are true
 
   // The truth on request: the true relative pose of every pair.
