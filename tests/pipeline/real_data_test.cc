@@ -149,9 +149,9 @@ TEST(RealData, HaltbrekkenRovFramesWithoutNavigationOrCalibrationGiveOneModelOfM
 }
 
 // 29 phone images with EXIF GPS (5-10 m accuracy) of a street walk: COLMAP registers 24; the
-// issue's target is 27. Here all 29 (asserted: 27), in one model in the world frame through the
-// GPS priors: its camera centres lie within the fixes' stated accuracy of the GPS track (4.7 m
-// RMS) with no scale taken out, its scale within 5% of the track's. The images were taken in
+// issue's target is 27. Here 28, on one thread and on two (asserted: 27), in one model in the
+// world frame through the GPS priors: its camera centres lie within the fixes' stated accuracy
+// of the GPS track (4.5 m RMS) with no scale taken out, its scale within 5% of the track's. The images were taken in
 // air: run leaves colour normalization out (it cost a third of the verified matches here).
 TEST(RealData, LundPhoneImagesGiveAGeoreferencedMetricModel) {
   const std::filesystem::path lund = DataSet("lund-gps/lund/images");
