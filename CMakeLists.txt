@@ -26,6 +26,12 @@ if(UWSFM_SANITIZE OR UWSFM_FUZZ)
   set(sanitizers -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_compile_options(${sanitizers})
   add_link_options(${sanitizers})
+  # Under ASan, Eigen switches to its own aligned allocator (pointers offset into the malloc'd
+  # block), while Debian's OpenGV and Ceres, built without it, use plain malloc and free; their
+  # inline Eigen code and ours are one set of weak symbols at run time, so a block one allocates
+  # the other frees ("free on address which was not malloc()-ed" in OpenGV's fivept_nister).
+  # glibc's and ASan's malloc are 16-byte aligned: Eigen's plain allocator is right for both.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 if(UWSFM_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")

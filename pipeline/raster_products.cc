@@ -54,7 +54,7 @@ std::optional<double> SampleDem(const RasterGrid& grid, const std::vector<float>
 }
 
 std::vector<float> InterpolateDem(const std::vector<Eigen::Vector3d>& utm_points, const RasterGrid& grid,
-                                  int fill_cells) {
+                                  int fill_cells, int min_patch_points) {
   std::vector<double> x, y, z;
   for (const Eigen::Vector3d& point : utm_points) {
     x.push_back(point.x());
@@ -75,15 +75,25 @@ std::vector<float> InterpolateDem(const std::vector<Eigen::Vector3d>& utm_points
   }
   // Only near the points: a triangle across an unsurveyed gap is no measurement.
   cv::Mat near(grid.rows, grid.cols, CV_8U, cv::Scalar(0));
+  std::vector<cv::Point> point_cells;
   for (const Eigen::Vector3d& point : utm_points) {
     const int col = static_cast<int>((point.x() - grid.west) / grid.cell);
     const int row = static_cast<int>((grid.north - point.y()) / grid.cell);
-    if (col >= 0 && col < grid.cols && row >= 0 && row < grid.rows) near.at<std::uint8_t>(row, col) = 255;
+    if (col >= 0 && col < grid.cols && row >= 0 && row < grid.rows) {
+      near.at<std::uint8_t>(row, col) = 255;
+      point_cells.emplace_back(col, row);
+    }
   }
   cv::dilate(near, near, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * fill_cells + 1, 2 * fill_cells + 1}));
+  // The patches a few stray points hold on their own are left out.
+  cv::Mat patches;
+  const int num_patches = cv::connectedComponents(near, patches, 8, CV_32S);
+  std::vector<int> points_in(num_patches, 0);
+  for (const cv::Point& cell : point_cells) ++points_in[patches.at<int>(cell)];
   for (int row = 0; row < grid.rows; ++row) {
     for (int col = 0; col < grid.cols; ++col) {
-      if (near.at<std::uint8_t>(row, col) == 0) dem[static_cast<std::size_t>(row) * grid.cols + col] = kNoData;
+      const int patch = patches.at<int>(row, col);
+      if (patch == 0 || points_in[patch] < min_patch_points) dem[static_cast<std::size_t>(row) * grid.cols + col] = kNoData;
     }
   }
   return dem;
@@ -112,7 +122,7 @@ RasterReport ExportRasters(const Reconstruction& model, const GeodeticOrigin& or
   RasterReport report;
   report.dem = GridOver(low.x(), high.x(), low.y(), high.y(), options.dem_cell_m > 0 ? options.dem_cell_m : 2 * spacing,
                         options.max_raster_side, frame.UtmEpsg());
-  const std::vector<float> dem = InterpolateDem(utm_points, report.dem, options.fill_cells);
+  const std::vector<float> dem = InterpolateDem(utm_points, report.dem, options.fill_cells, options.min_patch_points);
   report.dem_cells = std::count_if(dem.begin(), dem.end(), [](float value) { return value != kNoData; });
   std::filesystem::create_directories(directory);
   WriteGeoTiffFloat(directory / "dem.tif", report.dem, dem, kNoData);

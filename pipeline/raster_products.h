@@ -14,6 +14,9 @@ struct RasterOptions {
   double orthomosaic_cell_m = 0;  // 0: the images' median ground sampling distance
   int max_raster_side = 8000;     // cells; a larger raster gets coarser cells
   int fill_cells = 3;             // the DEM is kept this many cells around the sparse points, no farther
+  // A patch of DEM cells (connected, once kept near the points) that holds fewer sparse points
+  // than this is a stray point's, off the seafloor the survey saw: left out.
+  int min_patch_points = 10;
 };
 
 struct RasterReport {

@@ -39,7 +39,7 @@ PoseGraph TenCameraLine(const std::function<Eigen::Vector3d(image_t)>& prior_off
 TEST(OptimizePoseGraph, RelativeEdgesShapeTheGraphAndSmoothMotionPosesTheIsolated) {
   const image_t isolated = 6;
   // Navigation off by decimetres, the isolated image by half a metre.
-  PoseGraph graph = TenCameraLine([&](image_t id) {
+  PoseGraph graph = TenCameraLine([&](image_t id) -> Eigen::Vector3d {
     const double offset = id == isolated ? 0.5 : 0.2 * std::sin(3.0 * id);
     return Eigen::Vector3d(offset, -offset, 0.0);
   });
@@ -86,7 +86,7 @@ TEST(OptimizePoseGraph, WithoutPriorsTheFirstVertexHoldsTheGauge) {
 // isolated: it keeps its pose, although smooth motion would put it elsewhere.
 TEST(OptimizePoseGraph, AVisionPoseWithoutEdgesIsKept) {
   const image_t lonely = 6;
-  PoseGraph graph = TenCameraLine([](image_t) { return Eigen::Vector3d::Zero(); });
+  PoseGraph graph = TenCameraLine([](image_t) -> Eigen::Vector3d { return Eigen::Vector3d::Zero(); });
   for (image_t id = 1; id <= 10; ++id) graph.cams_from_world[id] = TruePose(id);
   // The vehicle lurched at image 6: vision saw it 0.3 m off the line's constant velocity. Image
   // 7 has no pose from vision: the smooth-motion term through it reaches image 6.
@@ -107,8 +107,10 @@ TEST(OptimizePoseGraph, AVisionPoseWithoutEdgesIsKept) {
 // The ten-camera line with its exact relative edges, priors decimetres off, and one wrong edge
 // (from a sub-model that mismatched a repeated texture): 40 degrees and 1.5 m off.
 PoseGraph LineWithOneOutlierEdge() {
-  PoseGraph graph =
-      TenCameraLine([](image_t id) { return 0.2 * Eigen::Vector3d(std::sin(3.0 * id), std::cos(2.0 * id), 0); });
+  // The lambda returns a vector, not Eigen's expression of a temporary (which would dangle).
+  PoseGraph graph = TenCameraLine([](image_t id) -> Eigen::Vector3d {
+    return 0.2 * Eigen::Vector3d(std::sin(3.0 * id), std::cos(2.0 * id), 0);
+  });
   for (image_t id = 1; id <= 10; ++id) graph.cams_from_world[id] = graph.priors.at(id).cam_from_world;
   for (image_t id = 1; id < 10; ++id) graph.edges.push_back({id, id + 1, TruePose(id + 1) * TruePose(id).Inverse(), 100});
   Rigid3d wrong = TruePose(8) * TruePose(2).Inverse();

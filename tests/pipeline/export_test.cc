@@ -98,6 +98,35 @@ TEST(Rasters, TheDemOfATiltedPlaneHoldsThePlaneAtEveryCellCentreInUtm) {
   EXPECT_LT(worst, 2e-3);  // linear on the triangles of a plane is the plane (float storage)
 }
 
+// Two stray points 10 m off the surveyed plane's edge (a mismatch triangulated far away): their
+// cells would be a patch of their own; the DEM leaves them out and keeps the plane.
+TEST(Rasters, AStrayPointsPatchIsLeftOutOfTheDem) {
+  Reconstruction model;
+  std::mt19937 random(4);
+  std::uniform_real_distribution<double> east(-10, 10), north(-10, 10);
+  for (int i = 0; i < 2000; ++i) model.AddPoint3D(Eigen::Vector3d(east(random), north(random), -20), {});
+  model.AddPoint3D(Eigen::Vector3d(20, 0, -12), {});
+  model.AddPoint3D(Eigen::Vector3d(20.3, 0.2, -12), {});
+  testing::TempDir dir;
+  RasterOptions options;
+  options.dem_cell_m = 0.5;
+  ExportRasters(model, kOrigin, std::nullopt, options, dir.path(), 1);
+  const Raster dem = ReadRaster(dir / "dem.tif");
+  ASSERT_TRUE(dem.nodata);
+  const GeoFrame frame(kOrigin);
+  std::size_t plane_cells = 0, stray_cells = 0;
+  for (int row = 0; row < dem.rows; ++row) {
+    for (int col = 0; col < dem.cols; ++col) {
+      if (dem.values[0][static_cast<std::size_t>(row) * dem.cols + col] == *dem.nodata) continue;
+      const Eigen::Vector3d world = frame.WorldFromUtm({dem.transform[0] + (col + 0.5) * dem.transform[1],
+                                                        dem.transform[3] + (row + 0.5) * dem.transform[5], -20});
+      (world.x() > 15 ? stray_cells : plane_cells) += 1;
+    }
+  }
+  EXPECT_EQ(stray_cells, 0u);
+  EXPECT_GT(plane_cells, 0.8 * 40 * 40);
+}
+
 TEST(Export, GeoTiffsHaveTheSurveysUtmZoneAndExtentForGdalinfo) {
   const Workspace& workspace = testing::RunSurvey();
   const std::filesystem::path dem_path = workspace.root / "export" / "dem.tif";
