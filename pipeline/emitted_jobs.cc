@@ -1,11 +1,10 @@
 #include "pipeline/emitted_jobs.h"
 
-#include "io/database.h"
-
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
 #include "io/atomic_file.h"
+#include "io/database.h"
 #include "pipeline/run_config.h"
 
 namespace uwsfm {

@@ -183,6 +183,9 @@ TEST(Simulation, GeometryOnlySurveyIsAMappableDatabase) {
   const auto truth = ReadGroundTruthPoses((dir / "gt_poses.csv").string());
   const Camera camera = database.ReadAllCameras().front();
   const auto images = database.ReadAllImages();
+  const auto true_cam2_from_cam1 = [&](const ImagePair& pair) {
+    return truth.at(images[pair.image_id2 - 1].name) * truth.at(images[pair.image_id1 - 1].name).Inverse();
+  };
   std::vector<double> direction_errors, rotation_errors_deg;
   std::size_t inliers = 0, matches = 0;
   for (const auto& [pair_id, pair] : graph.Pairs()) {
@@ -190,7 +193,7 @@ TEST(Simulation, GeometryOnlySurveyIsAMappableDatabase) {
     ASSERT_TRUE(geometry.has_value());
     inliers += geometry->inlier_matches.size();
     matches += database.ReadMatches(pair.image_id1, pair.image_id2).size();
-    const Rigid3d truth_2_from_1 = truth.at(images[pair.image_id2 - 1].name) * truth.at(images[pair.image_id1 - 1].name).Inverse();
+    const Rigid3d truth_2_from_1 = true_cam2_from_cam1(pair);
     direction_errors.push_back((geometry->cam2_from_cam1.translation - truth_2_from_1.translation.normalized()).norm());
     rotation_errors_deg.push_back(geometry->cam2_from_cam1.rotation.angularDistance(truth_2_from_1.rotation) * 180 / M_PI);
     const FeatureKeypoints k1 = database.ReadKeypoints(pair.image_id1);
@@ -225,7 +228,7 @@ TEST(Simulation, GeometryOnlySurveyIsAMappableDatabase) {
   for (const auto& [pair_id, pair] : exact_graph.Pairs()) {
     const auto geometry = exact_database.ReadTwoViewGeometry(pair.image_id1, pair.image_id2);
     ASSERT_TRUE(geometry.has_value());
-    const Rigid3d truth_2_from_1 = truth.at(images[pair.image_id2 - 1].name) * truth.at(images[pair.image_id1 - 1].name).Inverse();
+    const Rigid3d truth_2_from_1 = true_cam2_from_cam1(pair);
     EXPECT_LT((geometry->cam2_from_cam1.translation - truth_2_from_1.translation.normalized()).norm(), 1e-9);
   }
   // `uwsfm priors` takes the image list from the database.
