@@ -3,6 +3,7 @@ add_library(uwsfm_mapper
   cluster_jobs.cc
   cluster_stage.cc
   clustering.cc
+  correspondence_graph.cc
   eval_stage.cc
   hierarchical_mapper.cc
   evaluation.cc
@@ -14,6 +15,7 @@ add_library(uwsfm_mapper
   observation_filter.cc
   packed_parameters.cc
   prior_alignment.cc
+  track_completion.cc
   track_selection.cc
   weak_areas.cc)
 target_link_libraries(uwsfm_mapper PUBLIC uwsfm_pgo uwsfm_geometry uwsfm_io uwsfm_core PRIVATE Ceres::ceres Spectra::Spectra OpenBLAS::OpenBLAS nlohmann_json::nlohmann_json)

@@ -14,6 +14,7 @@
 #include "mapper/cluster_jobs.h"
 #include "mapper/global_adjustment.h"
 #include "mapper/observation_filter.h"
+#include "mapper/track_completion.h"
 
 namespace uwsfm {
 namespace {
@@ -251,6 +252,17 @@ Reconstruction RunHierarchicalMapper(const Database& database, const std::map<im
   Reconstruction merged = timed("merge", [&] { return MergeSubModels(Models(sub_models), pose_graph.cams_from_world, options.merge); });
   // The sub-models are in the merged model now: their memory is the global adjustment's.
   for (SubModel& sub_model : sub_models) sub_model.model.reset();
+  // Tracks cut at the clusters' borders, and observations a cluster never saw, joined at the
+  // pose graph's poses through the verified matches.
+  timed("complete_tracks", [&] {
+    const std::vector<image_t> registered = merged.RegisteredImageIds();
+    const CorrespondenceGraph correspondences =
+        ReadCorrespondenceGraph(database, {registered.begin(), registered.end()}, kMinTrackPairInliers);
+    report->track_completion =
+        CompleteAndMergeTracks(correspondences, options.track_completion, PointsSeenBy(merged, {}), &merged);
+    spdlog::info("map: merged model: {} observations joined tracks, {} points merged",
+                 report->track_completion.completed, report->track_completion.merged);
+  });
   BundleAdjustmentOptions ba = options.global_ba;
   ba.threads = options.threads;
   timed("global_ba", [&] {

@@ -9,6 +9,7 @@
 #include "mapper/clustering.h"
 #include "mapper/incremental_mapper.h"
 #include "mapper/model_merging.h"
+#include "mapper/track_completion.h"
 #include "mapper/track_selection.h"
 #include "mapper/weak_areas.h"
 #include "pgo/pose_graph.h"
@@ -33,6 +34,7 @@ struct HierarchicalMapperOptions {
   // little between them, and the global BA adjusts it again.
   double cluster_global_ba_growth = 0.3;
   MergeOptions merge;
+  TrackCompletionOptions track_completion;  // of the merged model, before the global BA
   BundleAdjustmentOptions global_ba;
   TrackSelectionOptions global_ba_tracks;  // a large survey's global BA on a subset of its tracks
   // The paper's ablation before the global BA: direct triangulation of all verified matches at
@@ -89,6 +91,7 @@ struct HierarchicalMapperReport {
   std::size_t retried_jobs = 0;  // runs of a job beyond its first (a worker died or the job failed)
   std::vector<RevisitRound> rounds;
   PoseGraphReport pose_graph;
+  TrackCompletionReport track_completion;  // of the merged model
   std::map<image_t, int> constraints;  // relative pose-graph edges per image
   std::vector<InterpolatedPose> interpolated;
   std::vector<AblationRow> ablation;  // with options.ablation

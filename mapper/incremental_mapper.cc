@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <set>
 #include <unordered_map>
@@ -15,6 +16,7 @@
 #include "geometry/triangulation.h"
 #include "io/database.h"
 #include "mapper/observation_filter.h"
+#include "mapper/track_completion.h"
 
 namespace uwsfm {
 namespace {
@@ -45,23 +47,20 @@ class MapperState {
         point.xy = Eigen::Vector2d(keypoint.x, keypoint.y);
         image.points2D.push_back(point);
       }
-      correspondences[stored.image_id].resize(image.points2D.size());
       const image_t image_id = image.image_id;
       reconstruction.AddImage(std::move(image));
       ComputeBearings(image_id);
     }
     const ViewGraph graph = database.ReadViewGraph();
     for (const auto& [pair_id, pair] : graph.Pairs()) {
-      if (pair.num_inliers < 15 || !reconstruction.HasImage(pair.image_id1) || !reconstruction.HasImage(pair.image_id2)) {
+      if (pair.num_inliers < kMinTrackPairInliers || !reconstruction.HasImage(pair.image_id1) || !reconstruction.HasImage(pair.image_id2)) {
         continue;
       }
       VerifiedPair verified{pair.image_id1, pair.image_id2, *database.ReadTwoViewGeometry(pair.image_id1, pair.image_id2)};
-      for (const FeatureMatch& match : verified.geometry.inlier_matches) {
-        correspondences[pair.image_id1].at(match.point2D_idx1).push_back({pair.image_id2, match.point2D_idx2});
-        correspondences[pair.image_id2].at(match.point2D_idx2).push_back({pair.image_id1, match.point2D_idx1});
-      }
+      correspondences.AddPair(pair.image_id1, pair.image_id2, verified.geometry.inlier_matches);
       pairs.push_back(std::move(verified));
     }
+    correspondences.Finalize();
     std::sort(pairs.begin(), pairs.end(), [](const VerifiedPair& a, const VerifiedPair& b) {
       if (a.geometry.inlier_matches.size() != b.geometry.inlier_matches.size()) {
         return a.geometry.inlier_matches.size() > b.geometry.inlier_matches.size();
@@ -99,16 +98,19 @@ class MapperState {
   // Continues tracks and triangulates new points for the 2D points of a newly posed image. A
   // new point takes the observations that agree on it (a wrong match among them is left out),
   // within the wide creation threshold; the bundle adjustment and the filter that follow trim.
-  void Triangulate(image_t image_id) {
+  // Past the initial pair, a feature matched in this image and one other only makes a point
+  // only where the two share fewer than options.two_view_tracks_below_shared points otherwise.
+  void Triangulate(image_t image_id, bool initial_pair = false) {
+    const int two_view_below = initial_pair ? std::numeric_limits<int>::max() : options_.two_view_tracks_below_shared;
+    std::vector<std::pair<std::vector<TrackElement>, std::vector<BearingObservation>>> two_view;
     const double create_rad = options_.create_max_angle_error_deg * kDegToRad;
-    const double min_angle_rad = options_.min_triangulation_angle_deg * kDegToRad;
     const std::size_t num_points = reconstruction.GetImage(image_id).points2D.size();
     for (point2D_t idx = 0; idx < num_points; ++idx) {
       if (reconstruction.GetImage(image_id).points2D[idx].HasPoint3D() || !bearings[image_id][idx].allFinite()) continue;
       std::vector<TrackElement> track{{image_id, idx}};
       std::vector<BearingObservation> observations{Observation(image_id, idx)};
       bool continued = false;
-      for (const auto& [other, other_idx] : correspondences[image_id][idx]) {
+      for (const auto& [other, other_idx] : correspondences.Matches(image_id, idx)) {
         const Image& other_image = reconstruction.GetImage(other);
         if (!other_image.registered || !bearings[other][other_idx].allFinite()) continue;
         const Point2D& other_point = other_image.points2D[other_idx];
@@ -117,7 +119,9 @@ class MapperState {
           // with is the same point seen twice: merge them.
           const point3D_t own = reconstruction.GetImage(image_id).points2D[idx].point3D_id;
           if (continued) {
-            if (other_point.point3D_id != own) TryMerge(own, other_point.point3D_id);
+            if (TryMergePoints(own, other_point.point3D_id, options_.max_reprojection_error_px, &reconstruction)) {
+              ++merged_tracks;
+            }
             continue;
           }
           const Point3D& point = reconstruction.GetPoint3D(other_point.point3D_id);
@@ -135,37 +139,40 @@ class MapperState {
         observations.push_back(Observation(other, other_idx));
       }
       if (continued || track.size() < 2) continue;
-      const auto point = TriangulateRobustly(observations, create_rad, min_angle_rad);
-      if (!point) continue;
-      std::vector<TrackElement> agreeing;
-      for (const int k : point->inliers) agreeing.push_back(track[k]);
-      reconstruction.AddPoint3D(point->xyz, agreeing);
+      if (track.size() == 2 && correspondences.IsTwoViewObservation(image_id, idx)) {
+        two_view.push_back({std::move(track), std::move(observations)});
+        continue;
+      }
+      CreatePoint(track, observations);
+    }
+    if (two_view.empty()) return;
+    const std::map<image_t, int> shared = SharedPoints(image_id);
+    for (const auto& [track, observations] : two_view) {
+      const auto other = shared.find(track[1].image_id);
+      if (other == shared.end() || other->second < two_view_below) CreatePoint(track, observations);
     }
   }
 
-  // Merges two points whose tracks share no image, where the merged point fits every observation.
-  bool TryMerge(point3D_t a, point3D_t b) {
-    if (!reconstruction.HasPoint3D(a) || !reconstruction.HasPoint3D(b)) return false;
-    const Point3D& first = reconstruction.GetPoint3D(a);
-    const Point3D& second = reconstruction.GetPoint3D(b);
-    std::set<image_t> images;
-    for (const TrackElement& element : first.track) images.insert(element.image_id);
-    for (const TrackElement& element : second.track) {
-      if (images.count(element.image_id)) return false;
-    }
-    const double wa = static_cast<double>(first.track.size()), wb = static_cast<double>(second.track.size());
-    const Eigen::Vector3d xyz = (wa * first.xyz + wb * second.xyz) / (wa + wb);  // as MergePoints3D places it
-    for (const auto* track : {&first.track, &second.track}) {
-      for (const TrackElement& element : *track) {
-        const BearingObservation observation = Observation(element.image_id, element.point2D_idx);
-        if (!IsInFront(observation, xyz) || AngularError(observation, xyz) >= AngularThreshold(element.image_id)) {
-          return false;
-        }
+  // A point from the observations that agree on it (a wrong match among them is left out).
+  void CreatePoint(const std::vector<TrackElement>& track, const std::vector<BearingObservation>& observations) {
+    const auto point = TriangulateRobustly(observations, options_.create_max_angle_error_deg * kDegToRad,
+                                           options_.min_triangulation_angle_deg * kDegToRad);
+    if (!point) return;
+    std::vector<TrackElement> agreeing;
+    for (const int k : point->inliers) agreeing.push_back(track[k]);
+    reconstruction.AddPoint3D(point->xyz, agreeing);
+  }
+
+  // How many 3D points the image shares with each other image.
+  std::map<image_t, int> SharedPoints(image_t image_id) const {
+    std::map<image_t, int> shared;
+    for (const Point2D& point2D : reconstruction.GetImage(image_id).points2D) {
+      if (!point2D.HasPoint3D()) continue;
+      for (const TrackElement& element : reconstruction.GetPoint3D(point2D.point3D_id).track) {
+        if (element.image_id != image_id) ++shared[element.image_id];
       }
     }
-    reconstruction.MergePoints3D(a, b);
-    ++merged_tracks;
-    return true;
+    return shared;
   }
 
   // Pairs of registered images that share fewer of their verified matches as 3D points than
@@ -194,6 +201,14 @@ class MapperState {
     for (const image_t image_id : images) Triangulate(image_id);
   }
 
+  // The tracks of the points seen by `images` (empty: all) completed and merged at the current poses.
+  void CompleteAndMerge(const std::set<image_t>& images) {
+    const TrackCompletionReport done = CompleteAndMergeTracks(correspondences, options_.track_completion,
+                                                              PointsSeenBy(reconstruction, images), &reconstruction);
+    completed_observations += done.completed;
+    merged_tracks += done.merged;
+  }
+
   std::size_t Filter(const std::set<image_t>& images) {
     return FilterObservations(options_.max_reprojection_error_px, options_.min_triangulation_angle_deg, images,
                               &reconstruction);
@@ -201,10 +216,10 @@ class MapperState {
 
   Reconstruction reconstruction;
   std::unordered_map<image_t, std::vector<Eigen::Vector3d>> bearings;
-  std::unordered_map<image_t, std::vector<std::vector<std::pair<image_t, point2D_t>>>> correspondences;
+  CorrespondenceGraph correspondences;
   std::vector<VerifiedPair> pairs;
   std::vector<int> retriangulation_trials;  // by index into pairs
-  std::size_t merged_tracks = 0;
+  std::size_t merged_tracks = 0, completed_observations = 0;
 
  private:
   const IncrementalMapperOptions& options_;
@@ -257,7 +272,7 @@ bool Initialize(MapperState* state, const std::map<image_t, PosePrior>& priors, 
     reconstruction.GetImage(pair.image_id2).cam_from_world = cam2_from_world;
     reconstruction.RegisterImage(pair.image_id1);
     reconstruction.RegisterImage(pair.image_id2);
-    state->Triangulate(pair.image_id2);
+    state->Triangulate(pair.image_id2, /*initial_pair=*/true);
     spdlog::info("map: initial pair {} - {} ({} inliers, {} points)", reconstruction.GetImage(pair.image_id1).name,
                  reconstruction.GetImage(pair.image_id2).name, pair.geometry.inlier_matches.size(),
                  reconstruction.Points3D().size());
@@ -461,12 +476,14 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
       const std::set<image_t> local = CovisibleImages(reconstruction, image_id, options.local_ba_images);
       timed("local_ba", [&] { return RunBundleAdjustment(local_ba, ba_priors(), &reconstruction, {}, &local, rig); });
       timed("filter", [&] { return state.Filter(local); });
+      timed("complete_tracks", [&] { state.CompleteAndMerge(local); });
       if (reconstruction.NumRegisteredImages() >= (1.0 + options.global_ba_growth) * last_global) {
         global_ba(growth_ba);
         timed("filter", [&] { return state.Filter({}); });
         timed("triangulate", [&] {
           state.Retriangulate(options.retriangulation_min_ratio, options.max_retriangulation_trials);
         });
+        timed("complete_tracks", [&] { state.CompleteAndMerge({}); });
         last_global = reconstruction.NumRegisteredImages();
       }
       for (auto& [id, count] : trials) count = 0;  // a grown model: failed images get new chances
@@ -484,7 +501,7 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
         std::vector<std::pair<point2D_t, point3D_t>> matches;
         for (point2D_t idx = 0; idx < image.points2D.size(); ++idx) {
           if (!state.bearings[image_id][idx].allFinite()) continue;
-          for (const auto& [other, other_idx] : state.correspondences[image_id][idx]) {
+          for (const auto& [other, other_idx] : state.correspondences.Matches(image_id, idx)) {
             const Image& other_image = reconstruction.GetImage(other);
             if (other_image.registered && other_image.points2D[other_idx].HasPoint3D()) {
               matches.push_back({idx, other_image.points2D[other_idx].point3D_id});
@@ -553,6 +570,7 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
     PriorAlignmentOptions any_extent = options.prior_alignment;
     any_extent.min_extent_stds = 0;
     enter_world(any_extent);
+    timed("complete_tracks", [&] { state.CompleteAndMerge({}); });
     const BundleAdjustmentReport final_ba =
         timed("final_ba", [&] { return RunBundleAdjustment(ba, ba_priors(), &reconstruction, {}, nullptr, rig); });
     timed("filter", [&] { return state.Filter({}); });
@@ -563,6 +581,7 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
   report->registered = reconstruction.NumRegisteredImages();
   report->points = reconstruction.Points3D().size();
   report->merged_tracks = state.merged_tracks;
+  report->completed_observations = state.completed_observations;
   report->mean_track_length = reconstruction.MeanTrackLength();
   report->mean_reprojection_error_px = reconstruction.MeanReprojectionError();
   for (const auto& [id, image] : reconstruction.Images()) {

@@ -10,6 +10,7 @@
 #include "geometry/plane.h"
 #include "mapper/bundle_adjustment.h"
 #include "mapper/prior_alignment.h"
+#include "mapper/track_completion.h"
 
 namespace uwsfm {
 
@@ -48,6 +49,15 @@ struct IncrementalMapperOptions {
   // 3D points are triangulated again, at most this many times each.
   double retriangulation_min_ratio = 0.2;
   int max_retriangulation_trials = 2;
+  // A feature matched in only two images (one match each way) makes a point, once the initial
+  // pair is in, only where the two images share fewer than this many points otherwise: there it
+  // is what holds them together (frames along a line, the edge of an overlap); elsewhere it
+  // constrains nothing but that pair's relative pose, never grows into a track, and is a fifth of
+  // a seafloor survey's observations. 0: never (COLMAP's ignore_two_view_tracks).
+  int two_view_tracks_below_shared = 15;
+  // After each local and global BA the tracks of the images adjusted are completed and merged at
+  // the new poses (its threshold as max_reprojection_error_px).
+  TrackCompletionOptions track_completion;
   int local_ba_images = 6;                // the new image and its most covisible neighbours
   int local_ba_max_iterations = 25;       // a local BA starts near its optimum
   double local_ba_function_tolerance = 1e-4;  // and the next refines it again (global BAs along the way too)
@@ -66,6 +76,7 @@ struct IncrementalMapperReport {
   std::size_t num_images = 0, registered = 0, points = 0;
   double mean_track_length = 0, mean_reprojection_error_px = 0;
   std::size_t merged_tracks = 0;          // points found to be one and merged
+  std::size_t completed_observations = 0; // observations added to existing tracks by completion
   std::vector<std::string> unregistered;  // named
   std::map<std::string, double> seconds;  // per phase (load, initialize, next_image, register, ...)
 };

@@ -46,6 +46,7 @@ Reconstruction RunIncrementalModels(const Database& database, const std::map<ima
     Reconstruction model = RunIncrementalMapper(database, priors, remaining, options, &model_report, rig);
     for (const auto& [phase, seconds] : model_report.seconds) report->total.seconds[phase] += seconds;
     report->total.merged_tracks += model_report.merged_tracks;
+    report->total.completed_observations += model_report.completed_observations;
     const std::vector<image_t> registered = model.RegisteredImageIds();
     std::vector<image_t> left = UnregisteredImages(model);
     if (static_cast<int>(registered.size()) < options.min_model_images && attempt == 0) first = std::move(model);

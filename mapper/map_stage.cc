@@ -89,6 +89,8 @@ nlohmann::json HierarchicalJson(const HierarchicalMapperReport& report, const st
             {"isolated", report.pose_graph.isolated.size()},
             {"iterations", report.pose_graph.iterations},
             {"seconds", report.pose_graph.seconds}}},
+          {"track_completion",
+           {{"completed_observations", report.track_completion.completed}, {"merged_points", report.track_completion.merged}}},
           {"constraints_histogram", constraints},
           {"interpolated", report.interpolated.size()}};
 }
@@ -196,6 +198,7 @@ MapSummary RunMap(const MapOptions& options, ClusterJobRunner* runner) {
     summary.unregistered = report.total.unregistered;
     seconds = report.total.seconds;
     json["merged_tracks"] = report.total.merged_tracks;
+    json["completed_observations"] = report.total.completed_observations;
     json["models"] = report.model_images;
   } else {
     HierarchicalMapperReport report;

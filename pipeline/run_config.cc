@@ -99,13 +99,15 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PriorAlignmentOptions, min_image
 // Not max_error_rad: the mapper sets it from map.incremental.registration_max_error_px.
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PlanePoseOptions, plane_max_distance_ratio, min_plane_inlier_ratio,
                                                 min_matches, max_normal_angle_deg)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TrackCompletionOptions, max_reprojection_error_px, max_transitivity)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(IncrementalMapperOptions, min_initial_inliers, min_initial_angle_deg,
                                                 initial_relaxations, absolute_pose, registration_max_error_px,
                                                 min_inliers_with_prior, prior_agreement_stds,
                                                 max_registration_trials, plane_bridge_min_inliers, plane_bridge,
                                                 min_triangulation_angle_deg, create_max_angle_error_deg,
                                                 max_reprojection_error_px, retriangulation_min_ratio,
-                                                max_retriangulation_trials, local_ba_images, local_ba_max_iterations,
+                                                max_retriangulation_trials, two_view_tracks_below_shared,
+                                                track_completion, local_ba_images, local_ba_max_iterations,
                                                 local_ba_function_tolerance, global_ba_growth, bundle_adjustment,
                                                 prior_alignment, max_models, min_model_images)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ClusteringOptions, max_cluster_images, overlap, min_edge_inliers,
@@ -120,8 +122,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TrackSelectionOptions, above_obs
 // The hierarchical mapper's local and global BA options are the incremental mapper's (MapOptions).
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(HierarchicalMapperOptions, clustering, weak_areas, pose_graph,
                                                 min_shared_points, few_constraints, cluster_function_tolerance,
-                                                cluster_global_ba_growth, merge, global_ba_tracks, ablation,
-                                                ablation_max_error_px)
+                                                cluster_global_ba_growth, merge, track_completion, global_ba_tracks,
+                                                ablation, ablation_max_error_px)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MapOptions, mode, incremental, hierarchical, use_priors)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(EvalOptions, models, ground_truth)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ReportOptions, png_width)

@@ -66,7 +66,9 @@ TEST_F(IncrementalMapperOnSurvey, MetricModelBeatsTheNavigation) {
   const double navigation_ate = NavigationAte(Collect(model, Survey()));
   std::cout << "ATE against ground truth: model " << error->ate_m << " m, navigation " << navigation_ate
             << " m; path length model/truth " << error->path_length_ratio << ", scale " << error->scale << ", RE "
-            << report.mean_reprojection_error_px << " px\n";
+            << report.mean_reprojection_error_px << " px, mean track length " << report.mean_track_length << " ("
+            << report.completed_observations << " observations added by completion, " << report.merged_tracks
+            << " points merged)\n";
   // The navigation's local errors are gone, and its scale error (percents: a DVL scale error
   // and a few USBL fixes) with them: the altimeter holds the scale. Achieved: ATE 0.033 m
   // (navigation 0.67 m), path length 0.996, scale 1.004.
@@ -74,6 +76,10 @@ TEST_F(IncrementalMapperOnSurvey, MetricModelBeatsTheNavigation) {
   EXPECT_LT(error->ate_m, 0.1 * navigation_ate);
   EXPECT_NEAR(error->path_length_ratio, 1.0, 0.008);
   EXPECT_NEAR(error->scale, 1.0, 0.008);
+  // Tracks as long as COLMAP's triangulator makes them on this database (8.20, measured with
+  // Debian's COLMAP 3.8; 8.19 achieved; 7.67 before tracks were completed and merged after each
+  // adjustment and features matched in two images only left out).
+  EXPECT_GT(report.mean_track_length, 7.95);
 
   // Debian's COLMAP reads the model and counts what we count.
   const std::string colmap = testing::FindColmap();

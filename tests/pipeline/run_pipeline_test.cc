@@ -40,9 +40,10 @@ TEST(RunPipeline, EveryStageRunsAndWritesItsProducts) {
     EXPECT_TRUE(std::filesystem::exists(workspace.root / file)) << file;
   }
   // What a user gets of the 40-image rendered survey (normalize, extract, match, map), against
-  // its truth. Achieved: all 36 registered, ATE 0.016 m rigid (0.94 m with no alignment: the
-  // navigation's offset, which the model's frame comes from), 0.0086 m after a similarity,
-  // scale 1.0045, rotation 0.12 degrees, RE 0.16 px.
+  // its truth. Achieved: all 36 registered, ATE 0.017 m rigid (0.94 m with no alignment: the
+  // navigation's offset, which the model's frame comes from), 0.0092 m after a similarity,
+  // scale 1.0047, rotation 0.13 degrees, RE 0.20 px; mean track length 4.03 (2.98 before tracks
+  // were completed and merged and features seen twice only left out: 2,522 of its 4,907 points).
   const Reconstruction model = ReadModel(workspace.Sparse());
   const auto truth = ReadGroundTruthPoses(workspace.GroundTruth().string());
   EXPECT_EQ(model.NumRegisteredImages(), truth.size());
@@ -52,15 +53,16 @@ TEST(RunPipeline, EveryStageRunsAndWritesItsProducts) {
   Reconstruction measured = model;
   measured.UpdatePointErrors();
   std::printf("%zu of %zu registered; ATE rigid %.4f m, no alignment %.4f m, similarity %.4f m, scale %.4f, "
-              "rotation %.3f deg, RE %.3f px\n",
+              "rotation %.3f deg, RE %.3f px, mean track length %.3f\n",
               model.NumRegisteredImages(), truth.size(), metric->ate_m, metric->unaligned_ate_m, shape->ate_m,
-              metric->scale, metric->rotation_deg, measured.MeanReprojectionError());
+              metric->scale, metric->rotation_deg, measured.MeanReprojectionError(), model.MeanTrackLength());
   EXPECT_LT(metric->ate_m, 0.033);
   EXPECT_LT(metric->unaligned_ate_m, 1.9);
   EXPECT_LT(shape->ate_m, 0.017);
   EXPECT_NEAR(metric->scale, 1.0, 0.009);
   EXPECT_LT(metric->rotation_deg, 0.24);
-  EXPECT_LT(measured.MeanReprojectionError(), 0.33);
+  EXPECT_LT(measured.MeanReprojectionError(), 0.4);
+  EXPECT_GT(model.MeanTrackLength(), 3.5);
   const std::string log = testing::ReadText(workspace.Reports() / "stage_log.md");
   for (const std::string_view stage : kRunStages) EXPECT_NE(log.find("| " + std::string(stage) + " |"), std::string::npos);
 }
