@@ -127,6 +127,84 @@ TEST(Rasters, AStrayPointsPatchIsLeftOutOfTheDem) {
   EXPECT_GT(plane_cells, 0.8 * 40 * 40);
 }
 
+// Two downward cameras 3 m above a flat floor, 1 m apart along x (east), their images uniform
+// grey 80 and 160, and the floor's points where both see it: the orthomosaic of that.
+Raster OrthomosaicOfTwoGreyImages(const RasterOptions& options, const std::filesystem::path& dir) {
+  Reconstruction model;
+  Camera camera = MakeDefaultCamera(CameraModelId::kPinhole, 640, 480, 400);
+  camera.camera_id = 1;
+  model.AddCamera(camera);
+  const Eigen::Quaterniond world_from_cam(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));  // looking down
+  for (image_t id = 1; id <= 2; ++id) {
+    Image image;
+    image.image_id = id;
+    image.name = "grey" + std::to_string(id) + ".png";
+    image.camera_id = 1;
+    const Eigen::Vector3d centre(id - 1.0, 0, -17);
+    image.cam_from_world = Rigid3d(world_from_cam.inverse(), -(world_from_cam.inverse() * centre));
+    model.AddImage(image);
+    model.RegisterImage(id);
+    cv::imwrite((dir / image.name).string(), cv::Mat(480, 640, CV_8UC3, cv::Scalar::all(80.0 * id)));
+  }
+  for (double x = -1.2; x <= 2.2; x += 0.1) {
+    for (double y = -1.5; y <= 1.5; y += 0.1) model.AddPoint3D(Eigen::Vector3d(x, y, -20), {});
+  }
+  ExportRasters(model, kOrigin, dir, options, dir / "export", 2);
+  return ReadRaster(dir / "export" / "orthomosaic.tif");
+}
+
+// Across the seam between the two images the orthomosaic fades from one to the other (a cut
+// would jump by 80 grey levels from one cell to the next); far from it each image alone shows.
+TEST(Rasters, TheOrthomosaicBlendsAcrossTheSeamBetweenTwoImages) {
+  testing::TempDir dir;
+  RasterOptions options;
+  options.orthomosaic_cell_m = 0.02;
+  const Raster ortho = OrthomosaicOfTwoGreyImages(options, dir.path());
+  const int row = ortho.rows / 2;
+  std::vector<float> grey;
+  for (int col = 0; col < ortho.cols; ++col) {
+    const std::size_t cell = static_cast<std::size_t>(row) * ortho.cols + col;
+    if (ortho.values[3][cell] > 0) grey.push_back(ortho.values[1][cell]);
+  }
+  ASSERT_GT(grey.size(), 100u);  // 3.4 m of floor at 2 cm
+  EXPECT_NEAR(grey.front(), 80, 1);
+  EXPECT_NEAR(grey.back(), 160, 1);
+  float largest_step = 0;
+  for (std::size_t k = 1; k < grey.size(); ++k) {
+    EXPECT_GE(grey[k], grey[k - 1]) << "cell " << k;  // from the one image to the other, monotonically
+    largest_step = std::max(largest_step, grey[k] - grey[k - 1]);
+  }
+  std::printf("largest step between neighbouring cells: %.1f grey levels\n", largest_step);
+  // The views blend over 0.1 of tan(off-nadir): 0.3 m, 15 cells, at 3 m; achieved 8 levels.
+  EXPECT_LT(largest_step, 16);
+  EXPECT_GT(std::count_if(grey.begin(), grey.end(), [](float g) { return g > 85 && g < 155; }), 8);
+}
+
+// Cells that each camera sees only more than 20 degrees off its axis (the floor is flat: off
+// the DEM's normal as much) stay empty; those nearer the cameras are there.
+TEST(Rasters, TheOrthomosaicLeavesOutCellsSeenOnlyAtGrazingAngles) {
+  testing::TempDir dir;
+  RasterOptions options;
+  options.orthomosaic_cell_m = 0.05;
+  options.max_incidence_deg = 20;
+  const Raster ortho = OrthomosaicOfTwoGreyImages(options, dir.path());
+  const GeoFrame frame(kOrigin);
+  std::size_t near = 0, near_covered = 0, far_covered = 0;
+  for (int row = 0; row < ortho.rows; ++row) {
+    for (int col = 0; col < ortho.cols; ++col) {
+      const Eigen::Vector3d world = frame.WorldFromUtm({ortho.transform[0] + (col + 0.5) * ortho.transform[1],
+                                                        ortho.transform[3] + (row + 0.5) * ortho.transform[5], -20});
+      const double off_axis = std::min(std::hypot(world.x(), world.y()), std::hypot(world.x() - 1, world.y()));
+      const bool covered = ortho.values[3][static_cast<std::size_t>(row) * ortho.cols + col] > 0;
+      if (off_axis < 3 * std::tan(18 * M_PI / 180)) near += 1, near_covered += covered;
+      if (off_axis > 3 * std::tan(22 * M_PI / 180)) far_covered += covered;
+    }
+  }
+  EXPECT_EQ(far_covered, 0u);
+  EXPECT_GT(near, 500u);
+  EXPECT_GT(near_covered, 0.95 * near);  // all but the DEM's edge
+}
+
 TEST(Export, GeoTiffsHaveTheSurveysUtmZoneAndExtentForGdalinfo) {
   const Workspace& workspace = testing::RunSurvey();
   const std::filesystem::path dem_path = workspace.root / "export" / "dem.tif";
