@@ -87,7 +87,10 @@ TEST(BundleAdjustment, ConvergesToTheNoiseLevelInThePriorsFrame) {
   // Mean pixel error of 2-D Gaussian noise with sigma 0.5: 0.5 * sqrt(pi / 2) = 0.63.
   EXPECT_LT(scene.noisy.MeanReprojectionError(), 0.7);
   EXPECT_GT(error_before, 5.0);
-  EXPECT_LT(MeanCentreError(scene.noisy, scene.truth), 0.5 * centre_error_before);
+  const double centre_error = MeanCentreError(scene.noisy, scene.truth);
+  std::printf("mean centre error %.4f m (before %.4f m)\n", centre_error, centre_error_before);
+  EXPECT_LT(centre_error, 0.5 * centre_error_before);
+  EXPECT_LT(centre_error, 0.07);  // achieved 0.034 m from 0.145 (priors of 5 cm at 3 m)
 }
 
 // The same scene with the world moved by `offset`: the points and the camera centres (and so
@@ -305,7 +308,10 @@ TEST(GlobalAdjustment, OnSelectedTracksHoldsThePosesAndRefinesEveryOtherPoint) {
   EXPECT_EQ(report.refine_batches, (300 - report.selected_points + 49) / 50);
   EXPECT_LT(report.poses.residuals, whole_report.residuals);
   // Poses as good as from every point, and every point fitted at them.
+  std::printf("mean centre error %.4f m (all tracks %.4f m)\n", MeanCentreError(scene.noisy, scene.truth),
+              MeanCentreError(whole.noisy, whole.truth));
   EXPECT_LT(MeanCentreError(scene.noisy, scene.truth), 1.5 * MeanCentreError(whole.noisy, whole.truth));
+  EXPECT_LT(MeanCentreError(scene.noisy, scene.truth), 0.07);  // achieved 0.035 m (all tracks 0.034)
   scene.noisy.UpdatePointErrors();
   whole.noisy.UpdatePointErrors();
   EXPECT_LT(scene.noisy.MeanReprojectionError(), 0.7);
