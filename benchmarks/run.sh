@@ -147,10 +147,12 @@ mapper_seconds=$(grep -o '"seconds":[0-9.]*' "$rows" | cut -d: -f2 | awk '{ s +=
 minutes=$(awk -v a="$seconds" -v b="$mapper_seconds" 'BEGIN { printf "%.0f", (a + b) / 60 }')
 cpu=$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')
 memory=$(free -g | awk '/^Mem:/ {print $2}')
+# sed reads all of colmap's output: grep -m1 would close the pipe and, under pipefail, fail it.
+colmap_version=$( (colmap help 2>&1 || true) | sed -n 's/.*\(COLMAP [0-9.]*\).*/\1/p' | sed -n 1p)
 preamble="## All benchmarks, $mode run (\`benchmarks/run.sh$([ "$mode" = quick ] && echo ' --quick' || true) $threads\`), $(cat "$record/started")
 
 Machine: $(nproc) cores ($cpu), $memory GiB; Debian $(cat /etc/debian_version); uwsfm at commit
-$commit; $(colmap help 2>&1 | grep -m1 -o 'COLMAP [0-9.]*' || echo 'COLMAP not found');
+$commit; ${colmap_version:-COLMAP not found};
 every mapper on $threads threads, one after the other on the same database of each survey; each
 peer stopped after $timeout s (uwsfm never), and one stopped at a scaling size not run at larger
 ones. The run's work (kernels, preparing the surveys, the mappers) took $minutes minutes.

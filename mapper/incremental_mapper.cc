@@ -23,6 +23,18 @@ namespace {
 
 constexpr double kDegToRad = M_PI / 180.0;
 
+// How many 3D points an image shares with each other image.
+std::map<image_t, int> SharedPointsWith(const Reconstruction& reconstruction, image_t image_id) {
+  std::map<image_t, int> shared;
+  for (const Point2D& point2D : reconstruction.GetImage(image_id).points2D) {
+    if (!point2D.HasPoint3D()) continue;
+    for (const TrackElement& element : reconstruction.GetPoint3D(point2D.point3D_id).track) {
+      if (element.image_id != image_id) ++shared[element.image_id];
+    }
+  }
+  return shared;
+}
+
 struct VerifiedPair {
   image_t image_id1 = 0, image_id2 = 0;
   TwoViewGeometry geometry;
@@ -53,7 +65,8 @@ class MapperState {
     }
     const ViewGraph graph = database.ReadViewGraph();
     for (const auto& [pair_id, pair] : graph.Pairs()) {
-      if (pair.num_inliers < kMinTrackPairInliers || !reconstruction.HasImage(pair.image_id1) || !reconstruction.HasImage(pair.image_id2)) {
+      if (pair.num_inliers < kMinTrackPairInliers || !reconstruction.HasImage(pair.image_id1) ||
+          !reconstruction.HasImage(pair.image_id2)) {
         continue;
       }
       VerifiedPair verified{pair.image_id1, pair.image_id2, *database.ReadTwoViewGeometry(pair.image_id1, pair.image_id2)};
@@ -89,7 +102,6 @@ class MapperState {
   double AngularThreshold(image_t image_id, double pixels) const {
     return std::atan(pixels / reconstruction.GetCamera(reconstruction.GetImage(image_id).camera_id).MeanFocalLength());
   }
-  double AngularThreshold(image_t image_id) const { return AngularThreshold(image_id, options_.max_reprojection_error_px); }
 
   BearingObservation Observation(image_t image_id, point2D_t idx) const {
     return {reconstruction.GetImage(image_id).cam_from_world, bearings.at(image_id)[idx]};
@@ -146,7 +158,7 @@ class MapperState {
       CreatePoint(track, observations);
     }
     if (two_view.empty()) return;
-    const std::map<image_t, int> shared = SharedPoints(image_id);
+    const std::map<image_t, int> shared = SharedPointsWith(reconstruction, image_id);
     for (const auto& [track, observations] : two_view) {
       const auto other = shared.find(track[1].image_id);
       if (other == shared.end() || other->second < two_view_below) CreatePoint(track, observations);
@@ -163,17 +175,6 @@ class MapperState {
     reconstruction.AddPoint3D(point->xyz, agreeing);
   }
 
-  // How many 3D points the image shares with each other image.
-  std::map<image_t, int> SharedPoints(image_t image_id) const {
-    std::map<image_t, int> shared;
-    for (const Point2D& point2D : reconstruction.GetImage(image_id).points2D) {
-      if (!point2D.HasPoint3D()) continue;
-      for (const TrackElement& element : reconstruction.GetPoint3D(point2D.point3D_id).track) {
-        if (element.image_id != image_id) ++shared[element.image_id];
-      }
-    }
-    return shared;
-  }
 
   // Pairs of registered images that share fewer of their verified matches as 3D points than
   // `min_ratio` get the matches of both images triangulated again (the poses have improved
@@ -317,15 +318,8 @@ double VisibilityScore(const Camera& camera, const Image& image,
 
 // The images sharing the most 3D points with `image_id`.
 std::set<image_t> CovisibleImages(const Reconstruction& reconstruction, image_t image_id, int count) {
-  std::map<image_t, int> shared;
-  for (const Point2D& point2D : reconstruction.GetImage(image_id).points2D) {
-    if (!point2D.HasPoint3D()) continue;
-    for (const TrackElement& element : reconstruction.GetPoint3D(point2D.point3D_id).track) {
-      if (element.image_id != image_id) ++shared[element.image_id];
-    }
-  }
   std::vector<std::pair<int, image_t>> ranked;
-  for (const auto& [other, n] : shared) ranked.push_back({-n, other});
+  for (const auto& [other, n] : SharedPointsWith(reconstruction, image_id)) ranked.push_back({-n, other});
   std::sort(ranked.begin(), ranked.end());
   std::set<image_t> images{image_id};
   for (std::size_t k = 0; k < ranked.size() && static_cast<int>(k) < count; ++k) images.insert(ranked[k].second);
