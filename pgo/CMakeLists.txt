@@ -1,4 +1,5 @@
 add_library(uwsfm_pgo
   pose_graph.cc
+  global_positioning.cc
   rotation_averaging.cc)
 target_link_libraries(uwsfm_pgo PUBLIC uwsfm_geometry uwsfm_core PRIVATE Ceres::ceres)

@@ -48,7 +48,7 @@ uwsfm_add_test(features_test
   LIBS uwsfm_features uwsfm_sim uwsfm_geometry uwsfm_io uwsfm_core opencv_core opencv_imgproc opencv_imgcodecs)
 
 uwsfm_add_test(pgo_test
-  SOURCES pgo/pose_graph_test.cc pgo/rotation_averaging_test.cc
+  SOURCES pgo/pose_graph_test.cc pgo/rotation_averaging_test.cc pgo/global_positioning_test.cc
   LIBS uwsfm_pgo uwsfm_core)
 
 uwsfm_add_test(mapper_test
