@@ -90,7 +90,8 @@ nlohmann::json HierarchicalJson(const HierarchicalMapperReport& report, const st
             {"iterations", report.pose_graph.iterations},
             {"seconds", report.pose_graph.seconds}}},
           {"track_completion",
-           {{"completed_observations", report.track_completion.completed}, {"merged_points", report.track_completion.merged}}},
+           {{"completed_observations", report.track_completion.completed},
+            {"merged_points", report.track_completion.merged}}},
           {"constraints_histogram", constraints},
           {"interpolated", report.interpolated.size()}};
 }
