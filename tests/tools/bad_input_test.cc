@@ -217,8 +217,10 @@ const std::vector<BadInput>& Cases() {
          for (const char* file : {"cameras.bin", "images.bin", "points3D.bin"}) fs::copy(ws / "sparse" / file, ws / "model" / file);
          Truncate(ws / "model/points3D.bin", 0.7);
        }, "eval --workspace {ws} --model {ws}/model", 2, R"(points3D\.bin: .*truncated)"},
-      {"DiskFullWhileExporting", [](const fs::path&) {}, "export --workspace {ws} --format ply", 1,
-       R"(export/points\.ply)", {}, WithFileSizeLimit(64)},
+      // The fixture's COLMAP model is a megabyte of text (its images.txt); opening the database
+      // needs 32 KB (its -shm file).
+      {"DiskFullWhileExporting", [](const fs::path&) {}, "export --workspace {ws} --format colmap", 1,
+       R"(export/colmap/images\.txt)", {}, WithFileSizeLimit(64)},
       // Features of a workspace that has none yet: the database fails to grow, keeps what it had
       // committed, and the same command without the limit finishes the work.
       {"DiskFullWhileWritingTheDatabase", [](const fs::path& ws) {
