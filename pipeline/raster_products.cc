@@ -143,14 +143,17 @@ RasterReport ExportRasters(const Reconstruction& model, const GeodeticOrigin& or
 
   // The orthomosaic's cell: the median ground sampling distance of the images.
   const std::vector<image_t> image_ids = model.RegisteredImageIds();
+  std::vector<Eigen::Vector3d> utm_centres;  // of the images, converted once: every cell asks for them
+  for (const image_t image_id : image_ids) {
+    utm_centres.push_back(frame.UtmFromWorld(model.GetImage(image_id).CentreInWorld()));
+  }
   std::vector<double> gsd;
   const double seafloor = std::accumulate(utm_points.begin(), utm_points.end(), 0.0,
                                           [](double sum, const Eigen::Vector3d& p) { return sum + p.z(); }) /
                           utm_points.size();
-  for (const image_t image_id : image_ids) {
-    const Image& image = model.GetImage(image_id);
-    const double height = frame.UtmFromWorld(image.CentreInWorld()).z() - seafloor;
-    gsd.push_back(std::abs(height) / model.GetCamera(image.camera_id).MeanFocalLength());
+  for (std::size_t k = 0; k < image_ids.size(); ++k) {
+    const double height = utm_centres[k].z() - seafloor;
+    gsd.push_back(std::abs(height) / model.GetCamera(model.GetImage(image_ids[k]).camera_id).MeanFocalLength());
   }
   const double ortho_cell = options.orthomosaic_cell_m > 0 ? options.orthomosaic_cell_m : Median(gsd);
   const double east = report.dem.west + report.dem.cols * report.dem.cell;
@@ -161,8 +164,7 @@ RasterReport ExportRasters(const Reconstruction& model, const GeodeticOrigin& or
 
   // Camera centres on the ground plane, for the nearest-above search (exact k-d tree).
   std::vector<float> centres;
-  for (const image_t image_id : image_ids) {
-    const Eigen::Vector3d utm = frame.UtmFromWorld(model.GetImage(image_id).CentreInWorld());
+  for (const Eigen::Vector3d& utm : utm_centres) {
     centres.push_back(static_cast<float>(utm.x() - grid.west));
     centres.push_back(static_cast<float>(grid.north - utm.y()));
   }
@@ -178,7 +180,7 @@ RasterReport ExportRasters(const Reconstruction& model, const GeodeticOrigin& or
   // left out (a cell seen only so, at the border of the survey or on a steep edge, stays empty).
   const double cos_max_incidence = std::cos(options.max_incidence_deg * M_PI / 180.0);
   const auto tan_off_nadir = [&](std::size_t candidate, const Eigen::Vector3d& utm) {
-    const Eigen::Vector3d centre = frame.UtmFromWorld(model.GetImage(image_ids[candidate]).CentreInWorld());
+    const Eigen::Vector3d& centre = utm_centres[candidate];
     return (centre - utm).head<2>().norm() / std::max(1e-9, std::abs(centre.z() - utm.z()));
   };
 
@@ -216,7 +218,7 @@ RasterReport ExportRasters(const Reconstruction& model, const GeodeticOrigin& or
               pixel->y() > camera.height - 1) {
             continue;
           }
-          const Eigen::Vector3d to_camera = (frame.UtmFromWorld(image.CentreInWorld()) - utm).normalized();
+          const Eigen::Vector3d to_camera = (utm_centres[candidate] - utm).normalized();
           if (to_camera.dot(normal) < cos_max_incidence) continue;
           const double border = std::min({pixel->x(), pixel->y(), camera.width - pixel->x(), camera.height - pixel->y()});
           const float feather = static_cast<float>(std::clamp(border / options.feather_px, 0.0, 1.0));
