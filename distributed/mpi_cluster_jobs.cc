@@ -124,7 +124,9 @@ std::vector<ClusterJobOutcome> MpiClusterJobRunner::Run(const ClusterJobInputs& 
     running.erase(rank);
     free_ranks.push_back(rank);
     if (error.empty()) {
-      outcomes[job].model = ReadClusterJobResult(folders[job]);
+      const int attempts = outcomes[job].attempts;
+      outcomes[job] = ReadClusterJobResult(folders[job]);
+      outcomes[job].attempts = attempts;
       if (outcomes[job].model) continue;
       outcomes[job].error = "the job left no sub-model";
     } else {

@@ -8,8 +8,10 @@ add_library(uwsfm_mapper
   hierarchical_mapper.cc
   evaluation.cc
   global_adjustment.cc
+  global_mapper.cc
   incremental_mapper.cc
   incremental_models.cc
+  local_solver.cc
   map_stage.cc
   model_merging.cc
   observation_filter.cc

@@ -10,24 +10,24 @@
 #include "io/atomic_file.h"
 #include "io/colmap_model.h"
 #include "mapper/cluster_stage.h"
-#include "mapper/incremental_models.h"
 
 namespace uwsfm {
 
 std::unique_ptr<Reconstruction> RunClusterJob(const ClusterJobInputs& inputs, const std::vector<image_t>& images,
-                                              const std::filesystem::path& folder) {
+                                              const std::filesystem::path& folder, LocalSolverReport* solved) {
   if (!folder.empty()) {
     WriteClusterImageList(folder, images, inputs.names);
     std::filesystem::remove(folder / "report.json");  // what an earlier attempt left is not a result
   }
-  IncrementalModelsReport models;
-  auto model = std::make_unique<Reconstruction>(
-      RunIncrementalModels(inputs.database, inputs.priors, images, inputs.options, &models, nullptr));
-  const IncrementalMapperReport& report = models.total;
+  LocalSolverReport local_report;
+  LocalSolverReport& report = solved ? *solved : local_report;
+  auto model = std::make_unique<Reconstruction>(SolveLocally(inputs.database, inputs.priors, images, inputs.options, &report));
   if (model->NumRegisteredImages() < 2) throw std::runtime_error("no initial pair");
   if (!folder.empty()) {
     WriteModelText(folder / "sparse", *model);
-    const nlohmann::json json = {{"images", report.num_images},
+    const nlohmann::json json = {{"solver", report.solver},
+                                 {"fallback", report.fallback},
+                                 {"images", report.num_images},
                                  {"registered", report.registered},
                                  {"points", report.points},
                                  {"mean_track_length", report.mean_track_length},
@@ -60,9 +60,16 @@ std::vector<image_t> ReadClusterJobImages(const std::filesystem::path& folder, c
   return images;
 }
 
-std::unique_ptr<Reconstruction> ReadClusterJobResult(const std::filesystem::path& folder) {
-  if (!std::filesystem::exists(folder / "report.json")) return nullptr;
-  return std::make_unique<Reconstruction>(ReadModelText(folder / "sparse"));
+ClusterJobOutcome ReadClusterJobResult(const std::filesystem::path& folder) {
+  ClusterJobOutcome outcome;
+  std::ifstream file(folder / "report.json");
+  if (!file) return outcome;
+  const nlohmann::json report = nlohmann::json::parse(file, nullptr, false);
+  if (report.is_discarded()) return outcome;
+  outcome.model = std::make_unique<Reconstruction>(ReadModelText(folder / "sparse"));
+  outcome.solver = report.value("solver", "incremental");  // jobs of before the choice
+  outcome.fallback = report.value("fallback", "");
+  return outcome;
 }
 
 std::vector<ClusterJobOutcome> ThreadedClusterJobRunner::Run(const ClusterJobInputs& inputs,
@@ -72,7 +79,10 @@ std::vector<ClusterJobOutcome> ThreadedClusterJobRunner::Run(const ClusterJobInp
   ParallelFor(images.size(), threads_, [&](std::size_t k) {
     outcomes[k].attempts = 1;
     try {
-      outcomes[k].model = RunClusterJob(inputs, images[k], folders[k]);
+      LocalSolverReport report;
+      outcomes[k].model = RunClusterJob(inputs, images[k], folders[k], &report);
+      outcomes[k].solver = report.solver;
+      outcomes[k].fallback = report.fallback;
     } catch (const std::exception& error) {
       outcomes[k].error = error.what();
     }

@@ -13,7 +13,7 @@
 
 #include "core/pose_prior.h"
 #include "core/reconstruction.h"
-#include "mapper/incremental_mapper.h"
+#include "mapper/local_solver.h"
 
 namespace uwsfm {
 
@@ -24,25 +24,27 @@ struct ClusterJobInputs {
   const Database& database;
   const std::map<image_t, PosePrior>& priors;
   const std::map<image_t, std::string>& names;  // image names by id
-  IncrementalMapperOptions options;              // ClusterJobOptions of the hierarchical options
+  LocalSolverOptions options;                    // ClusterJobOptions of the hierarchical options
 };
 
-// The incremental mapper on the images (the pieces it breaks into joined in the world frame),
-// the sub-model also written to `folder` where given. Throws where no model of two images forms.
+// The local solver on the images, the sub-model also written to `folder` where given (with the
+// solver that made it in report.json). Throws where no model of two images forms.
 std::unique_ptr<Reconstruction> RunClusterJob(const ClusterJobInputs& inputs, const std::vector<image_t>& images,
-                                              const std::filesystem::path& folder);
+                                              const std::filesystem::path& folder, LocalSolverReport* report = nullptr);
 
 // The job's images from its images.txt (by name, through `names`).
 std::vector<image_t> ReadClusterJobImages(const std::filesystem::path& folder, const std::map<image_t, std::string>& names);
-
-// The sub-model a finished job left in its folder; null where it left none (not run, or failed).
-std::unique_ptr<Reconstruction> ReadClusterJobResult(const std::filesystem::path& folder);
 
 struct ClusterJobOutcome {
   std::unique_ptr<Reconstruction> model;  // null: the job failed
   std::string error;                      // why, where it failed
   int attempts = 0;                       // runs it took (retries on other workers)
+  std::string solver, fallback;           // LocalSolverReport's, where it has a model
 };
+
+// What a finished job left in its folder: the sub-model and its solver; no model where it left
+// none (not run, or failed).
+ClusterJobOutcome ReadClusterJobResult(const std::filesystem::path& folder);
 
 // Runs a batch of jobs: images[k] with its folder folders[k] (empty paths: in memory only).
 class ClusterJobRunner {

@@ -22,6 +22,7 @@ namespace {
 struct SubModel {
   std::vector<image_t> images;
   std::unique_ptr<Reconstruction> model;  // null: the cluster failed
+  std::string solver, fallback;           // ClusterJobOutcome's
 };
 
 std::vector<const Reconstruction*> Models(const std::vector<SubModel>& sub_models) {
@@ -51,6 +52,8 @@ void RunClusterJobs(const ClusterJobInputs& inputs, ClusterJobRunner& runner, co
     report->retried_jobs += std::max(0, outcomes[k].attempts - 1);
     if (outcomes[k].model) {
       (*sub_models)[index].model = std::move(outcomes[k].model);
+      (*sub_models)[index].solver = outcomes[k].solver;
+      (*sub_models)[index].fallback = outcomes[k].fallback;
       continue;
     }
     spdlog::warn("map: cluster {:04d} ({} images) failed{}: {}; its images go to the weak-area step", index,
@@ -122,72 +125,75 @@ std::vector<AblationRow> Ablation(const Database& database, const ViewGraph& gra
   return rows;
 }
 
-}  // namespace
+// The survey as every phase sees it: images in capture order, their names, the view graph.
+struct Survey {
+  std::vector<image_t> capture_order;
+  std::map<image_t, std::string> names;
+  ViewGraph graph;
+};
 
-IncrementalMapperOptions ClusterJobOptions(const HierarchicalMapperOptions& options) {
-  IncrementalMapperOptions local = options.local;
-  local.threads = 1;
-  local.bundle_adjustment.function_tolerance = options.cluster_function_tolerance;
-  local.global_ba_growth = options.cluster_global_ba_growth;
-  return local;
-}
-
-Reconstruction RunHierarchicalMapper(const Database& database, const std::map<image_t, PosePrior>& priors,
-                                     const HierarchicalMapperOptions& options, const std::filesystem::path& jobs,
-                                     HierarchicalMapperReport* report, RigExtrinsic* rig, const ClusterJobSource& source) {
-  const auto timed = [&](const char* phase, auto&& f) { return Timed(report->seconds, phase, f); };
+Survey ReadSurvey(const Database& database) {
   std::vector<DatabaseImage> images = database.ReadAllImages();
   std::sort(images.begin(), images.end(), [](const DatabaseImage& a, const DatabaseImage& b) {
     return NaturalLess(a.name, b.name);
   });
-  std::vector<image_t> capture_order;
-  std::map<image_t, std::string> names;
+  Survey survey;
   for (const DatabaseImage& image : images) {
-    capture_order.push_back(image.image_id);
-    names[image.image_id] = image.name;
+    survey.capture_order.push_back(image.image_id);
+    survey.names[image.image_id] = image.name;
   }
-  report->num_images = images.size();
-  const ViewGraph graph = database.ReadViewGraph();
+  survey.graph = database.ReadViewGraph();
+  return survey;
+}
 
-  const ClusterJobInputs inputs{database, priors, names, ClusterJobOptions(options)};
-  ThreadedClusterJobRunner threads(options.threads);
-  ClusterJobRunner& runner = source.runner ? *source.runner : threads;
-
-  // Clusters, and local SfM on each (or, collecting, the jobs run elsewhere: what they left, and
-  // here again what they did not finish).
+// Phase 1: normalized-cut clusters of the view graph and local SfM on each (or, collecting, the
+// jobs run elsewhere: what they left, and here what they did not finish).
+std::vector<SubModel> SolveClusters(const Survey& survey, const HierarchicalMapperOptions& options,
+                                    const ClusterJobInputs& inputs, ClusterJobRunner& runner,
+                                    const std::filesystem::path& jobs, std::size_t collect_jobs,
+                                    HierarchicalMapperReport* report) {
+  const auto timed = [&](const char* phase, auto&& f) { return Timed(report->seconds, phase, f); };
   std::vector<SubModel> sub_models;
-  if (source.collect_jobs > 0) {
+  if (collect_jobs > 0) {
     std::size_t collected = 0;
-    for (std::size_t index = 0; index < source.collect_jobs; ++index) {
+    for (std::size_t index = 0; index < collect_jobs; ++index) {
       const std::filesystem::path folder = jobs / fmt::format("{:04d}", index);
-      sub_models.push_back({ReadClusterJobImages(folder, names), ReadClusterJobResult(folder)});
-      collected += sub_models.back().model != nullptr;
+      ClusterJobOutcome left = ReadClusterJobResult(folder);
+      collected += left.model != nullptr;
+      sub_models.push_back({ReadClusterJobImages(folder, survey.names), std::move(left.model), left.solver, left.fallback});
     }
     spdlog::info("map: collected {} of {} cluster jobs from {}; running the other {} here", collected,
                  sub_models.size(), jobs.string(), sub_models.size() - collected);
-    timed("local_sfm", [&] { RunClusterJobs(inputs, runner, jobs, 0, &sub_models, report); });
   } else {
     timed("cluster", [&] {
-      for (std::vector<image_t>& cluster : ClusterViewGraph(graph, {}, options.clustering)) {
-        sub_models.push_back({std::move(cluster), nullptr});
+      for (std::vector<image_t>& cluster : ClusterViewGraph(survey.graph, {}, options.clustering)) {
+        sub_models.push_back({std::move(cluster), nullptr, "", ""});
       }
     });
-    spdlog::info("map: {} clusters of at most {} images (+{:.0f}% overlap)", sub_models.size(),
-                 options.clustering.max_cluster_images, 100 * options.clustering.overlap);
-    timed("local_sfm", [&] { RunClusterJobs(inputs, runner, jobs, 0, &sub_models, report); });
+    spdlog::info("map: {} clusters of at most {} images (+{:.0f}% overlap), {} solver", sub_models.size(),
+                 options.clustering.max_cluster_images, 100 * options.clustering.overlap,
+                 LocalSolverName(options.local_solver));
   }
+  timed("local_sfm", [&] { RunClusterJobs(inputs, runner, jobs, 0, &sub_models, report); });
+  return sub_models;
+}
 
-  // Weak areas, revisited. Each assessment also finds the pose graph's relative edges of the
-  // sub-models so far: the last one's are the graph's.
+// Phase 2: weak areas found and revisited, each round in a larger neighbourhood. Returns the
+// pose graph's relative edges of the sub-models in the end.
+std::vector<RelativePoseEdge> RevisitWeakAreas(const Survey& survey, const HierarchicalMapperOptions& options,
+                                               const ClusterJobInputs& inputs, ClusterJobRunner& runner,
+                                               const std::filesystem::path& jobs, std::vector<SubModel>* sub_models,
+                                               HierarchicalMapperReport* report) {
   std::vector<RelativePoseEdge> edges;
+  // Each assessment also finds the relative edges of the sub-models so far.
   const auto assess = [&](std::size_t clusters) {
-    const std::set<image_t> registered = RegisteredAnywhere(sub_models);
-    const WeakAreas areas = FindWeakAreas(graph, SharedPointCounts(Models(sub_models)), registered, capture_order,
-                                          options.weak_areas);
-    edges = RelativeEdges(Models(sub_models), options.min_shared_points);
+    const std::set<image_t> registered = RegisteredAnywhere(*sub_models);
+    const WeakAreas areas = FindWeakAreas(survey.graph, SharedPointCounts(Models(*sub_models)), registered,
+                                          survey.capture_order, options.weak_areas);
+    edges = RelativeEdges(Models(*sub_models), options.min_shared_points);
     report->constraints = ConstraintsPerImage(edges);
     RevisitRound round{clusters, areas.weak_pairs.size(), areas.unregistered.size(), 0, areas.areas, areas.unregistered, {}};
-    for (const image_t image_id : capture_order) {
+    for (const image_t image_id : survey.capture_order) {
       const auto count = report->constraints.find(image_id);
       const int edges = count == report->constraints.end() ? 0 : count->second;
       if (edges < options.few_constraints) ++round.few_constraints;
@@ -199,61 +205,66 @@ Reconstruction RunHierarchicalMapper(const Database& database, const std::map<im
                  clusters, round.weak_pairs, round.unregistered, round.few_constraints, options.few_constraints);
     return areas;
   };
-  // Each round retries what is still weak or unregistered, in a larger neighbourhood.
-  WeakAreas areas = assess(sub_models.size());
+  WeakAreas areas = assess(sub_models->size());
   for (int round = 0; round < options.weak_areas.rounds; ++round) {
-    const std::size_t first = sub_models.size();
-    for (std::vector<image_t>& cluster : RevisitClusters(graph, areas, options.weak_areas, round)) {
-      sub_models.push_back({std::move(cluster), nullptr});
+    const std::size_t first = sub_models->size();
+    for (std::vector<image_t>& cluster : RevisitClusters(survey.graph, areas, options.weak_areas, round)) {
+      sub_models->push_back({std::move(cluster), nullptr, "", ""});
     }
-    if (sub_models.size() == first) break;
-    timed("revisit", [&] { RunClusterJobs(inputs, runner, jobs, first, &sub_models, report); });
-    areas = assess(sub_models.size() - first);
+    if (sub_models->size() == first) break;
+    Timed(report->seconds, "revisit", [&] { RunClusterJobs(inputs, runner, jobs, first, sub_models, report); });
+    areas = assess(sub_models->size() - first);
   }
-  for (const SubModel& sub_model : sub_models) report->clusters.push_back(sub_model.images);
+  for (const SubModel& sub_model : *sub_models) {
+    report->clusters.push_back(sub_model.images);
+    report->cluster_solvers.push_back(sub_model.model ? sub_model.solver : "");
+    report->cluster_fallbacks.push_back(sub_model.fallback);
+  }
   report->cluster_rounds.assign(report->clusters.size(), 0);
   for (std::size_t round = 1, first = report->rounds[0].clusters; round < report->rounds.size(); ++round) {
     for (std::size_t i = first; i < first + report->rounds[round].clusters; ++i) report->cluster_rounds[i] = round;
     first += report->rounds[round].clusters;
   }
+  return edges;
+}
 
-  // The global pose graph over every image.
+// Phase 3: the global pose graph over every image, each vertex started at its pose in the
+// sub-model where it has the most observations (`best_observations`: that count per image).
+PoseGraph OptimizeSurveyPoseGraph(const Survey& survey, const std::map<image_t, PosePrior>& priors,
+                                  std::vector<RelativePoseEdge> edges, const std::vector<SubModel>& sub_models,
+                                  const HierarchicalMapperOptions& options, std::map<image_t, std::size_t>* best_observations,
+                                  HierarchicalMapperReport* report) {
   PoseGraph pose_graph;
-  pose_graph.capture_order = capture_order;
+  pose_graph.capture_order = survey.capture_order;
   pose_graph.priors = priors;
   pose_graph.edges = std::move(edges);
-  // A vertex starts at its pose in the sub-model where it has the most observations.
-  std::map<image_t, std::size_t> best_observations;
   for (const Reconstruction* model : Models(sub_models)) {
     for (const image_t image_id : model->RegisteredImageIds()) {
       const std::size_t observations = model->GetImage(image_id).NumPoints3D();
-      if (observations > best_observations[image_id]) {
-        best_observations[image_id] = observations;
+      if (observations > (*best_observations)[image_id]) {
+        (*best_observations)[image_id] = observations;
         pose_graph.cams_from_world[image_id] = model->GetImage(image_id).cam_from_world;
       }
     }
   }
   PoseGraphOptions pose_graph_options = options.pose_graph;
   pose_graph_options.threads = options.threads;
-  report->pose_graph = timed("pose_graph", [&] { return OptimizePoseGraph(pose_graph_options, &pose_graph); });
+  report->pose_graph = Timed(report->seconds, "pose_graph", [&] { return OptimizePoseGraph(pose_graph_options, &pose_graph); });
   spdlog::info("map: pose graph of {} vertices, {} relative edges ({} rejected as wrong), {} smooth-motion terms: {}",
                report->pose_graph.vertices, report->pose_graph.relative_edges, report->pose_graph.rejected_edges,
                report->pose_graph.smooth_motion_terms, report->pose_graph.message);
+  return pose_graph;
+}
 
-  if (options.ablation) {
-    MergeOptions loose = options.merge;
-    loose.max_reprojection_error_px = options.ablation_max_error_px;
-    report->ablation = timed("ablation", [&] {
-      return Ablation(database, graph, Models(sub_models), priors, pose_graph.cams_from_world, loose);
-    });
-  }
-
-  // Merge, re-triangulate, and the one global bundle adjustment.
-  Reconstruction merged = timed("merge", [&] { return MergeSubModels(Models(sub_models), pose_graph.cams_from_world, options.merge); });
-  // The sub-models are in the merged model now: their memory is the global adjustment's.
-  for (SubModel& sub_model : sub_models) sub_model.model.reset();
-  // Tracks cut at the clusters' borders, and observations a cluster never saw, joined at the
-  // pose graph's poses through the verified matches.
+// Phase 4: the sub-models' tracks merged and re-triangulated at the pose graph's poses, then
+// the tracks cut at the clusters' borders (and observations a cluster never saw) joined through
+// the verified matches. The sub-models are released: their memory is the global adjustment's.
+Reconstruction MergeSubModelTracks(const Database& database, const HierarchicalMapperOptions& options,
+                                   const std::map<image_t, Rigid3d>& poses, std::vector<SubModel>* sub_models,
+                                   HierarchicalMapperReport* report) {
+  const auto timed = [&](const char* phase, auto&& f) { return Timed(report->seconds, phase, f); };
+  Reconstruction merged = timed("merge", [&] { return MergeSubModels(Models(*sub_models), poses, options.merge); });
+  for (SubModel& sub_model : *sub_models) sub_model.model.reset();
   timed("complete_tracks", [&] {
     const std::vector<image_t> registered = merged.RegisteredImageIds();
     const CorrespondenceGraph correspondences =
@@ -263,34 +274,86 @@ Reconstruction RunHierarchicalMapper(const Database& database, const std::map<im
     spdlog::info("map: merged model: {} observations joined tracks, {} points merged",
                  report->track_completion.completed, report->track_completion.merged);
   });
+  return merged;
+}
+
+// Phase 5: the one global bundle adjustment with the priors (again after filtering where that
+// changed the problem noticeably); images left without observations are deregistered.
+void AdjustMergedModel(const std::map<image_t, PosePrior>& priors, const HierarchicalMapperOptions& options,
+                       Reconstruction* merged, RigExtrinsic* rig, HierarchicalMapperReport* report) {
   BundleAdjustmentOptions ba = options.global_ba;
   ba.threads = options.threads;
-  timed("global_ba", [&] {
+  Timed(report->seconds, "global_ba", [&] {
     spdlog::info("map: global bundle adjustment: {}",
-                 AdjustGlobally(ba, options.global_ba_tracks, priors, &merged, rig).message);
-    const std::size_t observations = merged.NumObservations();
+                 AdjustGlobally(ba, options.global_ba_tracks, priors, merged, rig).message);
+    const std::size_t observations = merged->NumObservations();
     const std::size_t removed = FilterObservations(options.merge.max_reprojection_error_px,
-                                                   options.merge.min_triangulation_angle_deg, {}, &merged);
-    // Once more only where the filter changed the problem noticeably.
+                                                   options.merge.min_triangulation_angle_deg, {}, merged);
     if (removed > 0.01 * observations) {
       spdlog::info("map: global bundle adjustment after filtering: {}",
-                   AdjustGlobally(ba, options.global_ba_tracks, priors, &merged, rig).message);
+                   AdjustGlobally(ba, options.global_ba_tracks, priors, merged, rig).message);
     }
   });
-  for (const image_t image_id : merged.RegisteredImageIds()) {
-    if (merged.GetImage(image_id).NumPoints3D() == 0) merged.DeregisterImage(image_id);
+  for (const image_t image_id : merged->RegisteredImageIds()) {
+    if (merged->GetImage(image_id).NumPoints3D() == 0) merged->DeregisterImage(image_id);
   }
+}
 
-  // Every image without a pose from vision keeps its pose-graph estimate, flagged.
-  for (const image_t image_id : capture_order) {
+// Every image without a pose from vision keeps its pose-graph estimate, flagged.
+std::vector<InterpolatedPose> InterpolatedPoses(const Survey& survey, const Reconstruction& merged,
+                                                const PoseGraph& pose_graph,
+                                                const std::map<image_t, std::size_t>& best_observations) {
+  std::vector<InterpolatedPose> interpolated;
+  for (const image_t image_id : survey.capture_order) {
     if (merged.HasImage(image_id) && merged.GetImage(image_id).registered) continue;
     const auto pose = pose_graph.cams_from_world.find(image_id);
     if (pose == pose_graph.cams_from_world.end()) continue;
     const bool in_sub_model = best_observations.count(image_id) > 0;
-    report->interpolated.push_back({names.at(image_id), pose->second,
-                                    in_sub_model ? "registered in a sub-model; no observation survived the merge"
-                                                 : "registered in no sub-model: smooth motion and prior"});
+    interpolated.push_back({survey.names.at(image_id), pose->second,
+                            in_sub_model ? "registered in a sub-model; no observation survived the merge"
+                                         : "registered in no sub-model: smooth motion and prior"});
   }
+  return interpolated;
+}
+
+}  // namespace
+
+LocalSolverOptions ClusterJobOptions(const HierarchicalMapperOptions& options) {
+  LocalSolverOptions job{options.local_solver, options.local, options.global};
+  job.incremental.threads = 1;
+  job.incremental.bundle_adjustment.function_tolerance = options.cluster_function_tolerance;
+  job.incremental.global_ba_growth = options.cluster_global_ba_growth;
+  job.global.threads = 1;
+  job.global.bundle_adjustment = job.incremental.bundle_adjustment;
+  return job;
+}
+
+Reconstruction RunHierarchicalMapper(const Database& database, const std::map<image_t, PosePrior>& priors,
+                                     const HierarchicalMapperOptions& options, const std::filesystem::path& jobs,
+                                     HierarchicalMapperReport* report, RigExtrinsic* rig, const ClusterJobSource& source) {
+  const Survey survey = ReadSurvey(database);
+  report->num_images = survey.capture_order.size();
+  const ClusterJobInputs inputs{database, priors, survey.names, ClusterJobOptions(options)};
+  ThreadedClusterJobRunner threads(options.threads);
+  ClusterJobRunner& runner = source.runner ? *source.runner : threads;
+
+  std::vector<SubModel> sub_models =
+      SolveClusters(survey, options, inputs, runner, jobs, source.collect_jobs, report);
+  std::vector<RelativePoseEdge> edges = RevisitWeakAreas(survey, options, inputs, runner, jobs, &sub_models, report);
+  std::map<image_t, std::size_t> best_observations;
+  const PoseGraph pose_graph =
+      OptimizeSurveyPoseGraph(survey, priors, std::move(edges), sub_models, options, &best_observations, report);
+  if (options.ablation) {
+    MergeOptions loose = options.merge;
+    loose.max_reprojection_error_px = options.ablation_max_error_px;
+    report->ablation = Timed(report->seconds, "ablation", [&] {
+      return Ablation(database, survey.graph, Models(sub_models), priors, pose_graph.cams_from_world, loose);
+    });
+  }
+  Reconstruction merged = MergeSubModelTracks(database, options, pose_graph.cams_from_world, &sub_models, report);
+  AdjustMergedModel(priors, options, &merged, rig, report);
+  report->interpolated = InterpolatedPoses(survey, merged, pose_graph, best_observations);
+
   merged.UpdatePointErrors();
   report->registered = merged.NumRegisteredImages();
   report->points = merged.Points3D().size();

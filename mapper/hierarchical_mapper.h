@@ -8,6 +8,7 @@
 #include "mapper/cluster_jobs.h"
 #include "mapper/clustering.h"
 #include "mapper/incremental_mapper.h"
+#include "mapper/local_solver.h"
 #include "mapper/model_merging.h"
 #include "mapper/track_completion.h"
 #include "mapper/track_selection.h"
@@ -18,7 +19,11 @@ namespace uwsfm {
 
 struct HierarchicalMapperOptions {
   ClusteringOptions clustering;
-  IncrementalMapperOptions local;   // the engine of every cluster (its threads: 1 per cluster)
+  // The solver of every cluster and revisit job (its threads: 1 per job): the global one, with
+  // the incremental one where its result fails its check (see README and RESULTS.md for why).
+  LocalSolver local_solver = LocalSolver::kGlobal;
+  IncrementalMapperOptions local;   // the incremental solver's options
+  GlobalMapperOptions global;       // the global solver's (its bundle adjustment: `local`'s)
   WeakAreaOptions weak_areas;
   PoseGraphOptions pose_graph;
   int min_shared_points = 15;       // a pair sharing this many points in a sub-model is a pose-graph edge
@@ -78,15 +83,17 @@ struct ClusterJobSource {
   std::size_t collect_jobs = 0;        // 0: cluster here
 };
 
-// The options of every cluster job: the local mapper on one thread, with the cluster's
-// tolerance and global-adjustment growth.
-IncrementalMapperOptions ClusterJobOptions(const HierarchicalMapperOptions& options);
+// The options of every cluster job: the local solver on one thread, with the cluster's
+// tolerance (and the incremental one's global-adjustment growth).
+LocalSolverOptions ClusterJobOptions(const HierarchicalMapperOptions& options);
 
 struct HierarchicalMapperReport {
   std::size_t num_images = 0, registered = 0, points = 0;
   double mean_track_length = 0, mean_reprojection_error_px = 0;
   std::vector<std::vector<image_t>> clusters;  // every cluster job, revisits included
   std::vector<int> cluster_rounds;             // of each: 0 the normalized cut, then each revisit
+  std::vector<std::string> cluster_solvers;    // of each: the solver that made its sub-model ("" failed)
+  std::vector<std::string> cluster_fallbacks;  // of each: why its global result was not taken
   std::vector<std::size_t> failed_clusters;
   std::size_t retried_jobs = 0;  // runs of a job beyond its first (a worker died or the job failed)
   std::vector<RevisitRound> rounds;

@@ -61,7 +61,17 @@ nlohmann::json HierarchicalJson(const HierarchicalMapperReport& report, const st
   }
   nlohmann::json clusters = nlohmann::json::array();
   for (std::size_t i = 0; i < report.clusters.size(); ++i) {
-    clusters.push_back({{"round", report.cluster_rounds[i]}, {"images", named(report.clusters[i])}});
+    nlohmann::json cluster = {{"round", report.cluster_rounds[i]}, {"solver", report.cluster_solvers[i]}};
+    if (!report.cluster_fallbacks[i].empty()) cluster["fallback"] = report.cluster_fallbacks[i];
+    cluster["images"] = named(report.clusters[i]);
+    clusters.push_back(std::move(cluster));
+  }
+  // How many sub-models each solver made, and how many global results fell back.
+  nlohmann::json solvers = nlohmann::json::object();
+  std::size_t fallbacks = 0;
+  for (std::size_t i = 0; i < report.clusters.size(); ++i) {
+    if (!report.cluster_solvers[i].empty()) solvers[report.cluster_solvers[i]] = solvers.value(report.cluster_solvers[i], 0) + 1;
+    fallbacks += !report.cluster_fallbacks[i].empty();
   }
   // The pose graph's: the last assessment's edges are its relative edges.
   const nlohmann::json constraints = rounds.empty() ? nlohmann::json::object() : rounds.back()["constraints_histogram"];
@@ -76,6 +86,8 @@ nlohmann::json HierarchicalJson(const HierarchicalMapperReport& report, const st
                         {"dropped_fraction", row.dropped_fraction}});
   }
   return {{"clusters", report.clusters.size()},
+          {"local_solvers", solvers},
+          {"global_fallbacks", fallbacks},
           {"cluster_images", clusters},
           {"ablation", ablation},
           {"failed_clusters", report.failed_clusters},
@@ -96,6 +108,27 @@ nlohmann::json HierarchicalJson(const HierarchicalMapperReport& report, const st
           {"interpolated", report.interpolated.size()}};
 }
 
+nlohmann::json GlobalJson(const GlobalMapperReport& report) {
+  return {{"passed", report.passed},
+          {"failure", report.failure},
+          {"connected", report.connected},
+          {"pairs", report.pairs},
+          {"tracks", report.tracks},
+          {"positioning_tracks", report.positioning_tracks},
+          {"completed_observations", report.completed_observations},
+          {"median_prior_offset_stds", report.median_prior_offset_stds},
+          {"rotation_averaging",
+           {{"vertices", report.rotations.vertices},
+            {"edges", report.rotations.edges},
+            {"rejected_by_priors", report.rotations.rejected_by_priors.size()},
+            {"outliers", report.rotations.outliers.size()},
+            {"unreached", report.rotations.unreached}}},
+          {"global_positioning",
+           {{"cameras", report.positioning.cameras},
+            {"points", report.positioning.points},
+            {"observations", report.positioning.observations}}}};
+}
+
 // The first round's jobs, as `uwsfm cluster` (or map --emit-jobs) listed them in clusters.json:
 // later folders are revisit jobs of an earlier --collect.
 std::size_t EmittedJobs(const Workspace& workspace) {
@@ -112,8 +145,8 @@ std::size_t EmittedJobs(const Workspace& workspace) {
 
 ClusterJobContext PrepareClusterJobs(const MapOptions& options, Database::Access access) {
   const Workspace& workspace = options.workspace;
-  if (options.mode != "hierarchical" && options.mode != "incremental") {
-    throw InputError("map --mode " + options.mode + ": unknown (hierarchical or incremental)");
+  if (options.mode != "hierarchical" && options.mode != "incremental" && options.mode != "global") {
+    throw InputError("map --mode " + options.mode + ": unknown (hierarchical, incremental or global)");
   }
   if (!std::filesystem::exists(workspace.Database())) {
     throw InputError(workspace.Database().string() + ": no database (run extract and match first)");
@@ -145,7 +178,11 @@ ClusterJobContext PrepareClusterJobs(const MapOptions& options, Database::Access
   context.hierarchical = options.hierarchical;
   context.hierarchical.local = context.incremental;
   context.hierarchical.global_ba = context.incremental.bundle_adjustment;
+  context.hierarchical.global.bundle_adjustment = context.incremental.bundle_adjustment;
   context.hierarchical.threads = options.threads;
+  context.global = options.global;
+  context.global.bundle_adjustment = context.incremental.bundle_adjustment;
+  context.global.threads = options.threads;
   return context;
 }
 
@@ -179,11 +216,12 @@ MapSummary RunMap(const MapOptions& options, ClusterJobRunner* runner) {
 
   MapSummary summary;
   summary.mode = options.mode;
-  if (summary.mode == "hierarchical" && priors.empty()) {
+  if (summary.mode != "incremental" && priors.empty()) {
     // Sub-models without navigation each have a frame and scale of their own, which the pose
-    // graph cannot join; the incremental mapper builds one model up to a similarity.
-    spdlog::warn("map: no navigation priors{}: the hierarchical mapper needs them, running the incremental one",
-                 options.use_priors ? " in the database" : " (--no-priors)");
+    // graph cannot join, and the global solver takes its frame and scale from the priors; the
+    // incremental mapper builds one model up to a similarity.
+    spdlog::warn("map: no navigation priors{}: the {} mapper needs them, running the incremental one",
+                 options.use_priors ? " in the database" : " (--no-priors)", summary.mode);
     summary.mode = "incremental";
   }
   nlohmann::json json;
@@ -191,6 +229,18 @@ MapSummary RunMap(const MapOptions& options, ClusterJobRunner* runner) {
   std::vector<InterpolatedPose> interpolated;
   std::vector<Reconstruction> other_models;  // without priors: the pieces beside the largest
   std::map<std::string, double> seconds;
+  if (summary.mode == "global") {
+    GlobalMapperReport report;
+    reconstruction = RunGlobalMapper(database, priors, {}, context.global, &report, rig ? &*rig : nullptr);
+    seconds = report.seconds;
+    json["global"] = GlobalJson(report);
+    if (report.passed) {
+      summary.unregistered = report.unregistered;
+    } else {
+      spdlog::warn("map: the global solve failed its check ({}): the hierarchical mapper instead", report.failure);
+      summary.mode = "hierarchical";
+    }
+  }
   if (summary.mode == "incremental") {
     IncrementalMapperOptions mapper = incremental;
     mapper.threads = options.threads;
@@ -201,7 +251,7 @@ MapSummary RunMap(const MapOptions& options, ClusterJobRunner* runner) {
     json["merged_tracks"] = report.total.merged_tracks;
     json["completed_observations"] = report.total.completed_observations;
     json["models"] = report.model_images;
-  } else {
+  } else if (summary.mode == "hierarchical") {
     HierarchicalMapperReport report;
     std::size_t collect_jobs = 0;
     if (options.collect) {
@@ -212,7 +262,7 @@ MapSummary RunMap(const MapOptions& options, ClusterJobRunner* runner) {
     reconstruction = RunHierarchicalMapper(database, priors, context.hierarchical, workspace.Clusters(), &report,
                                            rig ? &*rig : nullptr, {runner, collect_jobs});
     for (const InterpolatedPose& pose : report.interpolated) summary.unregistered.push_back(pose.name);
-    seconds = report.seconds;
+    for (const auto& [phase, value] : report.seconds) seconds[phase] += value;
     json["hierarchical"] = HierarchicalJson(report, context.names);
     interpolated = report.interpolated;
   }

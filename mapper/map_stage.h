@@ -14,9 +14,14 @@ namespace uwsfm {
 
 struct MapOptions {
   Workspace workspace;
-  std::string mode = "hierarchical";  // or "incremental" (the paper's INC-NAV baseline)
-  IncrementalMapperOptions incremental;  // also the engine of every cluster
-  HierarchicalMapperOptions hierarchical;  // its `local` and `global_ba` are taken from `incremental`
+  // "hierarchical" (clusters, revisit, pose graph, merge, global BA), "incremental" (the
+  // paper's INC-NAV baseline: one incremental solve) or "global" (one global solve of the
+  // whole survey, the hierarchical mapper where its result fails its check).
+  std::string mode = "hierarchical";
+  IncrementalMapperOptions incremental;  // also the incremental solver of every cluster
+  // Its `local`, `global_ba` and the global solver's bundle adjustment are `incremental`'s.
+  HierarchicalMapperOptions hierarchical;
+  GlobalMapperOptions global;  // mode "global" (its bundle adjustment: `incremental`'s)
   bool use_priors = true;  // false: ignore the navigation (a model up to a similarity)
   // The hierarchical mapper's first round of cluster jobs ran elsewhere (`uwsfm cluster` or
   // `map --emit-jobs`, then `uwsfm local-sfm --job` on each): take their sub-models from
@@ -49,6 +54,7 @@ struct ClusterJobContext {
   IncrementalMapperOptions incremental;      // options.incremental, with uncalibrated cameras refined
   std::vector<camera_t> uncalibrated;
   HierarchicalMapperOptions hierarchical;   // its local and global_ba from `incremental`
+  GlobalMapperOptions global;               // its bundle adjustment from `incremental`
   ClusterJobInputs Inputs() const { return {*database, priors, names, ClusterJobOptions(hierarchical)}; }
 };
 ClusterJobContext PrepareClusterJobs(const MapOptions& options,

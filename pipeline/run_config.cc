@@ -53,6 +53,8 @@ void to_json(nlohmann::json& j, const DescriptorMatchOptions::Method& method) {
 void from_json(const nlohmann::json& j, DescriptorMatchOptions::Method& method) {
   method = DescriptorMatchMethodFromName(j.get<std::string>());
 }
+void to_json(nlohmann::json& j, const LocalSolver& solver) { j = LocalSolverName(solver); }
+void from_json(const nlohmann::json& j, LocalSolver& solver) { solver = ParseLocalSolver(j.get<std::string>()); }
 void to_json(nlohmann::json& j, const BundleAdjustmentOptions::Loss& loss) {
   static const char* names[] = {"trivial", "huber", "cauchy"};
   j = names[static_cast<int>(loss)];
@@ -119,12 +121,25 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PoseGraphOptions, rho_rel, rho_a
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MergeOptions, max_reprojection_error_px, min_triangulation_angle_deg)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TrackSelectionOptions, above_observations, grid_cells,
                                                 observations_per_cell, long_track, refine_batch_observations)
+// Not threads: the stage's.
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(RotationAveragingOptions, relative_rotation_std_deg, loss_scale_deg,
+                                                outlier_threshold_deg, prior_disagreement_stds,
+                                                min_prior_disagreement_deg, use_priors, max_iterations)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GlobalPositioningOptions, bearing_std, loss_scale, max_iterations)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GlobalResultCheck, min_registered_fraction,
+                                                max_mean_reprojection_error_px, max_median_prior_offset_stds)
+// Not bundle_adjustment: the incremental mapper's (MapOptions).
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GlobalMapperOptions, min_pair_inliers, rotation_averaging, positioning,
+                                                positioning_tracks_per_image, initial_max_error_px, triangulation,
+                                                two_view_tracks_below_shared,
+                                                track_completion, ba_tracks, min_image_observations, check)
 // The hierarchical mapper's local and global BA options are the incremental mapper's (MapOptions).
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(HierarchicalMapperOptions, clustering, weak_areas, pose_graph,
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(HierarchicalMapperOptions, clustering, local_solver, global, weak_areas,
+                                                pose_graph,
                                                 min_shared_points, few_constraints, cluster_function_tolerance,
                                                 cluster_global_ba_growth, merge, track_completion, global_ba_tracks,
                                                 ablation, ablation_max_error_px)
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MapOptions, mode, incremental, hierarchical, use_priors)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MapOptions, mode, incremental, hierarchical, global, use_priors)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(EvalOptions, models, ground_truth)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ReportOptions, png_width)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ExportOptions, formats, colmap_binary, fisheye_balance, dem_cell_m,
@@ -191,8 +206,8 @@ RunConfig RunConfigFromJson(const nlohmann::json& json, const std::string& sourc
   } catch (const nlohmann::json::exception& error) {
     throw InputError(source + ": " + error.what());
   }
-  if (config.map.mode != "hierarchical" && config.map.mode != "incremental") {
-    throw InputError(source + ": map.mode: unknown mode '" + config.map.mode + "' (hierarchical, incremental)");
+  if (config.map.mode != "hierarchical" && config.map.mode != "incremental" && config.map.mode != "global") {
+    throw InputError(source + ": map.mode: unknown mode '" + config.map.mode + "' (hierarchical, incremental, global)");
   }
   return config;
 }

@@ -18,8 +18,15 @@ CommandRunner AddMapCommand(CLI::App& app, const GlobalOptions& global) {
   HierarchicalMapperOptions& hierarchical = options->hierarchical;
   app.add_option("--workspace", *workspace, "survey workspace")->required();
   app.add_option("--mode", options->mode,
-                 "hierarchical (clusters, weak-area revisit, pose graph, merge) or incremental (INC-NAV)")
-      ->check(CLI::IsMember({"hierarchical", "incremental"}))
+                 "hierarchical (clusters, weak-area revisit, pose graph, merge), incremental (INC-NAV) or global (one "
+                 "global solve of the whole survey)")
+      ->check(CLI::IsMember({"hierarchical", "incremental", "global"}))
+      ->capture_default_str();
+  auto local_solver = std::make_shared<std::string>(LocalSolverName(hierarchical.local_solver));
+  app.add_option("--local-solver", *local_solver,
+                 "the solver of the clusters and the revisit: global (rotation averaging and positioning from the "
+                 "navigation, one BA) or incremental (the paper's local SfM)")
+      ->check(CLI::IsMember({"global", "incremental"}))
       ->capture_default_str();
   app.add_option("--min-inliers", mapper.absolute_pose.min_inliers, "2D-3D inliers to register an image (6: COLMAP-PRO)")
       ->capture_default_str();
@@ -46,8 +53,9 @@ CommandRunner AddMapCommand(CLI::App& app, const GlobalOptions& global) {
   app.add_flag("--collect", options->collect,
                "the sub-models of the jobs --emit-jobs wrote (with their options), then the rest of the map")
       ->excludes(emit);
-  return [options, workspace, mpi, emit_jobs, &global] {
+  return [options, workspace, mpi, emit_jobs, local_solver, &global] {
     options->workspace.root = *workspace;
+    options->hierarchical.local_solver = ParseLocalSolver(*local_solver);
     options->threads = global.threads;
     if (*emit_jobs) {
       const ClusterSummary jobs = EmitClusterJobs(*options);
