@@ -6,8 +6,10 @@
 //   peer_benchmark run --workspace WS --survey NAME --kind table|scaling --rows rows.jsonl
 //   peer_benchmark table --rows rows.jsonl --kernels k.json --mode full --results RESULTS.md
 //
-// Peers: uwsfm (the hierarchical mapper), inc-nav (our incremental mapper on the whole survey,
-// same priors), colmap-def (Debian's `colmap mapper`, defaults) and colmap-pro (the paper's
+// Peers: uwsfm (the hierarchical mapper with its defaults), uwsfm-inc (the hierarchical mapper
+// with the paper's incremental local SfM in the clusters and the revisit), uwsfm-global (one
+// global solve of the whole survey), inc-nav (our incremental mapper on the whole survey, same
+// priors), colmap-def (Debian's `colmap mapper`, defaults) and colmap-pro (the paper's
 // expert setting). uwsfm never links or calls COLMAP; only this benchmark does.
 
 #include <fcntl.h>
@@ -120,6 +122,10 @@ struct RunOptions {
 std::vector<std::string> PeerCommand(const RunOptions& options, const std::string& peer, const fs::path& folder) {
   const std::string threads = std::to_string(options.threads > 0 ? options.threads : std::thread::hardware_concurrency());
   if (peer == "uwsfm") return {options.uwsfm, "--threads", threads, "map", "--workspace", folder};
+  if (peer == "uwsfm-inc") {
+    return {options.uwsfm, "--threads", threads, "map", "--workspace", folder, "--local-solver", "incremental"};
+  }
+  if (peer == "uwsfm-global") return {options.uwsfm, "--threads", threads, "map", "--workspace", folder, "--mode", "global"};
   if (peer == "inc-nav") return {options.uwsfm, "--threads", threads, "map", "--workspace", folder, "--mode", "incremental"};
   std::vector<std::string> command{options.colmap, "mapper", "--database_path", folder / "database.db",
                                    "--image_path", folder / (fs::exists(folder / "images") ? "images" : ""),
@@ -127,7 +133,7 @@ std::vector<std::string> PeerCommand(const RunOptions& options, const std::strin
   if (peer == "colmap-pro") {
     for (const char* arg : {"--Mapper.abs_pose_min_num_inliers", "6", "--Mapper.tri_re_max_trials", "5"}) command.push_back(arg);
   } else if (peer != "colmap-def") {
-    throw std::runtime_error("unknown peer '" + peer + "' (uwsfm, inc-nav, colmap-def, colmap-pro)");
+    throw std::runtime_error("unknown peer '" + peer + "' (uwsfm, uwsfm-inc, uwsfm-global, inc-nav, colmap-def, colmap-pro)");
   }
   return command;
 }
@@ -139,7 +145,8 @@ json RunPeer(const RunOptions& options, const std::string& peer) {
   const std::vector<std::string> command = PeerCommand(options, peer, folder);
   std::cerr << fmt::format("[benchmark] {} {}: {}\n", options.survey, peer, fmt::join(command, " "));
   // uwsfm's own time is what is measured at every size: it runs to its end; the peers are stopped.
-  const double timeout_s = peer == "uwsfm" ? std::numeric_limits<double>::infinity() : options.timeout_s;
+  const bool ours = peer.rfind("uwsfm", 0) == 0;
+  const double timeout_s = ours ? std::numeric_limits<double>::infinity() : options.timeout_s;
   const ChildResult child = RunChild(command, folder / "mapper.log", timeout_s);
   json row{{"survey", options.survey}, {"kind", options.kind}, {"peer", peer}, {"seconds", child.seconds},
            {"peak_rss_mb", child.peak_rss_mb}, {"exit_code", child.exit_code}, {"timed_out", child.timed_out},
@@ -162,7 +169,8 @@ json RunPeer(const RunOptions& options, const std::string& peer) {
   if (!colmap && fs::exists(folder / "reports" / "map.json")) {
     const json map = ReadJson(folder / "reports" / "map.json");
     const json& seconds = map["seconds"];
-    const char* final_ba = peer == "uwsfm" ? "global_ba" : "final_ba";
+    // The hierarchical mapper's one global BA; the incremental and global solvers' final one.
+    const char* final_ba = seconds.contains("global_ba") && map.value("mode", "") == "hierarchical" ? "global_ba" : "final_ba";
     if (seconds.contains(final_ba)) row["final_ba_s"] = seconds[final_ba];
     if (map.contains("hierarchical") && map["hierarchical"].contains("interpolated")) {
       row["interpolated"] = map["hierarchical"]["interpolated"];
@@ -223,7 +231,7 @@ void RenderTable1(const std::vector<json>& rows, std::ostream& out) {
     by_survey[row["survey"]].push_back(row);
   }
   if (order.empty()) return;
-  out << "### Table 1: the four mappers on each survey (same database)\n\n"
+  out << "### Table 1: the mappers on each survey (same database)\n\n"
          "| survey | mapper | N | N_c | models | L | RE (px) | ATE nav (m) | ATE gt (m) | ATE gt, similarity (m) | "
          "T (s) | T_peer / T_uwsfm | peak memory (MB) | T_map / T_final_BA |\n"
          "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
@@ -365,7 +373,7 @@ int main(int argc, char** argv) {
   run_command->add_option("--workspace", run.workspace, "the survey (database.db with priors, gt_poses.csv)")->required();
   run_command->add_option("--survey", run.survey, "its name in the tables")->required();
   run_command->add_option("--kind", run.kind, "table (Table 1) or scaling")->capture_default_str();
-  run_command->add_option("--peers", run.peers, "uwsfm, inc-nav, colmap-def, colmap-pro")->delimiter(',');
+  run_command->add_option("--peers", run.peers, "uwsfm, uwsfm-inc, uwsfm-global, inc-nav, colmap-def, colmap-pro")->delimiter(',');
   run_command->add_option("--timeout", run.timeout_s, "seconds after which a peer other than uwsfm is stopped")->capture_default_str();
   run_command->add_option("--threads", run.threads, "threads of every peer (0: all)")->capture_default_str();
   run_command->add_option("--uwsfm", run.uwsfm, "the uwsfm binary")->capture_default_str();

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Every benchmark, rerun from scratch, into benchmarks/RESULTS.md (its "full" or "quick" block):
-# the kernels (Google Benchmark), then the four mappers (uwsfm, INC-NAV, COLMAP-DEF, COLMAP-PRO)
+# the kernels (Google Benchmark), then the mappers (uwsfm, uwsfm-inc, uwsfm-global, INC-NAV,
+# COLMAP-DEF, COLMAP-PRO)
 # on the same database of each rendered preset survey (the paper's Table 1), then the scaling
 # series of geometry-only surveys. Installs what is missing (Debian's colmap for the peers,
 # benchmark only) and builds Release first.
@@ -10,7 +11,7 @@
 #          500 ... 16,000 images; each peer stopped after an hour (and not run at larger sizes),
 #          uwsfm never. About half a day on 2 cores.
 #   quick: presets easy and nodules at their smallest (36 and 101 images); scaling 100 and 200
-#          images (uwsfm and COLMAP-DEF only, both sizes within COLMAP-DEF's 3-minute stop on 2
+#          images (uwsfm's three and COLMAP-DEF only, both sizes within COLMAP-DEF's 3-minute stop on 2
 #          cores, so the ratio is measured, not bounded); 3-minute stops. Under 15 minutes on 2
 #          cores once built.
 #   --resume: go on with an interrupted run of the same commit: the kernels and every mapper that
@@ -59,12 +60,12 @@ fi
 
 if [ "$mode" = quick ]; then
   presets=(easy nodules); preset_images=40; sizes=(100 200); timeout=180
-  scaling_peers=uwsfm,colmap-def
+  scaling_peers=uwsfm,uwsfm-inc,uwsfm-global,colmap-def
   kernel_args=(--benchmark_min_time=0.05 --benchmark_filter='640|P3p|Bundle.*threads:1|PoseGraph|Spectral')
   simulator_filter=Rendered
 else
   presets=(easy medium featureless turbid nodules); preset_images=300; sizes=(500 1000 2000 4000 8000 16000)
-  timeout=3600; scaling_peers=uwsfm,inc-nav,colmap-def,colmap-pro
+  timeout=3600; scaling_peers=uwsfm,uwsfm-inc,uwsfm-global,inc-nav,colmap-def,colmap-pro
   kernel_args=(--benchmark_min_time=1); simulator_filter=.
 fi
 
@@ -128,7 +129,7 @@ else
 fi
 
 for preset in "${presets[@]}"; do
-  survey_step "$preset" table uwsfm,inc-nav,colmap-def,colmap-pro prepare_preset
+  survey_step "$preset" table uwsfm,uwsfm-inc,uwsfm-global,inc-nav,colmap-def,colmap-pro prepare_preset
 done
 
 for images in "${sizes[@]}"; do

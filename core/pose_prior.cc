@@ -16,6 +16,17 @@ bool PositionFixesOnly(const std::map<image_t, PosePrior>& priors) {
   return !priors.empty();
 }
 
+bool AgreesWithPrior(const Rigid3d& cam_from_world, const PosePrior& prior, double stds) {
+  const Eigen::Vector3d offset =
+      prior.cam_from_world.rotation * (cam_from_world.InverseTranslation() - prior.CentreInWorld());
+  for (int i = 0; i < 3; ++i) {
+    if (!(std::abs(offset[i]) <= stds * std::sqrt(prior.covariance(3 + i, 3 + i)))) return false;
+  }
+  if (!prior.HasRotation()) return true;
+  const double rotation_std = std::sqrt(prior.covariance.topLeftCorner<3, 3>().diagonal().maxCoeff());
+  return cam_from_world.rotation.angularDistance(prior.cam_from_world.rotation) <= stds * rotation_std;
+}
+
 Vector6d PosePriorError(const Rigid3d& cam_from_world, const Rigid3d& prior_cam_from_world) {
   return PoseError(cam_from_world.rotation, cam_from_world.translation, prior_cam_from_world.rotation,
                    prior_cam_from_world.translation);

@@ -40,6 +40,10 @@ struct PosePrior {
 // Whether there are priors and none has an attitude: position fixes alone (EXIF GPS).
 bool PositionFixesOnly(const std::map<image_t, PosePrior>& priors);
 
+// Whether a pose lies within `stds` standard deviations of its prior: the centre along each of
+// the prior's axes, and the rotation where the prior has one.
+bool AgreesWithPrior(const Rigid3d& cam_from_world, const PosePrior& prior, double stds);
+
 // d(T, T') as defined above.
 Vector6d PosePriorError(const Rigid3d& cam_from_world, const Rigid3d& prior_cam_from_world);
 

@@ -11,6 +11,7 @@ add_library(uwsfm_mapper
   global_mapper.cc
   incremental_mapper.cc
   incremental_models.cc
+  late_registration.cc
   local_solver.cc
   map_stage.cc
   model_merging.cc

@@ -278,8 +278,10 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   for (double* block : blocks) ordering->AddElementToGroup(block, packed.IsPoint(block) ? 0 : 1);
   solver.linear_solver_ordering = ordering;
 
-  solver.linear_solver_type =
-      static_cast<int>(registered.size()) < options.dense_below_images ? ceres::DENSE_SCHUR : ceres::SPARSE_SCHUR;
+  // The reduced camera system is of the variable poses only (Ceres drops constant blocks): a
+  // local adjustment of a few images among many held ones is small and dense.
+  const auto variable_poses = std::count_if(adjusted.begin(), adjusted.end(), [&](image_t id) { return !held.count(id); });
+  solver.linear_solver_type = variable_poses < options.dense_below_images ? ceres::DENSE_SCHUR : ceres::SPARSE_SCHUR;
   if (adjusted.empty() && used_cameras.empty()) {
     // Points alone at held poses: a block-diagonal system, nothing to eliminate them into.
     solver.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;

@@ -45,7 +45,7 @@ struct BundleAdjustmentOptions {
   double rig_translation_std_m = 0.05;  // which holds the directions the survey cannot see
   int max_iterations = 100;
   double function_tolerance = 1e-6;
-  int dense_below_images = 50;   // dense Schur for smaller problems, sparse Schur (SuiteSparse) above
+  int dense_below_images = 50;   // dense Schur below this many variable poses, sparse Schur (SuiteSparse) above
   int threads = 0;               // 0: all hardware threads
 };
 

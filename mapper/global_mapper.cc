@@ -11,6 +11,7 @@
 #include "core/phase_timer.h"
 #include "io/database.h"
 #include "mapper/global_adjustment.h"
+#include "mapper/late_registration.h"
 #include "mapper/observation_filter.h"
 #include "mapper/weak_areas.h"
 
@@ -245,6 +246,7 @@ Reconstruction RunGlobalMapper(const Database& database, const std::map<image_t,
     DeleteRedundantTwoViewPoints(problem.correspondences, options.two_view_tracks_below_shared, &model);
     report->completed_observations = CompleteAndMergeTracks(problem.correspondences, options.track_completion,
                                                             PointsSeenBy(model, {}), &model).completed;
+    report->registered_again = RegisterImagesAgain(problem.correspondences, priors, options.late_registration, &model).size();
   });
   timed("final_ba", [&] {
     spdlog::info("map: global: final bundle adjustment: {}",

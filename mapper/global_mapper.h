@@ -8,6 +8,7 @@
 #include "core/reconstruction.h"
 #include "mapper/bundle_adjustment.h"
 #include "mapper/correspondence_graph.h"
+#include "mapper/late_registration.h"
 #include "mapper/model_merging.h"
 #include "mapper/track_completion.h"
 #include "mapper/track_selection.h"
@@ -48,8 +49,10 @@ struct GlobalMapperOptions {
   TrackCompletionOptions track_completion;
   BundleAdjustmentOptions bundle_adjustment;  // the map stage sets it from the incremental mapper's
   TrackSelectionOptions ba_tracks;            // a large set's adjustments on a subset of its tracks
-  // An image left with fewer observations is deregistered (the incremental mapper's
-  // min_inliers_with_prior).
+  // An image left with fewer observations after the first adjustment is posed again on its
+  // matches to the points (its rotation or centre was wrong); one still below
+  // min_image_observations at the end is deregistered (the incremental mapper's min_inliers_with_prior).
+  LateRegistrationOptions late_registration;
   int min_image_observations = 12;
   GlobalResultCheck check;
   int threads = 0;
@@ -57,7 +60,7 @@ struct GlobalMapperOptions {
 
 struct GlobalMapperReport {
   std::size_t num_images = 0, connected = 0, registered = 0, points = 0;
-  std::size_t pairs = 0, tracks = 0, positioning_tracks = 0, completed_observations = 0;
+  std::size_t pairs = 0, tracks = 0, positioning_tracks = 0, completed_observations = 0, registered_again = 0;
   double mean_track_length = 0, mean_reprojection_error_px = 0, median_prior_offset_stds = 0;
   RotationAveragingReport rotations;
   GlobalPositioningReport positioning;

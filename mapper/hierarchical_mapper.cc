@@ -13,6 +13,7 @@
 #include "io/database.h"
 #include "mapper/cluster_jobs.h"
 #include "mapper/global_adjustment.h"
+#include "mapper/late_registration.h"
 #include "mapper/observation_filter.h"
 #include "mapper/track_completion.h"
 
@@ -258,8 +259,10 @@ PoseGraph OptimizeSurveyPoseGraph(const Survey& survey, const std::map<image_t, 
 
 // Phase 4: the sub-models' tracks merged and re-triangulated at the pose graph's poses, then
 // the tracks cut at the clusters' borders (and observations a cluster never saw) joined through
-// the verified matches. The sub-models are released: their memory is the global adjustment's.
-Reconstruction MergeSubModelTracks(const Database& database, const HierarchicalMapperOptions& options,
+// the verified matches, and images left with too few observations posed again on them. The
+// sub-models are released: their memory is the global adjustment's.
+Reconstruction MergeSubModelTracks(const Database& database, const std::map<image_t, PosePrior>& priors,
+                                   const HierarchicalMapperOptions& options,
                                    const std::map<image_t, Rigid3d>& poses, std::vector<SubModel>* sub_models,
                                    HierarchicalMapperReport* report) {
   const auto timed = [&](const char* phase, auto&& f) { return Timed(report->seconds, phase, f); };
@@ -271,8 +274,9 @@ Reconstruction MergeSubModelTracks(const Database& database, const HierarchicalM
         ReadCorrespondenceGraph(database, {registered.begin(), registered.end()}, kMinTrackPairInliers);
     report->track_completion =
         CompleteAndMergeTracks(correspondences, options.track_completion, PointsSeenBy(merged, {}), &merged);
-    spdlog::info("map: merged model: {} observations joined tracks, {} points merged",
-                 report->track_completion.completed, report->track_completion.merged);
+    report->registered_again = RegisterImagesAgain(correspondences, priors, options.late_registration, &merged).size();
+    spdlog::info("map: merged model: {} observations joined tracks, {} points merged, {} images posed again",
+                 report->track_completion.completed, report->track_completion.merged, report->registered_again);
   });
   return merged;
 }
@@ -350,7 +354,7 @@ Reconstruction RunHierarchicalMapper(const Database& database, const std::map<im
       return Ablation(database, survey.graph, Models(sub_models), priors, pose_graph.cams_from_world, loose);
     });
   }
-  Reconstruction merged = MergeSubModelTracks(database, options, pose_graph.cams_from_world, &sub_models, report);
+  Reconstruction merged = MergeSubModelTracks(database, priors, options, pose_graph.cams_from_world, &sub_models, report);
   AdjustMergedModel(priors, options, &merged, rig, report);
   report->interpolated = InterpolatedPoses(survey, merged, pose_graph, best_observations);
 

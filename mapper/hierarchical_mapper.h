@@ -8,6 +8,7 @@
 #include "mapper/cluster_jobs.h"
 #include "mapper/clustering.h"
 #include "mapper/incremental_mapper.h"
+#include "mapper/late_registration.h"
 #include "mapper/local_solver.h"
 #include "mapper/model_merging.h"
 #include "mapper/track_completion.h"
@@ -40,6 +41,7 @@ struct HierarchicalMapperOptions {
   double cluster_global_ba_growth = 0.3;
   MergeOptions merge;
   TrackCompletionOptions track_completion;  // of the merged model, before the global BA
+  LateRegistrationOptions late_registration;  // of its images left with too few observations
   BundleAdjustmentOptions global_ba;
   TrackSelectionOptions global_ba_tracks;  // a large survey's global BA on a subset of its tracks
   // The paper's ablation before the global BA: direct triangulation of all verified matches at
@@ -99,6 +101,7 @@ struct HierarchicalMapperReport {
   std::vector<RevisitRound> rounds;
   PoseGraphReport pose_graph;
   TrackCompletionReport track_completion;  // of the merged model
+  std::size_t registered_again = 0;         // its images posed again (RegisterImagesAgain)
   std::map<image_t, int> constraints;  // relative pose-graph edges per image
   std::vector<InterpolatedPose> interpolated;
   std::vector<AblationRow> ablation;  // with options.ablation

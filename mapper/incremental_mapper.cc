@@ -282,19 +282,6 @@ bool Initialize(MapperState* state, const std::map<image_t, PosePrior>& priors, 
   return false;
 }
 
-// Whether a pose lies within `stds` standard deviations of its prior: the centre along each of
-// the prior's axes, and the rotation where the prior has one.
-bool AgreesWithPrior(const Rigid3d& cam_from_world, const PosePrior& prior, double stds) {
-  const Eigen::Vector3d offset =
-      prior.cam_from_world.rotation * (cam_from_world.InverseTranslation() - prior.CentreInWorld());
-  for (int i = 0; i < 3; ++i) {
-    if (!(std::abs(offset[i]) <= stds * std::sqrt(prior.covariance(3 + i, 3 + i)))) return false;
-  }
-  if (!prior.HasRotation()) return true;
-  const double rotation_std = std::sqrt(prior.covariance.topLeftCorner<3, 3>().diagonal().maxCoeff());
-  return cam_from_world.rotation.angularDistance(prior.cam_from_world.rotation) <= stds * rotation_std;
-}
-
 // How many and how spread over the frame an image's 2D points with a 3D point are: the cells
 // they occupy in grids of 2x2, 4x4 and 8x8 cells, a finer grid's cells weighing more (COLMAP's
 // visibility pyramid). Well-spread points give a well-conditioned absolute pose.

@@ -104,6 +104,7 @@ nlohmann::json HierarchicalJson(const HierarchicalMapperReport& report, const st
           {"track_completion",
            {{"completed_observations", report.track_completion.completed},
             {"merged_points", report.track_completion.merged}}},
+          {"registered_again", report.registered_again},
           {"constraints_histogram", constraints},
           {"interpolated", report.interpolated.size()}};
 }
@@ -116,6 +117,7 @@ nlohmann::json GlobalJson(const GlobalMapperReport& report) {
           {"tracks", report.tracks},
           {"positioning_tracks", report.positioning_tracks},
           {"completed_observations", report.completed_observations},
+          {"registered_again", report.registered_again},
           {"median_prior_offset_stds", report.median_prior_offset_stds},
           {"rotation_averaging",
            {{"vertices", report.rotations.vertices},

@@ -128,16 +128,21 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(RotationAveragingOptions, relati
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GlobalPositioningOptions, bearing_std, loss_scale, max_iterations)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GlobalResultCheck, min_registered_fraction,
                                                 max_mean_reprojection_error_px, max_median_prior_offset_stds)
+// Not max_error_rad: from max_error_px.
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(LateRegistrationOptions, below_observations, absolute_pose, max_error_px,
+                                                min_inliers_with_prior, prior_agreement_stds)
 // Not bundle_adjustment: the incremental mapper's (MapOptions).
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GlobalMapperOptions, min_pair_inliers, rotation_averaging, positioning,
                                                 positioning_tracks_per_image, initial_max_error_px, triangulation,
                                                 two_view_tracks_below_shared,
-                                                track_completion, ba_tracks, min_image_observations, check)
+                                                track_completion, ba_tracks, late_registration, min_image_observations,
+                                                check)
 // The hierarchical mapper's local and global BA options are the incremental mapper's (MapOptions).
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(HierarchicalMapperOptions, clustering, local_solver, global, weak_areas,
                                                 pose_graph,
                                                 min_shared_points, few_constraints, cluster_function_tolerance,
-                                                cluster_global_ba_growth, merge, track_completion, global_ba_tracks,
+                                                cluster_global_ba_growth, merge, track_completion, late_registration,
+                                                global_ba_tracks,
                                                 ablation, ablation_max_error_px)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MapOptions, mode, incremental, hierarchical, global, use_priors)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(EvalOptions, models, ground_truth)

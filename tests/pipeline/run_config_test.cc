@@ -49,8 +49,10 @@ TEST(RunConfig, MistakesAreNamedWithTheFileAndKey) {
             std::string::npos);
   EXPECT_NE(error_of(R"({"priors": {"default_camera_model": "FOV"}})").find("unknown camera model 'FOV'"),
             std::string::npos);
-  EXPECT_EQ(error_of(R"({"map": {"mode": "global"}})"),
-            "survey.json: map.mode: unknown mode 'global' (hierarchical, incremental)");
+  EXPECT_EQ(error_of(R"({"map": {"mode": "glomap"}})"),
+            "survey.json: map.mode: unknown mode 'glomap' (hierarchical, incremental, global)");
+  EXPECT_EQ(error_of(R"({"map": {"hierarchical": {"local_solver": "glomap"}}})"),
+            "survey.json: local solver 'glomap': unknown (global or incremental)");
 }
 
 TEST(RunConfig, ReadingAFileNamesItWhenMissingOrMalformed) {

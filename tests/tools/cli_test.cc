@@ -188,7 +188,7 @@ TEST(CliFeatures, NormalizeExtractMatchOnASimulatedSurvey) {
   EXPECT_EQ(bad.output, "uwsfm: error: unknown pairing mode 'nearby' (spatial, sequential, exhaustive, file)\n");
 }
 
-TEST(CliMap, HierarchicalThenIncrementalThenEvalOfBoth) {
+TEST(CliMap, HierarchicalIncrementalAndGlobalThenEvalOfAll) {
   testing::TempDir dir;
   const std::string ws = dir.path().string();
   ASSERT_EQ(testing::RunCommand(kUwsfm + " simulate --geometry-only --images 80 --out " + ws).exit_code, 0);
@@ -200,27 +200,36 @@ TEST(CliMap, HierarchicalThenIncrementalThenEvalOfBoth) {
     EXPECT_TRUE(std::filesystem::exists(dir.path() / "sparse" / file)) << file;
   }
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "clusters" / "0000" / "report.json"));
-  const std::string map_json = ReadText(dir.path() / "reports" / "map.json");
-  EXPECT_NE(map_json.find("\"constraints_histogram\""), std::string::npos);
+  const auto map_json = nlohmann::json::parse(ReadText(dir.path() / "reports" / "map.json"));
+  EXPECT_TRUE(map_json["hierarchical"].contains("constraints_histogram"));
+  // The clusters' sub-models by the default local solver, none of them fallen back.
+  EXPECT_GE(map_json["hierarchical"]["local_solvers"].value("global", 0), 3) << map_json["hierarchical"].dump();
+  EXPECT_EQ(map_json["hierarchical"]["global_fallbacks"], 0);
 
-  // INC-NAV into a second workspace on the same database, then one table for both models.
-  testing::TempDir other;
+  // INC-NAV and the global solve of the whole survey into workspaces of their own on the same
+  // database, then one table for the three models.
+  testing::TempDir other, global;
   for (const char* file : {"database.db", "camera.yaml", "rig.yaml"}) {
     std::filesystem::copy(dir.path() / file, other.path() / file);  // with its calibration: not refined
+    std::filesystem::copy(dir.path() / file, global.path() / file);
   }
   const auto incremental = testing::RunCommand(kUwsfm + " map --mode incremental --workspace " + other.path().string());
   ASSERT_EQ(incremental.exit_code, 0) << incremental.output;
+  const auto global_solve = testing::RunCommand(kUwsfm + " map --mode global --workspace " + global.path().string());
+  ASSERT_EQ(global_solve.exit_code, 0) << global_solve.output;
+  EXPECT_NE(global_solve.output.find("map (global): "), std::string::npos) << global_solve.output;
+  EXPECT_TRUE(nlohmann::json::parse(ReadText(global.path() / "reports" / "map.json"))["global"]["passed"].get<bool>());
   const auto eval = testing::RunCommand(kUwsfm + " eval --workspace " + ws + " --model " + ws + "/sparse --model " +
-                                        other.path().string() + "/sparse");
+                                        other.path().string() + "/sparse --model " + global.path().string() + "/sparse");
   ASSERT_EQ(eval.exit_code, 0) << eval.output;
   EXPECT_NE(eval.output.find("| model | N | N_c |"), std::string::npos) << eval.output;
   EXPECT_NE(eval.output.find("| PGO-inlier |"), std::string::npos) << eval.output;
-  // What the two models are worth against the truth (geometry-only: two-view geometries
-  // estimated from noisy keypoints). Achieved: all 75 images registered by both; hierarchical
+  // What the three models are worth against the truth (geometry-only: two-view geometries
+  // estimated from noisy keypoints). Achieved: all 75 images registered by each; hierarchical
   // ATE 0.011 m, 0.84 m with no alignment (the navigation's offset: the model takes its frame
-  // from it), scale 1.002; incremental the same to the millimetre.
+  // from it), scale 1.002; incremental and global the same to the millimetre.
   const auto evaluated = nlohmann::json::parse(ReadText(dir.path() / "reports" / "eval.json"))["models"];
-  ASSERT_EQ(evaluated.size(), 2u);
+  ASSERT_EQ(evaluated.size(), 3u);
   for (const auto& model : evaluated) {
     const auto& truth = model["vs_ground_truth"];
     std::printf("%s: N_c %d of %d, ATE %.4f m, no alignment %.4f m, after a similarity %.4f m, scale %.4f, RE %.3f px\n",
@@ -236,6 +245,7 @@ TEST(CliMap, HierarchicalThenIncrementalThenEvalOfBoth) {
   }
   EXPECT_LT(evaluated[0]["vs_ground_truth"]["ate_m"].get<double>(), 0.022);
   EXPECT_LT(evaluated[1]["vs_ground_truth"]["ate_m"].get<double>(), 0.022);
+  EXPECT_LT(evaluated[2]["vs_ground_truth"]["ate_m"].get<double>(), 0.022);
 
   // The clusters alone, as job folders for another machine.
   const auto clustered = testing::RunCommand(kUwsfm + " cluster --workspace " + ws + " --cluster-size 30");
@@ -245,8 +255,11 @@ TEST(CliMap, HierarchicalThenIncrementalThenEvalOfBoth) {
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "clusters" / "0000" / "sparse"));  // jobs in, not yet run
   EXPECT_NE(ReadText(dir.path() / "reports" / "clusters.json").find("\"jobs\""), std::string::npos);
 
-  const auto unknown = testing::RunCommand(kUwsfm + " map --workspace " + ws + " --mode global");
-  EXPECT_NE(unknown.exit_code, 0);
+  for (const char* unknown : {" --mode glomap", " --local-solver glomap"}) {
+    const auto refused = testing::RunCommand(kUwsfm + " map --workspace " + ws + unknown);
+    EXPECT_NE(refused.exit_code, 0) << unknown;
+    EXPECT_NE(refused.output.find("glomap"), std::string::npos) << refused.output;
+  }
   const auto missing = testing::RunCommand(kUwsfm + " eval --workspace " + ws + " --model " + ws + "/nothing");
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_EQ(missing.output, "uwsfm: error: " + ws + "/nothing: no such model folder\n");
