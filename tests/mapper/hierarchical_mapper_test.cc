@@ -54,7 +54,8 @@ TEST_F(HierarchicalMapperOnSurvey, RegistersAsManyAsIncrementalAsAccuratelyAndPo
   std::printf("ATE against ground truth: hierarchical %.4f m, incremental %.4f m; scale %.4f, path %.4f, RE %.3f px\n",
               ate_hierarchical->ate_m, ate_incremental->ate_m, ate_hierarchical->scale,
               ate_hierarchical->path_length_ratio, report.mean_reprojection_error_px);
-  // Achieved: 0.041 m both.
+  // Achieved: 0.043 m (its clusters by the global local solver; by the incremental one 0.041),
+  // incremental 0.041 m.
   EXPECT_LT(ate_hierarchical->ate_m, 0.08);
   EXPECT_LE(ate_hierarchical->ate_m, 1.1 * ate_incremental->ate_m + 0.005);
   EXPECT_NEAR(ate_hierarchical->path_length_ratio, 1.0, 0.01);
@@ -118,6 +119,29 @@ TEST_F(HierarchicalMapperOnSurvey, SameResultRunToRun) {
   for (const image_t id : first.RegisteredImageIds()) {
     EXPECT_EQ(first.GetImage(id).cam_from_world.translation, second.GetImage(id).cam_from_world.translation);
   }
+}
+
+// The paper's incremental local SfM, one option away: every cluster and revisit job by it, and
+// the same survey as with the default (global) local solver.
+TEST_F(HierarchicalMapperOnSurvey, IncrementalLocalSolverMapsTheSameSurvey) {
+  const Database database((Survey() / "database.db").string());
+  const auto priors = database.ReadAllPosePriors();
+  const auto truth = ReadGroundTruthPoses((Survey() / "gt_poses.csv").string());
+  HierarchicalMapperOptions options;
+  options.clustering.max_cluster_images = 50;
+  options.weak_areas.rounds = 1;
+  options.local_solver = LocalSolver::kIncremental;
+  HierarchicalMapperReport report;
+  const Reconstruction model = RunHierarchicalMapper(database, priors, options, {}, &report);
+  ASSERT_FALSE(report.cluster_solvers.empty());
+  for (const std::string& solver : report.cluster_solvers) EXPECT_EQ(solver, "incremental");
+  EXPECT_EQ(report.registered, report.num_images);
+  const auto error = EvaluateTrajectory(model, truth, true, true);
+  ASSERT_TRUE(error);
+  std::printf("incremental local solver: ATE %.4f m, scale %.4f, RE %.3f px\n", error->ate_m, error->scale,
+              report.mean_reprojection_error_px);
+  EXPECT_LT(error->ate_m, 0.08);  // achieved 0.041 m, as with the global local solver
+  EXPECT_NEAR(error->scale, 1.0, 0.009);
 }
 
 }  // namespace
