@@ -9,6 +9,7 @@
 #include "core/logging.h"
 #include "core/median.h"
 #include "core/phase_timer.h"
+#include "core/progress.h"
 #include "io/database.h"
 #include "mapper/global_adjustment.h"
 #include "mapper/late_registration.h"
@@ -47,11 +48,16 @@ GlobalProblem LoadProblem(const Database& database, const std::vector<image_t>& 
   }
   TrackBuilder tracks;
   const ViewGraph graph = database.ReadViewGraph();
+  std::vector<ImagePair> pairs;
   for (const auto& [pair_id, pair] : graph.Pairs()) {
-    if (pair.num_inliers < min_pair_inliers || !problem.model.HasImage(pair.image_id1) ||
-        !problem.model.HasImage(pair.image_id2)) {
-      continue;
+    if (pair.num_inliers >= min_pair_inliers && problem.model.HasImage(pair.image_id1) &&
+        problem.model.HasImage(pair.image_id2)) {
+      pairs.push_back(pair);
     }
+  }
+  Progress progress("map: global", pairs.size(), "pairs");
+  for (const ImagePair& pair : pairs) {
+    progress.Advance();
     const auto geometry = database.ReadTwoViewGeometry(pair.image_id1, pair.image_id2);
     if (!geometry || geometry->inlier_matches.empty()) continue;
     problem.rotations.push_back({pair.image_id1, pair.image_id2, geometry->cam2_from_cam1.rotation});
@@ -62,6 +68,7 @@ GlobalProblem LoadProblem(const Database& database, const std::vector<image_t>& 
     problem.connected.insert(pair.image_id1);
     problem.connected.insert(pair.image_id2);
   }
+  progress.Finish();
   problem.correspondences.Finalize();
   problem.tracks = tracks.Tracks();
   return problem;

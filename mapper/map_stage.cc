@@ -181,6 +181,11 @@ ClusterJobContext PrepareClusterJobs(const MapOptions& options, Database::Access
   context.hierarchical.local = context.incremental;
   context.hierarchical.global_ba = context.incremental.bundle_adjustment;
   context.hierarchical.global.bundle_adjustment = context.incremental.bundle_adjustment;
+  if (context.hierarchical.local_solver == LocalSolver::kGlobal && PositionFixesOnly(context.priors)) {
+    // The global solver's rotations are anchored by the attitude priors (RunGlobalMapper).
+    spdlog::info("map: position fixes without attitude (EXIF GPS): the clusters by the incremental solver");
+    context.hierarchical.local_solver = LocalSolver::kIncremental;
+  }
   context.hierarchical.threads = options.threads;
   context.global = options.global;
   context.global.bundle_adjustment = context.incremental.bundle_adjustment;
