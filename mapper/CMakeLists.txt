@@ -20,5 +20,6 @@ add_library(uwsfm_mapper
   prior_alignment.cc
   track_completion.cc
   track_selection.cc
+  unposed_images.cc
   weak_areas.cc)
 target_link_libraries(uwsfm_mapper PUBLIC uwsfm_pgo uwsfm_geometry uwsfm_io uwsfm_core PRIVATE Ceres::ceres Spectra::Spectra OpenBLAS::OpenBLAS nlohmann_json::nlohmann_json)

@@ -14,6 +14,7 @@
 #include "mapper/global_adjustment.h"
 #include "mapper/late_registration.h"
 #include "mapper/observation_filter.h"
+#include "mapper/unposed_images.h"
 #include "mapper/weak_areas.h"
 
 namespace uwsfm {
@@ -31,21 +32,7 @@ struct GlobalProblem {
 
 GlobalProblem LoadProblem(const Database& database, const std::vector<image_t>& subset, int min_pair_inliers) {
   GlobalProblem problem;
-  const std::set<image_t> wanted(subset.begin(), subset.end());
-  for (const Camera& camera : database.ReadAllCameras()) problem.model.AddCamera(camera);
-  for (const DatabaseImage& stored : database.ReadAllImages()) {
-    if (!wanted.empty() && !wanted.count(stored.image_id)) continue;
-    Image image;
-    image.image_id = stored.image_id;
-    image.name = stored.name;
-    image.camera_id = stored.camera_id;
-    for (const FeatureKeypoint& keypoint : database.ReadKeypoints(stored.image_id)) {
-      Point2D point;
-      point.xy = Eigen::Vector2d(keypoint.x, keypoint.y);
-      image.points2D.push_back(point);
-    }
-    problem.model.AddImage(std::move(image));
-  }
+  problem.model = UnposedImages(database, subset);
   TrackBuilder tracks;
   const ViewGraph graph = database.ReadViewGraph();
   std::vector<ImagePair> pairs;
@@ -243,9 +230,12 @@ Reconstruction RunGlobalMapper(const Database& database, const std::map<image_t,
   };
   BundleAdjustmentOptions first_ba = ba;
   first_ba.function_tolerance = std::max(ba.function_tolerance, 1e-4);  // the final one refines it
+  TrackSelectionOptions first_tracks = options.ba_tracks;
+  if (options.first_ba_on_selected_tracks) first_tracks.above_observations = 0;
   timed("ba", [&] {
+    model.UpdatePointErrors();  // what the selection ranks by
     spdlog::info("map: global: first bundle adjustment: {}",
-                 AdjustGlobally(first_ba, options.ba_tracks, priors, &model, rig).message);
+                 AdjustGlobally(first_ba, first_tracks, priors, &model, rig).message);
   });
   timed("filter", filter);
   timed("triangulate", [&] {

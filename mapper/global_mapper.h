@@ -37,7 +37,7 @@ struct GlobalMapperOptions {
   GlobalPositioningOptions positioning;
   // Global positioning on the longest tracks, until every image has this many (its cost is a
   // bundle adjustment's of that size); every track is triangulated after it.
-  int positioning_tracks_per_image = 100;
+  int positioning_tracks_per_image = 50;
   // The first triangulation at the positioned poses keeps observations within this error (the
   // poses are centimetres off); the bundle adjustment follows and `triangulation`'s threshold
   // filters, re-triangulates and completes the tracks at the adjusted poses.
@@ -49,6 +49,9 @@ struct GlobalMapperOptions {
   TrackCompletionOptions track_completion;
   BundleAdjustmentOptions bundle_adjustment;  // the map stage sets it from the incremental mapper's
   TrackSelectionOptions ba_tracks;            // a large set's adjustments on a subset of its tracks
+  // The first adjustment (at the positioned poses) on a selection of the tracks that holds every
+  // pose (SelectTracks), the other points refined alone after it: the final one adjusts them all.
+  bool first_ba_on_selected_tracks = true;
   // An image left with fewer observations after the first adjustment is posed again on its
   // matches to the points (its rotation or centre was wrong); one still below
   // min_image_observations at the end is deregistered (the incremental mapper's min_inliers_with_prior).

@@ -17,6 +17,7 @@
 #include "io/database.h"
 #include "mapper/observation_filter.h"
 #include "mapper/track_completion.h"
+#include "mapper/unposed_images.h"
 
 namespace uwsfm {
 namespace {
@@ -46,23 +47,8 @@ class MapperState {
  public:
   MapperState(const Database& database, const std::vector<image_t>& subset, const IncrementalMapperOptions& options)
       : options_(options) {
-    std::set<image_t> wanted(subset.begin(), subset.end());
-    for (const Camera& camera : database.ReadAllCameras()) reconstruction.AddCamera(camera);
-    for (const DatabaseImage& stored : database.ReadAllImages()) {
-      if (!wanted.empty() && !wanted.count(stored.image_id)) continue;
-      Image image;
-      image.image_id = stored.image_id;
-      image.name = stored.name;
-      image.camera_id = stored.camera_id;
-      for (const FeatureKeypoint& keypoint : database.ReadKeypoints(stored.image_id)) {
-        Point2D point;
-        point.xy = Eigen::Vector2d(keypoint.x, keypoint.y);
-        image.points2D.push_back(point);
-      }
-      const image_t image_id = image.image_id;
-      reconstruction.AddImage(std::move(image));
-      ComputeBearings(image_id);
-    }
+    reconstruction = UnposedImages(database, subset);
+    for (const auto& [image_id, image] : reconstruction.Images()) ComputeBearings(image_id);
     const ViewGraph graph = database.ReadViewGraph();
     for (const auto& [pair_id, pair] : graph.Pairs()) {
       if (pair.num_inliers < kMinTrackPairInliers || !reconstruction.HasImage(pair.image_id1) ||

@@ -135,7 +135,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(LateRegistrationOptions, below_o
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GlobalMapperOptions, min_pair_inliers, rotation_averaging, positioning,
                                                 positioning_tracks_per_image, initial_max_error_px, triangulation,
                                                 two_view_tracks_below_shared,
-                                                track_completion, ba_tracks, late_registration, min_image_observations,
+                                                track_completion, ba_tracks, first_ba_on_selected_tracks, late_registration,
+                                                min_image_observations,
                                                 check)
 // The hierarchical mapper's local and global BA options are the incremental mapper's (MapOptions).
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(HierarchicalMapperOptions, clustering, local_solver, global, weak_areas,

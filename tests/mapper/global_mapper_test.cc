@@ -15,17 +15,8 @@
 namespace uwsfm {
 namespace {
 
-// The hierarchical mapper tests' `medium` survey (same name and options: simulated once for
-// both): five lines, one weak, two-view geometries estimated from noisy keypoints (a tenth of
-// them more than 5 degrees off), navigation with a 2-degree heading bias.
-const std::filesystem::path& Survey() {
-  static const std::filesystem::path survey = testing::BuildOnce("hierarchical-mapper-survey", [](const auto& dir) {
-    sim::SimulationOptions options = sim::PresetOptions("medium");
-    options.approximate_images = 200;
-    testing::SimulateSurveyWithPriors(options, dir);
-  });
-  return survey;
-}
+// The hierarchical mapper tests' `medium` survey (simulated once for both).
+const std::filesystem::path& Survey() { return testing::MediumSurvey200(); }
 
 // The first `count` images in capture order: one line and a bit, a cluster's size.
 std::vector<image_t> FirstImages(const Database& database, std::size_t count) {
@@ -66,24 +57,26 @@ TEST(GlobalMapperOnSurvey, RegistersEveryImageInAMetricModelAsAccurateAsTheIncre
   EXPECT_GT(report.mean_track_length, 4.0);
 }
 
-TEST(GlobalMapperOnSurvey, AResultThatFailsItsCheckFallsBackToTheIncrementalSolver) {
+// A piece the global solve cannot place: the last 12 of 40 images have no navigation (no
+// centre to start global positioning from), so it registers 28 of 40, fails its check, and the
+// incremental solver registers all 40 through their matches (P3P needs no prior).
+TEST(GlobalMapperOnSurvey, AClusterItCannotSolveFallsBackToTheIncrementalSolverWhichRegistersEveryImage) {
   const Database database((Survey() / "database.db").string());
-  const auto priors = database.ReadAllPosePriors();
+  std::map<image_t, PosePrior> priors = database.ReadAllPosePriors();
   const std::vector<image_t> images = FirstImages(database, 40);
+  for (std::size_t k = 28; k < images.size(); ++k) priors.erase(images[k]);
   LocalSolverOptions options;
-  options.global.check.max_mean_reprojection_error_px = 0.01;  // no real model is this good
   LocalSolverReport report;
   const Reconstruction model = SolveLocally(database, priors, images, options, &report);
   EXPECT_EQ(report.solver, "incremental");
-  EXPECT_NE(report.fallback.find("mean reprojection error"), std::string::npos) << report.fallback;
+  EXPECT_NE(report.fallback.find("28 of 40 connected images registered"), std::string::npos) << report.fallback;
   EXPECT_EQ(model.NumRegisteredImages(), images.size());
   EXPECT_EQ(report.registered, images.size());
   EXPECT_GT(report.seconds.count("rotation_averaging") + report.seconds.count("local_ba"), 1u);  // both ran
 
-  options.global.check = {};
-  const Reconstruction global = SolveLocally(database, priors, images, options, &report);
+  const Reconstruction global = SolveLocally(database, database.ReadAllPosePriors(), images, options, &report);
   EXPECT_EQ(report.solver, "global");
-  EXPECT_TRUE(report.fallback.empty());
+  EXPECT_TRUE(report.fallback.empty()) << report.fallback;
   EXPECT_EQ(global.NumRegisteredImages(), images.size());
 }
 

@@ -13,18 +13,10 @@
 namespace uwsfm {
 namespace {
 
-// A `medium` survey (a weak line among five) mapped by both mappers from one database,
-// simulated once for every test process of this binary (the tests only read it).
+// The medium survey mapped by both mappers from one database.
 class HierarchicalMapperOnSurvey : public ::testing::Test {
  protected:
-  static const std::filesystem::path& Survey() {
-    static const std::filesystem::path survey = testing::BuildOnce("hierarchical-mapper-survey", [](const auto& dir) {
-      sim::SimulationOptions options = sim::PresetOptions("medium");
-      options.approximate_images = 200;
-      testing::SimulateSurveyWithPriors(options, dir);
-    });
-    return survey;
-  }
+  static const std::filesystem::path& Survey() { return testing::MediumSurvey200(); }
 };
 
 TEST_F(HierarchicalMapperOnSurvey, RegistersAsManyAsIncrementalAsAccuratelyAndPosesEveryImage) {

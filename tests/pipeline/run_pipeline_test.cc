@@ -5,6 +5,7 @@
 #include "io/colmap_model.h"
 #include "io/ground_truth.h"
 #include "mapper/evaluation.h"
+#include "mapper/map_stage.h"
 #include "pipeline/run_pipeline.h"
 #include "pipeline/run_state.h"
 #include "sim/simulation.h"
@@ -40,10 +41,11 @@ TEST(RunPipeline, EveryStageRunsAndWritesItsProducts) {
     EXPECT_TRUE(std::filesystem::exists(workspace.root / file)) << file;
   }
   // What a user gets of the 40-image rendered survey (normalize, extract, match, map), against
-  // its truth. Achieved: all 36 registered, ATE 0.017 m rigid (0.94 m with no alignment: the
-  // navigation's offset, which the model's frame comes from), 0.0092 m after a similarity,
-  // scale 1.0047, rotation 0.13 degrees, RE 0.20 px; mean track length 4.03 (2.98 before tracks
-  // were completed and merged and features seen twice only left out: 2,522 of its 4,907 points).
+  // its truth. Achieved: all 36 registered, ATE 0.011 m rigid (0.94 m with no alignment: the
+  // navigation's offset, which the model's frame comes from), 0.0094 m after a similarity,
+  // scale 1.0018, rotation 0.13 degrees, RE 0.21 px; mean track length 4.11 (2.98 before tracks
+  // were completed and merged and features seen twice only left out). With the incremental local
+  // solver (before it was the default): 0.017 m rigid, 0.0092 m after a similarity.
   const Reconstruction model = ReadModel(workspace.Sparse());
   const auto truth = ReadGroundTruthPoses(workspace.GroundTruth().string());
   EXPECT_EQ(model.NumRegisteredImages(), truth.size());
@@ -65,6 +67,36 @@ TEST(RunPipeline, EveryStageRunsAndWritesItsProducts) {
   EXPECT_GT(model.MeanTrackLength(), 3.5);
   const std::string log = testing::ReadText(workspace.Reports() / "stage_log.md");
   for (const std::string_view stage : kRunStages) EXPECT_NE(log.find("| " + std::string(stage) + " |"), std::string::npos);
+  // By the default local solver, which did not fall back.
+  const auto map = nlohmann::json::parse(testing::ReadText(workspace.Reports() / "map.json"));
+  EXPECT_GE(map["hierarchical"]["local_solvers"].value("global", 0), 1) << map["hierarchical"].dump();
+  EXPECT_EQ(map["hierarchical"]["global_fallbacks"], 0);
+}
+
+// The same rendered survey's database mapped again with the paper's incremental local SfM in
+// the clusters: as many images, as accurate. Achieved: all 36, ATE 0.017 m rigid, 0.0092 m
+// after a similarity (the global local solver's: 0.011 m and 0.0094 m).
+TEST(RunPipeline, TheIncrementalLocalSolverMapsTheRenderedSurveyAsWell) {
+  testing::TempDir dir;
+  const Workspace workspace = testing::CopyOfRunSurvey(dir.path());
+  MapOptions options = RunConfig{}.map;
+  options.workspace = workspace;
+  options.hierarchical.local_solver = LocalSolver::kIncremental;
+  options.threads = 2;
+  RunMap(options);
+  const auto map = nlohmann::json::parse(testing::ReadText(workspace.Reports() / "map.json"));
+  EXPECT_GE(map["hierarchical"]["local_solvers"].value("incremental", 0), 1) << map["hierarchical"].dump();
+  EXPECT_FALSE(map["hierarchical"]["local_solvers"].contains("global"));
+  const Reconstruction model = ReadModel(workspace.Sparse());
+  const auto truth = ReadGroundTruthPoses(workspace.GroundTruth().string());
+  EXPECT_EQ(model.NumRegisteredImages(), truth.size());
+  const auto metric = EvaluateTrajectory(model, truth, /*metric=*/true, true);
+  const auto shape = EvaluateTrajectory(model, truth, /*metric=*/false, true);
+  ASSERT_TRUE(metric && shape);
+  std::printf("incremental local solver: %zu of %zu registered; ATE rigid %.4f m, similarity %.4f m\n",
+              model.NumRegisteredImages(), truth.size(), metric->ate_m, shape->ate_m);
+  EXPECT_LT(metric->ate_m, 0.033);
+  EXPECT_LT(shape->ate_m, 0.017);
 }
 
 TEST(RunPipeline, ARerunDoesNothingAndChangedOptionsRedoFromTheirStage) {
