@@ -23,6 +23,19 @@ std::vector<std::string> StagesWith(const RunSummary& summary, StageOutcome::Sta
   return stages;
 }
 
+// A workspace's model and its trajectory error against gt_poses.csv: metric (rigid) and shape
+// (after a similarity).
+struct ModelAgainstTruth {
+  explicit ModelAgainstTruth(const Workspace& workspace)
+      : model(ReadModel(workspace.Sparse())),
+        truth(ReadGroundTruthPoses(workspace.GroundTruth().string())),
+        metric(EvaluateTrajectory(model, truth, /*metric=*/true, true)),
+        shape(EvaluateTrajectory(model, truth, /*metric=*/false, true)) {}
+  Reconstruction model;
+  std::map<std::string, Rigid3d> truth;
+  std::optional<TrajectoryError> metric, shape;
+};
+
 TEST(RunPipeline, EveryStageRunsAndWritesItsProducts) {
   const Workspace& workspace = testing::RunSurvey();
   const RunState state = ReadRunState(workspace);
@@ -46,11 +59,12 @@ TEST(RunPipeline, EveryStageRunsAndWritesItsProducts) {
   // scale 1.0018, rotation 0.13 degrees, RE 0.21 px; mean track length 4.11 (2.98 before tracks
   // were completed and merged and features seen twice only left out). With the incremental local
   // solver (before it was the default): 0.017 m rigid, 0.0092 m after a similarity.
-  const Reconstruction model = ReadModel(workspace.Sparse());
-  const auto truth = ReadGroundTruthPoses(workspace.GroundTruth().string());
+  const ModelAgainstTruth evaluated(workspace);
+  const Reconstruction& model = evaluated.model;
+  const auto& truth = evaluated.truth;
   EXPECT_EQ(model.NumRegisteredImages(), truth.size());
-  const auto metric = EvaluateTrajectory(model, truth, /*metric=*/true, true);
-  const auto shape = EvaluateTrajectory(model, truth, /*metric=*/false, true);
+  const auto& metric = evaluated.metric;
+  const auto& shape = evaluated.shape;
   ASSERT_TRUE(metric && shape);
   Reconstruction measured = model;
   measured.UpdatePointErrors();
@@ -87,11 +101,12 @@ TEST(RunPipeline, TheIncrementalLocalSolverMapsTheRenderedSurveyAsWell) {
   const auto map = nlohmann::json::parse(testing::ReadText(workspace.Reports() / "map.json"));
   EXPECT_GE(map["hierarchical"]["local_solvers"].value("incremental", 0), 1) << map["hierarchical"].dump();
   EXPECT_FALSE(map["hierarchical"]["local_solvers"].contains("global"));
-  const Reconstruction model = ReadModel(workspace.Sparse());
-  const auto truth = ReadGroundTruthPoses(workspace.GroundTruth().string());
+  const ModelAgainstTruth evaluated(workspace);
+  const Reconstruction& model = evaluated.model;
+  const auto& truth = evaluated.truth;
   EXPECT_EQ(model.NumRegisteredImages(), truth.size());
-  const auto metric = EvaluateTrajectory(model, truth, /*metric=*/true, true);
-  const auto shape = EvaluateTrajectory(model, truth, /*metric=*/false, true);
+  const auto& metric = evaluated.metric;
+  const auto& shape = evaluated.shape;
   ASSERT_TRUE(metric && shape);
   std::printf("incremental local solver: %zu of %zu registered; ATE rigid %.4f m, similarity %.4f m\n",
               model.NumRegisteredImages(), truth.size(), metric->ate_m, shape->ate_m);
