@@ -101,17 +101,14 @@ TEST(RunPipeline, TheIncrementalLocalSolverMapsTheRenderedSurveyAsWell) {
   const auto map = nlohmann::json::parse(testing::ReadText(workspace.Reports() / "map.json"));
   EXPECT_GE(map["hierarchical"]["local_solvers"].value("incremental", 0), 1) << map["hierarchical"].dump();
   EXPECT_FALSE(map["hierarchical"]["local_solvers"].contains("global"));
-  const ModelAgainstTruth evaluated(workspace);
-  const Reconstruction& model = evaluated.model;
-  const auto& truth = evaluated.truth;
-  EXPECT_EQ(model.NumRegisteredImages(), truth.size());
-  const auto& metric = evaluated.metric;
-  const auto& shape = evaluated.shape;
-  ASSERT_TRUE(metric && shape);
+  const ModelAgainstTruth incremental(workspace);
+  EXPECT_EQ(incremental.model.NumRegisteredImages(), incremental.truth.size());
+  ASSERT_TRUE(incremental.metric && incremental.shape);
   std::printf("incremental local solver: %zu of %zu registered; ATE rigid %.4f m, similarity %.4f m\n",
-              model.NumRegisteredImages(), truth.size(), metric->ate_m, shape->ate_m);
-  EXPECT_LT(metric->ate_m, 0.033);
-  EXPECT_LT(shape->ate_m, 0.017);
+              incremental.model.NumRegisteredImages(), incremental.truth.size(), incremental.metric->ate_m,
+              incremental.shape->ate_m);
+  EXPECT_LT(incremental.metric->ate_m, 0.033);
+  EXPECT_LT(incremental.shape->ate_m, 0.017);
 }
 
 TEST(RunPipeline, ARerunDoesNothingAndChangedOptionsRedoFromTheirStage) {
