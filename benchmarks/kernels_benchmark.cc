@@ -9,6 +9,7 @@
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
+#include <limits>
 #include <random>
 
 #include <opencv2/imgcodecs.hpp>
@@ -23,6 +24,7 @@
 #include "io/calibration.h"
 #include "mapper/bundle_adjustment.h"
 #include "mapper/clustering.h"
+#include "mapper/global_adjustment.h"
 #include "pgo/pose_graph.h"
 #include "sim/simulation.h"
 
@@ -242,6 +244,67 @@ BENCHMARK(BM_BundleAdjustmentIteration)
     ->Unit(benchmark::kSecond)
     ->UseRealTime()
     ->Iterations(2);
+
+// The global bundle adjustment of a whole survey to convergence, by the reduced camera system's
+// solver: 0 sparse Schur (SuiteSparse's Cholesky), 1 ITERATIVE_SCHUR with SCHUR_JACOBI, 2 sparse
+// Schur on the selected tracks (then the other points alone), 3 sparse Schur to a tolerance of
+// 1e-10 (the minimum itself, to tell a solver that stops early). The start is what a merged model
+// holds: centres 2 cm, rotations 0.2 degrees and points 1 cm off. The counters give the error
+// left against the truth, so that the faster solver is also seen to be as accurate.
+void BM_GlobalBundleAdjustment(benchmark::State& state) {
+  const SyntheticSurvey survey = MakeSurvey(static_cast<int>(state.range(0)));
+  Reconstruction start = survey.noisy;
+  std::mt19937 random(17);
+  std::normal_distribution<double> normal;
+  for (const image_t image_id : start.RegisteredImageIds()) {
+    const Eigen::Vector3d axis(normal(random), normal(random), normal(random));
+    Image& image = start.GetImage(image_id);
+    image.cam_from_world.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(0.2 * M_PI / 180, axis.normalized())) *
+                                    image.cam_from_world.rotation;
+  }
+  std::vector<point3D_t> point_ids;
+  for (const auto& [point_id, point] : start.Points3D()) point_ids.push_back(point_id);
+  std::sort(point_ids.begin(), point_ids.end());  // seeded noise in a fixed order
+  for (const point3D_t point_id : point_ids) {
+    start.GetPoint3D(point_id).xyz += 0.01 * Eigen::Vector3d(normal(random), normal(random), normal(random));
+  }
+  const int solver = static_cast<int>(state.range(1));
+  BundleAdjustmentOptions options;
+  options.threads = static_cast<int>(state.range(2));
+  if (solver == 1) options.iterative_from_images = 1;
+  if (solver == 3) {
+    options.function_tolerance = 1e-10;
+    options.max_iterations = 300;
+  }
+  TrackSelectionOptions selection;
+  selection.above_observations = solver == 2 ? 0 : std::numeric_limits<std::size_t>::max();
+  Reconstruction model;
+  int iterations = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    model = start;
+    state.ResumeTiming();
+    iterations = AdjustGlobally(options, selection, survey.priors, &model).poses.iterations;
+  }
+  double squared_centre_error = 0, rotation_error_deg = 0;
+  for (const image_t image_id : model.RegisteredImageIds()) {
+    const Image& truth = survey.truth.GetImage(image_id);
+    const Image& adjusted = model.GetImage(image_id);
+    squared_centre_error += (adjusted.CentreInWorld() - truth.CentreInWorld()).squaredNorm();
+    rotation_error_deg += adjusted.cam_from_world.rotation.angularDistance(truth.cam_from_world.rotation) * 180 / M_PI;
+  }
+  const double images = static_cast<double>(model.NumRegisteredImages());
+  state.counters["images"] = images;
+  state.counters["iterations"] = iterations;
+  state.counters["centre_rms_mm"] = 1000 * std::sqrt(squared_centre_error / images);
+  state.counters["rotation_mean_deg"] = rotation_error_deg / images;
+}
+BENCHMARK(BM_GlobalBundleAdjustment)
+    ->ArgNames({"images", "solver", "threads"})
+    ->ArgsProduct({{1000, 2000}, {0, 1, 2, 3}, {2}})
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1);
 
 // The hierarchical mapper's pose graph: every image a vertex with a weak prior, an edge to every
 // image within 3 m (sub-model relative poses: 1 cm and 0.1 degree of noise).

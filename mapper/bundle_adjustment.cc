@@ -282,6 +282,11 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   // local adjustment of a few images among many held ones is small and dense.
   const auto variable_poses = std::count_if(adjusted.begin(), adjusted.end(), [&](image_t id) { return !held.count(id); });
   solver.linear_solver_type = variable_poses < options.dense_below_images ? ceres::DENSE_SCHUR : ceres::SPARSE_SCHUR;
+  if (options.iterative_from_images > 0 && variable_poses >= options.iterative_from_images) {
+    solver.linear_solver_type = ceres::ITERATIVE_SCHUR;
+    solver.preconditioner_type = ceres::SCHUR_JACOBI;
+    solver.use_explicit_schur_complement = true;
+  }
   if (adjusted.empty() && used_cameras.empty()) {
     // Points alone at held poses: a block-diagonal system, nothing to eliminate them into.
     solver.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;

@@ -45,7 +45,11 @@ struct BundleAdjustmentOptions {
   double rig_translation_std_m = 0.05;  // which holds the directions the survey cannot see
   int max_iterations = 100;
   double function_tolerance = 1e-6;
-  int dense_below_images = 50;   // dense Schur below this many variable poses, sparse Schur (SuiteSparse) above
+  // The reduced camera system's solver, by the number of variable poses: dense Schur below
+  // dense_below_images, sparse Schur (SuiteSparse's Cholesky) up to iterative_from_images, and
+  // from there ITERATIVE_SCHUR (conjugate gradients, SCHUR_JACOBI preconditioner; 0: never).
+  int dense_below_images = 50;
+  int iterative_from_images = 0;
   int threads = 0;               // 0: all hardware threads
 };
 

@@ -96,7 +96,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(BundleAdjustmentOptions, loss, l
                                                 refine_focal_length, refine_principal_point, refine_extra_params,
                                                 exif_focal_length_std, guessed_focal_length_std,
                                                 refine_body_from_camera, rig_rotation_std_deg, rig_translation_std_m,
-                                                max_iterations, function_tolerance, dense_below_images)
+                                                max_iterations, function_tolerance, dense_below_images,
+                                                iterative_from_images)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PriorAlignmentOptions, min_images, min_extent_stds, max_line_ratio)
 // Not max_error_rad: the mapper sets it from map.incremental.registration_max_error_px.
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PlanePoseOptions, plane_max_distance_ratio, min_plane_inlier_ratio,

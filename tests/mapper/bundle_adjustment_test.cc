@@ -121,6 +121,26 @@ TEST(BundleAdjustment, ASurveyThousandsOfMetresDeepConvergesAsOneNearTheSurface)
   }
 }
 
+TEST(BundleAdjustment, EachLinearSolverReachesTheSameOptimum) {
+  // Dense Schur (8 variable poses < 50), sparse Schur and ITERATIVE_SCHUR: one problem, one
+  // minimum. A solver that stopped early or solved a different system would part from it.
+  Scene dense = MakeScene(2, 0.5), sparse = MakeScene(2, 0.5), iterative = MakeScene(2, 0.5);
+  BundleAdjustmentOptions options;
+  options.function_tolerance = 1e-10;
+  const double dense_cost = RunBundleAdjustment(options, dense.priors, &dense.noisy).final_cost;
+  options.dense_below_images = 1;
+  const double sparse_cost = RunBundleAdjustment(options, sparse.priors, &sparse.noisy).final_cost;
+  options.iterative_from_images = 1;
+  const double iterative_cost = RunBundleAdjustment(options, iterative.priors, &iterative.noisy).final_cost;
+  EXPECT_NEAR(sparse_cost, dense_cost, 1e-6 * dense_cost);
+  EXPECT_NEAR(iterative_cost, dense_cost, 1e-4 * dense_cost);
+  for (const image_t id : dense.noisy.RegisteredImageIds()) {
+    const Eigen::Vector3d centre = dense.noisy.GetImage(id).CentreInWorld();
+    EXPECT_LT((sparse.noisy.GetImage(id).CentreInWorld() - centre).norm(), 1e-6);
+    EXPECT_LT((iterative.noisy.GetImage(id).CentreInWorld() - centre).norm(), 1e-4);  // 0.1 mm at 3 m
+  }
+}
+
 TEST(BundleAdjustment, WithoutPriorsTheGaugeIsFixedAsCOLMAPDoes) {
   Scene scene = MakeScene(2, 0.3);
   const Rigid3d first = scene.noisy.GetImage(1).cam_from_world;
