@@ -94,6 +94,8 @@ double Camera::MeanFocalLength() const {
   });
 }
 
+double Camera::AngleOfPixels(double pixels) const { return std::atan(pixels / MeanFocalLength()); }
+
 Eigen::Vector2d Camera::PrincipalPoint() const {
   return VisitCameraModel(model_id, [&](auto model) {
     using Model = decltype(model);

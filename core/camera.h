@@ -25,6 +25,9 @@ struct Camera {
 
   std::string_view ModelName() const { return CameraModelName(model_id); }
   double MeanFocalLength() const;
+  // The angle a distance of `pixels` subtends at the principal point: a pixel threshold for
+  // the solvers that measure errors between bearings (absolute pose, planes).
+  double AngleOfPixels(double pixels) const;
   Eigen::Vector2d PrincipalPoint() const;
 
   // Empty when the parameters fit the model and the size is positive, else what is wrong.

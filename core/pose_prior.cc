@@ -16,12 +16,20 @@ bool PositionFixesOnly(const std::map<image_t, PosePrior>& priors) {
   return !priors.empty();
 }
 
-bool AgreesWithPrior(const Rigid3d& cam_from_world, const PosePrior& prior, double stds) {
+double CentreOffsetStds(const Rigid3d& cam_from_world, const PosePrior& prior) {
   const Eigen::Vector3d offset =
       prior.cam_from_world.rotation * (cam_from_world.InverseTranslation() - prior.CentreInWorld());
+  double largest = 0;
   for (int i = 0; i < 3; ++i) {
-    if (!(std::abs(offset[i]) <= stds * std::sqrt(prior.covariance(3 + i, 3 + i)))) return false;
+    const double distance = std::abs(offset[i]);
+    const double stds = distance == 0 ? 0 : distance / std::sqrt(prior.covariance(3 + i, 3 + i));
+    if (!(stds <= largest)) largest = stds;  // a NaN is kept
   }
+  return largest;
+}
+
+bool AgreesWithPrior(const Rigid3d& cam_from_world, const PosePrior& prior, double stds) {
+  if (!(CentreOffsetStds(cam_from_world, prior) <= stds)) return false;
   if (!prior.HasRotation()) return true;
   const double rotation_std = std::sqrt(prior.covariance.topLeftCorner<3, 3>().diagonal().maxCoeff());
   return cam_from_world.rotation.angularDistance(prior.cam_from_world.rotation) <= stds * rotation_std;

@@ -40,6 +40,11 @@ struct PosePrior {
 // Whether there are priors and none has an attitude: position fixes alone (EXIF GPS).
 bool PositionFixesOnly(const std::map<image_t, PosePrior>& priors);
 
+// How far a pose's centre is from its prior's, in the prior's standard deviations: the largest
+// over the prior's axes (an axis of infinite variance counts 0, one of zero variance infinity
+// unless the offset is 0; NaN where the pose is).
+double CentreOffsetStds(const Rigid3d& cam_from_world, const PosePrior& prior);
+
 // Whether a pose lies within `stds` standard deviations of its prior: the centre along each of
 // the prior's axes, and the rotation where the prior has one.
 bool AgreesWithPrior(const Rigid3d& cam_from_world, const PosePrior& prior, double stds);

@@ -14,6 +14,7 @@
 #include "mapper/global_adjustment.h"
 #include "mapper/late_registration.h"
 #include "mapper/observation_filter.h"
+#include "mapper/track_selection.h"
 #include "mapper/unposed_images.h"
 #include "mapper/weak_areas.h"
 
@@ -119,13 +120,12 @@ std::size_t DeleteRedundantTwoViewPoints(const CorrespondenceGraph& graph, int b
   return redundant.size();
 }
 
-// A centre's offset from its prior in the prior's standard deviations, along its largest axis.
-double PriorOffsetStds(const Rigid3d& cam_from_world, const PosePrior& prior) {
-  const Eigen::Vector3d offset =
-      prior.cam_from_world.rotation * (cam_from_world.InverseTranslation() - prior.CentreInWorld());
-  double stds = 0;
-  for (int i = 0; i < 3; ++i) stds = std::max(stds, std::abs(offset[i]) / std::sqrt(prior.covariance(3 + i, 3 + i)));
-  return stds;
+void DeletePointsNotIn(const std::vector<point3D_t>& sorted_ids, Reconstruction* model) {
+  std::vector<point3D_t> others;
+  for (const auto& [point3D_id, point] : model->Points3D()) {
+    if (!std::binary_search(sorted_ids.begin(), sorted_ids.end(), point3D_id)) others.push_back(point3D_id);
+  }
+  for (const point3D_t point3D_id : others) model->DeletePoint3D(point3D_id);
 }
 
 }  // namespace
@@ -135,7 +135,7 @@ void CheckGlobalResult(const Reconstruction& model, const std::map<image_t, Pose
   std::vector<double> offsets;
   for (const image_t image_id : model.RegisteredImageIds()) {
     const auto prior = priors.find(image_id);
-    if (prior != priors.end()) offsets.push_back(PriorOffsetStds(model.GetImage(image_id).cam_from_world, prior->second));
+    if (prior != priors.end()) offsets.push_back(CentreOffsetStds(model.GetImage(image_id).cam_from_world, prior->second));
   }
   report->median_prior_offset_stds = offsets.empty() ? 0 : Median(offsets);
   const double registered = report->connected ? static_cast<double>(report->registered) / report->connected : 0;
@@ -229,13 +229,21 @@ Reconstruction RunGlobalMapper(const Database& database, const std::map<image_t,
                               options.triangulation.min_triangulation_angle_deg, {}, &model);
   };
   BundleAdjustmentOptions first_ba = ba;
-  first_ba.function_tolerance = std::max(ba.function_tolerance, 1e-4);  // the final one refines it
-  TrackSelectionOptions first_tracks = options.ba_tracks;
-  if (options.first_ba_on_selected_tracks) first_tracks.above_observations = 0;
+  first_ba.function_tolerance = std::max(ba.function_tolerance, 1e-3);  // the final one refines it
   timed("ba", [&] {
+    if (!options.first_ba_on_selected_tracks) {
+      spdlog::info("map: global: first bundle adjustment: {}",
+                   AdjustGlobally(first_ba, options.ba_tracks, priors, &model, rig).message);
+      return;
+    }
     model.UpdatePointErrors();  // what the selection ranks by
-    spdlog::info("map: global: first bundle adjustment: {}",
-                 AdjustGlobally(first_ba, first_tracks, priors, &model, rig).message);
+    const std::vector<point3D_t> selected = SelectTracks(model, options.ba_tracks);
+    const std::size_t points = model.Points3D().size();
+    spdlog::info("map: global: first bundle adjustment on {} of {} points: {}", selected.size(), points,
+                 RunBundleAdjustment(first_ba, priors, &model, {}, nullptr, rig, &selected).message);
+    // The other points were triangulated at the positioned poses: triangulating them again at
+    // the adjusted ones (below) is cheaper than refining them there, and drops what no longer fits.
+    DeletePointsNotIn(selected, &model);
   });
   timed("filter", filter);
   timed("triangulate", [&] {

@@ -49,8 +49,9 @@ struct GlobalMapperOptions {
   TrackCompletionOptions track_completion;
   BundleAdjustmentOptions bundle_adjustment;  // the map stage sets it from the incremental mapper's
   TrackSelectionOptions ba_tracks;            // a large set's adjustments on a subset of its tracks
-  // The first adjustment (at the positioned poses) on a selection of the tracks that holds every
-  // pose (SelectTracks), the other points refined alone after it: the final one adjusts them all.
+  // The first adjustment (at the positioned poses, to a tolerance of 1e-3) on a selection of the
+  // tracks that holds every pose (SelectTracks, ba_tracks' cells), the other points triangulated
+  // again at its poses: the final one adjusts them all.
   bool first_ba_on_selected_tracks = true;
   // An image left with fewer observations after the first adjustment is posed again on its
   // matches to the points (its rotation or centre was wrong); one still below

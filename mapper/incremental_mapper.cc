@@ -86,7 +86,7 @@ class MapperState {
   }
 
   double AngularThreshold(image_t image_id, double pixels) const {
-    return std::atan(pixels / reconstruction.GetCamera(reconstruction.GetImage(image_id).camera_id).MeanFocalLength());
+    return reconstruction.GetCamera(reconstruction.GetImage(image_id).camera_id).AngleOfPixels(pixels);
   }
 
   BearingObservation Observation(image_t image_id, point2D_t idx) const {

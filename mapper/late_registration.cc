@@ -32,7 +32,7 @@ std::vector<image_t> RegisterImagesAgain(const CorrespondenceGraph& graph, const
     const auto prior = priors.find(image_id);
     AbsolutePoseOptions pose_options = options.absolute_pose;
     if (prior != priors.end()) pose_options.min_inliers = std::min(pose_options.min_inliers, options.min_inliers_with_prior);
-    pose_options.max_error_rad = std::atan(options.max_error_px / camera.MeanFocalLength());
+    pose_options.max_error_rad = camera.AngleOfPixels(options.max_error_px);
     if (static_cast<int>(matches.size()) < pose_options.min_inliers) continue;
     const auto pose = EstimateAbsolutePose(bearings, points, pose_options);
     if (!pose) continue;

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include <ceres/ceres.h>
+#include <fmt/format.h>
 #include <Eigen/Cholesky>
 
 namespace uwsfm {
@@ -115,12 +116,13 @@ GlobalPositions PositionGlobally(const std::map<image_t, Eigen::Quaterniond>& ca
   ceres::Solver::Options solver;
   solver.linear_solver_type = ceres::SPARSE_SCHUR;
   solver.max_num_iterations = options.max_iterations;
+  solver.function_tolerance = options.function_tolerance;
   solver.num_threads = options.threads > 0 ? options.threads : 1;
-  ceres::Solver::Summary summary;
-  ceres::Solve(solver, &problem, &summary);
+  ceres::Solver::Summary wide, narrow;
+  ceres::Solve(solver, &problem, &wide);
   loss.Reset(new ceres::CauchyLoss(weight * options.loss_scale), ceres::TAKE_OWNERSHIP);
-  ceres::Solve(solver, &problem, &summary);
-  report->message = summary.BriefReport();
+  ceres::Solve(solver, &problem, &narrow);
+  report->message = fmt::format("{} iterations with the wide loss, then {}", wide.iterations.size(), narrow.BriefReport());
   report->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return positions;
 }

@@ -22,6 +22,10 @@ struct GlobalPositioningOptions {
   // navigation's centres are decimetres off: degrees at a few metres' altitude), then narrows it.
   double loss_scale = 0.05;
   int max_iterations = 100;
+  // Ceres' relative cost decrease to stop at: the bundle adjustment after it refines the
+  // poses, so the positions need only be close enough to triangulate from (on 988 images:
+  // 2.5 s at 1e-3 against 9.4 s at 1e-6, the same model to 0.1 mm).
+  double function_tolerance = 1e-3;
   int threads = 0;
 };
 

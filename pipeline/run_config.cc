@@ -126,7 +126,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TrackSelectionOptions, above_obs
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(RotationAveragingOptions, relative_rotation_std_deg, loss_scale_deg,
                                                 outlier_threshold_deg, prior_disagreement_stds,
                                                 min_prior_disagreement_deg, use_priors, max_iterations)
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GlobalPositioningOptions, bearing_std, loss_scale, max_iterations)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GlobalPositioningOptions, bearing_std, loss_scale, max_iterations,
+                                                function_tolerance)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GlobalResultCheck, min_registered_fraction,
                                                 max_mean_reprojection_error_px, max_median_prior_offset_stds)
 // Not max_error_rad: from max_error_px.
