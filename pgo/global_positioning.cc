@@ -53,6 +53,37 @@ std::optional<Eigen::Vector3d> MidpointOfRays(const std::vector<std::pair<Eigen:
   return solver.solve(b);
 }
 
+// The bearings fix the centres and points only up to a scale and a translation (the rotations
+// are held), which the priors alone decide. Their cost is small beside the bearings', so a solve
+// stopped at a loose tolerance leaves those directions unconverged (on a deep survey with 3 m
+// fixes, 4% of scale). They have a closed form: the s > 0 and t minimising the priors' cost of
+// s c + t, a linear least-squares problem in (s, t); applied to centres and points alike, it
+// leaves every bearing residual as it was.
+struct CentrePrior {
+  Eigen::Vector3d* centre;
+  const CentrePriorCost* cost;
+};
+void FitScaleAndTranslationToPriors(const std::vector<CentrePrior>& priors, GlobalPositions* positions) {
+  Eigen::Matrix4d normal = Eigen::Matrix4d::Zero();
+  Eigen::Vector4d rhs = Eigen::Vector4d::Zero();
+  for (const auto& [centre, cost] : priors) {
+    Eigen::Matrix<double, 3, 4> a;  // residual = a * (s, t) - b
+    a.col(0) = cost->sqrt_information_in_world * *centre;
+    a.rightCols<3>() = cost->sqrt_information_in_world;
+    normal += a.transpose() * a;
+    rhs += a.transpose() * (cost->sqrt_information_in_world * cost->prior_centre);
+  }
+  const Eigen::LDLT<Eigen::Matrix4d> solver(normal);
+  if (solver.info() != Eigen::Success) return;
+  const Eigen::Vector4d st = solver.solve(rhs);
+  if (!st.allFinite() || !(st[0] > 0)) return;
+  const auto move = [&](Eigen::Vector3d& x) { x = st[0] * x + st.tail<3>(); };
+  for (auto& [image_id, centre] : positions->centres) move(centre);
+  for (auto& point : positions->points) {
+    if (point) move(*point);
+  }
+}
+
 }  // namespace
 
 GlobalPositions PositionGlobally(const std::map<image_t, Eigen::Quaterniond>& cams_from_world,
@@ -96,7 +127,7 @@ GlobalPositions PositionGlobally(const std::map<image_t, Eigen::Quaterniond>& ca
     }
     ++report->points;
   }
-  std::size_t prior_terms = 0;
+  std::vector<CentrePrior> prior_terms;
   for (auto& [image_id, centre] : positions.centres) {
     const auto prior = priors.find(image_id);
     if (prior == priors.end() || !problem.HasParameterBlock(centre.data())) continue;
@@ -104,13 +135,12 @@ GlobalPositions PositionGlobally(const std::map<image_t, Eigen::Quaterniond>& ca
     const Eigen::LLT<Eigen::Matrix3d> information(covariance.inverse());
     if (!covariance.allFinite() || information.info() != Eigen::Success) continue;
     const Eigen::Matrix3d sqrt_information = information.matrixU();
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<CentrePriorCost, 3, 3>(new CentrePriorCost{
-                                 prior->second.CentreInWorld(),
-                                 sqrt_information * prior->second.cam_from_world.rotation.toRotationMatrix()}),
-                             nullptr, centre.data());
-    ++prior_terms;
+    auto* cost = new CentrePriorCost{prior->second.CentreInWorld(),
+                                     sqrt_information * prior->second.cam_from_world.rotation.toRotationMatrix()};
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<CentrePriorCost, 3, 3>(cost), nullptr, centre.data());
+    prior_terms.push_back({&centre, cost});
   }
-  if (prior_terms < 2) throw std::invalid_argument("global positioning: fewer than two cameras with a position prior");
+  if (prior_terms.size() < 2) throw std::invalid_argument("global positioning: fewer than two cameras with a position prior");
   for (const auto& [image_id, centre] : positions.centres) report->cameras += problem.HasParameterBlock(centre.data());
 
   ceres::Solver::Options solver;
@@ -122,6 +152,7 @@ GlobalPositions PositionGlobally(const std::map<image_t, Eigen::Quaterniond>& ca
   ceres::Solve(solver, &problem, &wide);
   loss.Reset(new ceres::CauchyLoss(weight * options.loss_scale), ceres::TAKE_OWNERSHIP);
   ceres::Solve(solver, &problem, &narrow);
+  FitScaleAndTranslationToPriors(prior_terms, &positions);
   report->message = fmt::format("{} iterations with the wide loss, then {}", wide.iterations.size(), narrow.BriefReport());
   report->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return positions;

@@ -1,5 +1,6 @@
 #include "core/pose_prior.h"
 
+#include <cmath>
 #include <limits>
 
 #include <gtest/gtest.h>
@@ -44,6 +45,35 @@ TEST(PosePrior, InfiniteVarianceCarriesNoWeight) {
   PosePrior prior;
   prior.covariance = covariance;
   EXPECT_FALSE(prior.HasRotation());
+}
+
+TEST(PosePrior, CentreOffsetIsCountedInStandardDeviationsAlongThePriorsAxes) {
+  // A nadir camera (its x axis along world x, its z axis down): a prior of 0.5 m along x, 2 m
+  // along y, and no information on depth (infinite variance).
+  PosePrior prior;
+  prior.cam_from_world = Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX())),
+                                 Eigen::Vector3d(0, 0, 3));
+  prior.covariance = Matrix6d::Identity() * 1e-4;
+  prior.covariance.bottomRightCorner<3, 3>().diagonal() << 0.25, 4.0, std::numeric_limits<double>::infinity();
+  const auto moved_by = [&](const Eigen::Vector3d& world_offset) {
+    Rigid3d pose = prior.cam_from_world;
+    pose.translation -= pose.rotation * world_offset;
+    return pose;
+  };
+  EXPECT_NEAR(CentreOffsetStds(moved_by({1.0, 0, 0}), prior), 2.0, 1e-12);
+  EXPECT_NEAR(CentreOffsetStds(moved_by({0.2, 3.0, 0}), prior), 1.5, 1e-12);
+  EXPECT_NEAR(CentreOffsetStds(moved_by({0, 0, 100}), prior), 0.0, 1e-9);  // depth carries no information
+  EXPECT_TRUE(AgreesWithPrior(moved_by({0, 0, 100}), prior, 3));
+  EXPECT_FALSE(AgreesWithPrior(moved_by({2.0, 0, 0}), prior, 3));
+  // An axis held exactly (zero variance): no offset is 0 standard deviations, any other infinitely many.
+  prior.covariance(3, 3) = 0;
+  EXPECT_EQ(CentreOffsetStds(prior.cam_from_world, prior), 0.0);
+  EXPECT_EQ(CentreOffsetStds(moved_by({1e-6, 0, 0}), prior), std::numeric_limits<double>::infinity());
+  // A broken pose agrees with nothing.
+  Rigid3d broken = prior.cam_from_world;
+  broken.translation.x() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(std::isnan(CentreOffsetStds(broken, prior)));
+  EXPECT_FALSE(AgreesWithPrior(broken, prior, 3));
 }
 
 TEST(PosePrior, RejectsCovarianceThatIsNotPositiveDefinite) {

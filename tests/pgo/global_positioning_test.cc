@@ -88,7 +88,7 @@ TEST(GlobalPositioning, CentresFromBearingsAtKnownRotationsInThePriorsFrame) {
               "after their mean offset\n",
               report.cameras, report.points, report.observations, after, before, shape);
   EXPECT_LT(after, 0.1);    // achieved 0.057 m: the frame of 100 priors of 0.3 m
-  EXPECT_LT(shape, 0.002);  // achieved 0.0010 m
+  EXPECT_LT(shape, 0.002);  // achieved 0.0005 m (0.0010 at the tolerance of 1e-6, before the scale fit)
   for (std::size_t k = 0; k < survey.tracks.size(); ++k) ASSERT_TRUE(positions.points[k].has_value()) << k;
 }
 
@@ -109,6 +109,30 @@ TEST(GlobalPositioning, ASingleLineDoesNotCollapse) {
   std::printf("line length %.4f m (true 9.5), worst spacing error %.4f m\n", length, worst_spacing_error);
   EXPECT_NEAR(length, 9.5, 0.17);         // achieved 9.583 m: the scale of 20 priors of 0.3 m
   EXPECT_LT(worst_spacing_error, 0.01);   // achieved 0.0052 m
+}
+
+// Priors of 3 m (a deep survey's USBL) weigh little beside the bearings: a solve stopped at a
+// loose tolerance must still land where the priors put the frame and the scale, as a tight one does.
+TEST(GlobalPositioning, ALooseToleranceStillTakesTheFrameAndScaleFromThePriors) {
+  std::vector<Eigen::Vector2d> grid;
+  for (int y = 0; y < 6; ++y) {
+    for (int x = 0; x < 12; ++x) grid.emplace_back(y % 2 ? 11 - x : x, 1.5 * y);
+  }
+  Survey survey = MakeSurvey(grid, 6);
+  for (auto& [image_id, prior] : survey.priors) prior.covariance.bottomRightCorner<3, 3>() = Eigen::Matrix3d::Identity() * 9.0;
+  GlobalPositioningOptions loose, tight;
+  loose.function_tolerance = 1e-3;
+  tight.function_tolerance = 1e-10;
+  tight.max_iterations = 500;
+  const GlobalPositions a = PositionGlobally(survey.rotations, survey.tracks, survey.priors, survey.start, loose);
+  const GlobalPositions b = PositionGlobally(survey.rotations, survey.tracks, survey.priors, survey.start, tight);
+  const double length_a = (a.centres.at(72) - a.centres.at(1)).norm(), length_b = (b.centres.at(72) - b.centres.at(1)).norm();
+  const double apart = MeanError(a.centres, b.centres);
+  std::printf("loose and tight solves %.6f m apart, diagonal %.6f against %.6f m\n", apart, length_a, length_b);
+  // Achieved 1e-6 m and 1e-7 (without the closed-form scale and translation: 0.108 m, 3e-3);
+  // the bounds are what a solver's own noise may leave, 2 mm on a 3 m-std frame.
+  EXPECT_LT(apart, 0.002);
+  EXPECT_NEAR(length_a / length_b, 1.0, 2e-4);
 }
 
 TEST(GlobalPositioning, WithoutTwoPositionPriorsTheFrameIsUnknown) {
