@@ -253,11 +253,13 @@ Reconstruction RunGlobalMapper(const Database& database, const std::map<image_t,
                                                             PointsSeenBy(model, {}), &model).completed;
     report->registered_again = RegisterImagesAgain(problem.correspondences, priors, options.late_registration, &model).size();
   });
-  timed("final_ba", [&] {
-    spdlog::info("map: global: final bundle adjustment: {}",
-                 AdjustGlobally(ba, options.ba_tracks, priors, &model, rig).message);
-  });
-  timed("filter", filter);
+  if (options.final_ba) {
+    timed("final_ba", [&] {
+      spdlog::info("map: global: final bundle adjustment: {}",
+                   AdjustGlobally(ba, options.ba_tracks, priors, &model, rig).message);
+    });
+    timed("filter", filter);
+  }
   for (const image_t image_id : model.RegisteredImageIds()) {
     if (static_cast<int>(model.GetImage(image_id).NumPoints3D()) < options.min_image_observations) {
       model.DeregisterImage(image_id);

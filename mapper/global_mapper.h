@@ -53,6 +53,9 @@ struct GlobalMapperOptions {
   // tracks that holds every pose (SelectTracks, ba_tracks' cells), the other points triangulated
   // again at its poses: the final one adjusts them all.
   bool first_ba_on_selected_tracks = true;
+  // The last adjustment of every point and pose. A cluster's may be left out, where the merged
+  // model's global BA adjusts them all again (HierarchicalMapperOptions::cluster_final_ba).
+  bool final_ba = true;
   // An image left with fewer observations after the first adjustment is posed again on its
   // matches to the points (its rotation or centre was wrong); one still below
   // min_image_observations at the end is deregistered (the incremental mapper's min_inliers_with_prior).

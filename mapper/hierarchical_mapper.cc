@@ -329,6 +329,7 @@ LocalSolverOptions ClusterJobOptions(const HierarchicalMapperOptions& options) {
   job.incremental.global_ba_growth = options.cluster_global_ba_growth;
   job.global.threads = 1;
   job.global.bundle_adjustment = job.incremental.bundle_adjustment;
+  job.global.final_ba = options.cluster_final_ba;
   return job;
 }
 

@@ -39,6 +39,11 @@ struct HierarchicalMapperOptions {
   // incremental mapper's own is 0.1): a cluster is small and held by its priors, so it drifts
   // little between them, and the global BA adjusts it again.
   double cluster_global_ba_growth = 0.3;
+  // Whether the global local solver ends a sub-model with a bundle adjustment of all its points
+  // (GlobalMapperOptions::final_ba); without, its poses are those of its first adjustment (on
+  // selected tracks), which the pose graph and the merged model's global BA take on. Off: on
+  // 36-988 images the same model (ATE to 0.5%), the clusters and the revisit twice as fast.
+  bool cluster_final_ba = false;
   MergeOptions merge;
   TrackCompletionOptions track_completion;  // of the merged model, before the global BA
   LateRegistrationOptions late_registration;  // of its images left with too few observations

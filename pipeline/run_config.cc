@@ -137,14 +137,16 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(LateRegistrationOptions, below_o
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GlobalMapperOptions, min_pair_inliers, rotation_averaging, positioning,
                                                 positioning_tracks_per_image, initial_max_error_px, triangulation,
                                                 two_view_tracks_below_shared,
-                                                track_completion, ba_tracks, first_ba_on_selected_tracks, late_registration,
+                                                track_completion, ba_tracks, first_ba_on_selected_tracks, final_ba,
+                                                late_registration,
                                                 min_image_observations,
                                                 check)
 // The hierarchical mapper's local and global BA options are the incremental mapper's (MapOptions).
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(HierarchicalMapperOptions, clustering, local_solver, global, weak_areas,
                                                 pose_graph,
                                                 min_shared_points, few_constraints, cluster_function_tolerance,
-                                                cluster_global_ba_growth, merge, track_completion, late_registration,
+                                                cluster_global_ba_growth, cluster_final_ba, merge, track_completion,
+                                                late_registration,
                                                 global_ba_tracks,
                                                 ablation, ablation_max_error_px)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MapOptions, mode, incremental, hierarchical, global, use_priors)
