@@ -32,12 +32,7 @@ GlobalAdjustmentReport AdjustGlobally(const BundleAdjustmentOptions& options, co
 
   // The other points at the adjusted poses and intrinsics: independent problems of three
   // parameters, solved a batch at a time.
-  std::vector<point3D_t> others;
-  others.reserve(model->Points3D().size() - selected.size());
-  for (const auto& [point3D_id, point] : model->Points3D()) {
-    if (!std::binary_search(selected.begin(), selected.end(), point3D_id)) others.push_back(point3D_id);
-  }
-  std::sort(others.begin(), others.end());
+  const std::vector<point3D_t> others = UnselectedPoints(*model, selected);
   BundleAdjustmentOptions alone = options;
   alone.refine_focal_length = alone.refine_principal_point = alone.refine_extra_params = false;
   const std::vector<image_t> registered = model->RegisteredImageIds();

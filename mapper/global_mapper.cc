@@ -120,14 +120,6 @@ std::size_t DeleteRedundantTwoViewPoints(const CorrespondenceGraph& graph, int b
   return redundant.size();
 }
 
-void DeletePointsNotIn(const std::vector<point3D_t>& sorted_ids, Reconstruction* model) {
-  std::vector<point3D_t> others;
-  for (const auto& [point3D_id, point] : model->Points3D()) {
-    if (!std::binary_search(sorted_ids.begin(), sorted_ids.end(), point3D_id)) others.push_back(point3D_id);
-  }
-  for (const point3D_t point3D_id : others) model->DeletePoint3D(point3D_id);
-}
-
 }  // namespace
 
 void CheckGlobalResult(const Reconstruction& model, const std::map<image_t, PosePrior>& priors,
@@ -243,7 +235,7 @@ Reconstruction RunGlobalMapper(const Database& database, const std::map<image_t,
                  RunBundleAdjustment(first_ba, priors, &model, {}, nullptr, rig, &selected).message);
     // The other points were triangulated at the positioned poses: triangulating them again at
     // the adjusted ones (below) is cheaper than refining them there, and drops what no longer fits.
-    DeletePointsNotIn(selected, &model);
+    for (const point3D_t point3D_id : UnselectedPoints(model, selected)) model.DeletePoint3D(point3D_id);
   });
   timed("filter", filter);
   timed("triangulate", [&] {

@@ -48,4 +48,14 @@ std::vector<point3D_t> SelectTracks(const Reconstruction& model, const TrackSele
   return sorted;
 }
 
+std::vector<point3D_t> UnselectedPoints(const Reconstruction& model, const std::vector<point3D_t>& selected) {
+  std::vector<point3D_t> others;
+  others.reserve(model.Points3D().size() - std::min(selected.size(), model.Points3D().size()));
+  for (const auto& [point3D_id, point] : model.Points3D()) {
+    if (!std::binary_search(selected.begin(), selected.end(), point3D_id)) others.push_back(point3D_id);
+  }
+  std::sort(others.begin(), others.end());
+  return others;
+}
+
 }  // namespace uwsfm

@@ -32,4 +32,7 @@ struct TrackSelectionOptions {
 // image that sees it, so the subset stays small where images overlap.
 std::vector<point3D_t> SelectTracks(const Reconstruction& model, const TrackSelectionOptions& options);
 
+// The model's points other than `selected` (sorted ids, as SelectTracks gives them), sorted.
+std::vector<point3D_t> UnselectedPoints(const Reconstruction& model, const std::vector<point3D_t>& selected);
+
 }  // namespace uwsfm
