@@ -32,6 +32,11 @@ struct PosePrior {
   // position fixes, which holds a model's scale far better than metre-level fixes can.
   std::optional<double> altitude_m;
   double altitude_std_m = 0.1;
+  // When the navigation took it (s), where nav.csv has times: the order along the track in which
+  // a drifting navigation's errors are correlated (without times, the images' id order).
+  std::optional<double> time_s;
+  // An absolute position fix (USBL, GPS): its error is independent of the navigation's drift.
+  bool fix = false;
 
   bool HasRotation() const { return std::isfinite(covariance(0, 0)); }
   Eigen::Vector3d CentreInWorld() const { return cam_from_world.InverseTranslation(); }

@@ -22,6 +22,8 @@ PosePrior CameraPriorFromNav(const NavRecord& record, const Rigid3d& body_from_c
   const Eigen::Vector3d position_std = record.position_std_m.value_or(options.default_position_std_m);
   const Eigen::Matrix3d position_covariance = position_std.cwiseAbs2().asDiagonal();
   PosePrior prior;
+  prior.time_s = record.time_s;
+  prior.fix = record.fix;
   if (!record.yaw_pitch_roll_deg) {
     // Position-only: identity rotation, infinite rotation variance (PosePrior explains why).
     const Eigen::Vector3d centre = record.position_world;

@@ -269,9 +269,9 @@ void Database::CreateTables() const {
       // Ours: the geodetic origin of the world (ENU) frame, one row; none for a local x,y,z frame.
       "CREATE TABLE IF NOT EXISTS world_origin (id INTEGER PRIMARY KEY CHECK (id = 1), lat REAL NOT NULL,"
       " lon REAL NOT NULL);");
-  // Databases written before the altitude columns existed gain them (empty: no altitude).
+  // Databases written before the altitude, time and fix columns existed gain them (empty: none).
   const std::set<std::string> columns = ColumnsOf("pose_priors");
-  for (const char* column : {"altitude", "altitude_std"}) {
+  for (const char* column : {"altitude", "altitude_std", "time", "fix"}) {
     if (!columns.count(column)) Execute(std::string("ALTER TABLE pose_priors ADD COLUMN ") + column + " REAL;");
   }
 }
@@ -396,14 +396,16 @@ void Database::WritePosePrior(image_t image_id, const PosePrior& prior) {
   std::array<double, 36> covariance;
   Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(covariance.data()) = prior.covariance;
   const double nan = std::nan("");
-  Prepare("INSERT OR REPLACE INTO pose_priors(image_id, qw, qx, qy, qz, tx, ty, tz, covariance, altitude, altitude_std)"
-          " VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
+  Prepare("INSERT OR REPLACE INTO pose_priors(image_id, qw, qx, qy, qz, tx, ty, tz, covariance, altitude, altitude_std,"
+          " time, fix) VALUES(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
       .Bind(1, static_cast<std::int64_t>(image_id))
       .Bind(2, q.w()).Bind(3, q.x()).Bind(4, q.y()).Bind(5, q.z())
       .Bind(6, t.x()).Bind(7, t.y()).Bind(8, t.z())
       .BindBlob(9, covariance.data(), sizeof(covariance))
       .Bind(10, prior.altitude_m.value_or(nan))
       .Bind(11, prior.altitude_m ? prior.altitude_std_m : nan)
+      .Bind(12, prior.time_s.value_or(nan))
+      .Bind(13, prior.fix ? 1.0 : 0.0)
       .Run();
   // COLMAP's columns: rotation only where known; position = camera centre in the world frame.
   const bool has_rotation = prior.HasRotation();
@@ -432,6 +434,8 @@ PosePrior PosePriorFromRow(const Statement& statement) {
     prior.altitude_m = altitude;
     prior.altitude_std_m = statement.Double(10);
   }
+  if (const double time = statement.Double(11); std::isfinite(time)) prior.time_s = time;
+  prior.fix = statement.Double(12) == 1.0;
   return prior;
 }
 
@@ -440,7 +444,7 @@ PosePrior PosePriorFromRow(const Statement& statement) {
 std::optional<PosePrior> Database::ReadPosePrior(image_t image_id) const {
   std::lock_guard lock(mutex_);
   Statement& statement =
-      Prepare("SELECT image_id, qw, qx, qy, qz, tx, ty, tz, covariance, altitude, altitude_std FROM pose_priors WHERE image_id=?");
+      Prepare("SELECT image_id, qw, qx, qy, qz, tx, ty, tz, covariance, altitude, altitude_std, time, fix FROM pose_priors WHERE image_id=?");
   ResetOnExit reset{[&] { statement.Reset(); }};
   statement.Bind(1, static_cast<std::int64_t>(image_id));
   if (!statement.Step()) return std::nullopt;
@@ -449,7 +453,7 @@ std::optional<PosePrior> Database::ReadPosePrior(image_t image_id) const {
 
 std::map<image_t, PosePrior> Database::ReadAllPosePriors() const {
   std::lock_guard lock(mutex_);
-  Statement& statement = Prepare("SELECT image_id, qw, qx, qy, qz, tx, ty, tz, covariance, altitude, altitude_std FROM pose_priors");
+  Statement& statement = Prepare("SELECT image_id, qw, qx, qy, qz, tx, ty, tz, covariance, altitude, altitude_std, time, fix FROM pose_priors");
   ResetOnExit reset{[&] { statement.Reset(); }};
   std::map<image_t, PosePrior> priors;
   while (statement.Step()) priors.emplace(static_cast<image_t>(statement.Int(0)), PosePriorFromRow(statement));

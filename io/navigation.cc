@@ -110,6 +110,7 @@ Navigation ReadNavigation(const std::string& path, const NavigationOptions& opti
   const auto position_std = ColumnGroup(table, {"std_x", "std_y", "std_z"});
   const auto attitude_std = ColumnGroup(table, {"std_yaw", "std_pitch", "std_roll"});
   const std::optional<int> altitude_column = table.FindColumn("altitude");
+  const std::optional<int> fix_column = table.FindColumn("fix");
 
   Navigation navigation;
   std::optional<GeographicLib::LocalCartesian> enu;
@@ -171,6 +172,11 @@ Navigation ReadNavigation(const std::string& path, const NavigationOptions& opti
       record.yaw_pitch_roll_deg = ypr;
     }
     if (altitude_column) record.altitude_m = table.Number(row, *altitude_column);
+    if (fix_column) {
+      const double fix = table.Number(row, *fix_column);
+      if (fix != 0 && fix != 1) throw InputError(path, row.line, *fix_column + 1, "field 'fix' must be 0 or 1");
+      record.fix = fix == 1;
+    }
     if (position_std) {
       record.position_std_m = ReadVector(table, row, *position_std);
       RequirePositive(table, row, *position_std, *record.position_std_m);
@@ -236,6 +242,7 @@ Navigation InterpolateToImages(const Navigation& navigation, const std::vector<I
     if (a.altitude_m) record.altitude_m = lerp(*a.altitude_m, *b.altitude_m, t);
     if (a.position_std_m) record.position_std_m = lerp(*a.position_std_m, *b.position_std_m, t);
     if (a.attitude_std_deg) record.attitude_std_deg = lerp(*a.attitude_std_deg, *b.attitude_std_deg, t);
+    record.fix = &a == &b && a.fix;  // a fix is where it was taken, not spread to its neighbours
     interpolated.records.push_back(std::move(record));
   }
   return interpolated;

@@ -20,6 +20,9 @@ struct NavRecord {
   std::optional<double> altitude_m;                          // above the seafloor
   std::optional<Eigen::Vector3d> position_std_m;             // along east, north, up
   std::optional<Eigen::Vector3d> attitude_std_deg;           // yaw, pitch, roll
+  // An absolute position fix (USBL, GPS at the surface): its error is independent of the
+  // navigation's drift, which it resets. nav.csv's optional `fix` column (0 or 1).
+  bool fix = false;
 };
 
 struct Navigation {

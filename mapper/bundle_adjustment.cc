@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <chrono>
+#include <limits>
 #include <memory>
+
+#include <fmt/format.h>
 
 #include "core/logging.h"
 #include "core/thread_pool.h"
@@ -20,6 +23,65 @@ ceres::LossFunction* MakeLoss(const BundleAdjustmentOptions& options) {
     case BundleAdjustmentOptions::Loss::kCauchy: return new ceres::CauchyLoss(options.loss_scale_px);
   }
   return nullptr;
+}
+
+// The parameters of the navigation's drift for this adjustment: as given, or estimated from the
+// model against the priors (navigation_drift.h).
+DriftParameters DriftFor(const BundleAdjustmentOptions& options, const std::map<image_t, PosePrior>& priors,
+                                        const Reconstruction& reconstruction, const std::vector<image_t>& images,
+                                        const std::map<image_t, double>& along_track) {
+  const NavigationErrorModel& model = options.navigation_error;
+  DriftParameters parameters;
+  if (model.white_std_m > 0 && model.random_walk_m_per_sqrt_m > 0 && model.correlation_length_m > 0) {
+    parameters.white_std_m = model.white_std_m;
+    parameters.random_walk_m_per_sqrt_m = model.random_walk_m_per_sqrt_m;
+    parameters.correlation_length_m = model.correlation_length_m;
+    parameters.images = static_cast<int>(images.size());
+  } else {
+    parameters = EstimateDriftParameters(reconstruction, priors, along_track);
+  }
+  // A navigation the model agrees with to the millimetre still has a floor of noise, and a drift
+  // that did not show still may wander: both bounded away from zero.
+  parameters.white_std_m = std::max(parameters.white_std_m, 0.005);
+  parameters.random_walk_m_per_sqrt_m = std::max(parameters.random_walk_m_per_sqrt_m, 1e-4);
+  if (!(parameters.correlation_length_m > 0)) parameters.correlation_length_m = std::numeric_limits<double>::infinity();
+  return parameters;
+}
+
+// The altimeter's drift from the model: each image's mean height above the points within the
+// nadir cone against its reading, as the altimeter term sees them; none with too few readings.
+template <typename AdjustedPoint>
+std::optional<DriftParameters> AltimeterDrift(const Reconstruction& reconstruction, const std::map<image_t, PosePrior>& priors,
+                                              const std::vector<image_t>& images, const std::map<image_t, double>& along_track,
+                                              const BundleAdjustmentOptions& options, const AdjustedPoint& adjusted_point) {
+  const double cos_cone = std::cos(options.altitude_cone_deg * M_PI / 180.0);
+  std::vector<std::pair<double, Eigen::Vector2d>> samples;
+  for (const image_t image_id : images) {
+    const PosePrior& prior = priors.at(image_id);
+    if (!prior.altitude_m) continue;
+    const Image& image = reconstruction.GetImage(image_id);
+    const Eigen::Vector3d centre = image.CentreInWorld();
+    double height = 0;
+    int count = 0;
+    for (const Point2D& point2D : image.points2D) {
+      if (!adjusted_point(point2D)) continue;
+      const Eigen::Vector3d ray = reconstruction.GetPoint3D(point2D.point3D_id).xyz - centre;
+      if (-ray.z() >= cos_cone * ray.norm()) {
+        height -= ray.z();
+        ++count;
+      }
+    }
+    if (count < 3 || std::abs(height / count - *prior.altitude_m) > options.max_altitude_deviation * *prior.altitude_m) continue;
+    samples.emplace_back(along_track.at(image_id), Eigen::Vector2d(height / count - *prior.altitude_m, 0.0));
+  }
+  if (static_cast<int>(samples.size()) < options.navigation_error.min_images) return std::nullopt;
+  std::sort(samples.begin(), samples.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  DriftParameters parameters = FitDrift(samples, 1, /*stationary=*/true);
+  parameters.white_std_m = std::max(parameters.white_std_m, 0.005);
+  // A drift of a millimetre at least (below it the knots would only stiffen the problem).
+  parameters.random_walk_m_per_sqrt_m =
+      std::max(parameters.random_walk_m_per_sqrt_m, 1e-3 / std::sqrt(parameters.correlation_length_m / 2));
+  return parameters;
 }
 
 ceres::CostFunction* MakeReprojectionCost(CameraModelId model, const Eigen::Vector2d& observed) {
@@ -140,8 +202,32 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   }
   std::sort(point_ids.begin(), point_ids.end());
   point_ids.erase(std::unique(point_ids.begin(), point_ids.end()), point_ids.end());
-  PackedParameters packed(*reconstruction, registered, point_ids, {cameras.begin(), cameras.end()}, rig);
-
+  // The navigation's drift as knots of the adjustment (navigation_drift.h), where the whole
+  // model is adjusted: a local adjustment's held images fix its frame.
+  std::optional<DriftParameters> drift_parameters, altimeter_parameters;
+  std::optional<DriftKnots> drift;
+  if (options.use_pose_priors && !variable_images) {
+    std::vector<image_t> with_priors;
+    for (const image_t image_id : registered) {
+      if (priors.count(image_id) && !held.count(image_id)) with_priors.push_back(image_id);
+    }
+    if (options.navigation_error.kind == NavigationErrorModel::Kind::kDrift &&
+        static_cast<int>(with_priors.size()) >= options.navigation_error.min_images) {
+      const std::map<image_t, double> along_track = AlongTrackDistances(priors);
+      drift_parameters = DriftFor(options, priors, *reconstruction, with_priors, along_track);
+      const std::set<image_t> jumps = NavigationJumps(*reconstruction, priors, with_priors, along_track);
+      drift.emplace(with_priors, priors, along_track, options.navigation_error.knot_spacing_m, jumps);
+      report.navigation_jumps = jumps.size();
+      if (options.use_altitude_priors) {
+        altimeter_parameters = AltimeterDrift(*reconstruction, priors, with_priors, along_track, options, adjusted_point);
+      }
+    }
+  }
+  PackedParameters packed(*reconstruction, registered, point_ids, {cameras.begin(), cameras.end()}, rig,
+                          drift ? 3 * drift->size() : 0);
+  // A partial fix between two knots (a filter pulled part-way) is a jump the knots cannot follow.
+  ceres::HuberLoss drift_loss(3.0);
+  const auto knot = [&](int k) { return packed.Extra(3 * k); };
   std::set<camera_t> used_cameras;
   const double cos_cone = std::cos(options.altitude_cone_deg * M_PI / 180.0);
   bool any_prior = false;
@@ -186,7 +272,20 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
     problem.SetManifold(rotation, new ceres::EigenQuaternionManifold);
     const auto prior = priors.find(image_id);
     if (options.use_pose_priors && prior != priors.end()) {
-      if (rig && prior->second.HasRotation()) {
+      if (drift && !held.count(image_id)) {
+        const DriftKnots::Place& place = drift->PlaceOf(image_id);
+        const Matrix6d white = WhiteCovariance(prior->second, *drift_parameters, options.navigation_error.knot_spacing_m);
+        double* knot_a = knot(place.knot);
+        double* knot_b = knot(place.knot + 1);
+        if (rig && prior->second.HasRotation()) {
+          const Rigid3d body_from_world = rig->nominal * packed.InPackedFrame(prior->second.cam_from_world);
+          add_residual(RigPosePriorDriftCost::Create(body_from_world, white, place.weight), &drift_loss, rotation,
+                       translation, packed.RigRotation(), packed.RigTranslation(), knot_a, knot_b);
+        } else {
+          add_residual(PosePriorDriftCost::Create(packed.InPackedFrame(prior->second.cam_from_world), white, place.weight),
+                       &drift_loss, rotation, translation, knot_a, knot_b);
+        }
+      } else if (rig && prior->second.HasRotation()) {
         // T' = inverse(nominal) * body_from_world: the navigation's own pose, then the mounting.
         const Rigid3d body_from_world = rig->nominal * packed.InPackedFrame(prior->second.cam_from_world);
         add_residual(RigPosePriorCost::Create(body_from_world, prior->second.covariance), nullptr, rotation,
@@ -202,7 +301,14 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
         // An altimeter that lost the bottom for a moment must not bend the model.
         const bool plausible =
             std::abs(nadir_height / nadir.size() - altitude) <= options.max_altitude_deviation * altitude;
-        if (nadir.size() >= 3 && plausible) {
+        if (nadir.size() >= 3 && plausible && altimeter_parameters) {
+          const double std_per_point = altimeter_parameters->white_std_m * std::sqrt(static_cast<double>(nadir.size()));
+          const DriftKnots::Place& place = drift->PlaceOf(image_id);
+          for (double* point : nadir) {
+            add_residual(AltitudeDriftCost::Create(altitude, std_per_point, place.weight), nullptr, rotation, translation,
+                         point, knot(place.knot), knot(place.knot + 1));
+          }
+        } else if (nadir.size() >= 3 && plausible) {
           const double std_per_point = prior->second.altitude_std_m * std::sqrt(static_cast<double>(nadir.size()));
           for (double* point : nadir) {
             add_residual(AltitudeCost::Create(altitude, std_per_point), nullptr, rotation, translation, point);
@@ -218,6 +324,31 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   if (report.residuals == 0) {
     report.message = "nothing to adjust";
     return report;
+  }
+  if (drift) {
+    // The processes between the knots: their steps, and where they start (the position drift at
+    // the launch and at each fix, the altimeter's at the first knot).
+    for (const DriftKnots::Step& step : drift->Steps()) {
+      double* from = knot(step.from);
+      double* to = knot(step.from + 1);
+      if (!step.resets_position) {
+        const auto [phi, std_m] = DriftStep(*drift_parameters, step.length_m);
+        add_residual(DriftStepCost<0, 2>::Create(phi, std_m), &drift_loss, from, to);
+      }
+      // Without altimeter terms its drift stays 0, held by its steps.
+      const auto [phi, std_m] = altimeter_parameters ? DriftStep(*altimeter_parameters, step.length_m) : std::pair{1.0, 1.0};
+      add_residual(DriftStepCost<2, 1>::Create(phi, std_m), nullptr, from, to);
+    }
+    for (const DriftKnots::Start& start : drift->Starts()) {
+      add_residual(DriftStartCost<0, 2>::Create(std::max(HorizontalStd(priors.at(start.image_id)), 1e-3)), nullptr,
+                   knot(start.knot));
+    }
+    // The altimeter's drift about zero, with its stationary std (the relief its beams average):
+    // where it has no readings, held there.
+    add_residual(DriftStartCost<2, 1>::Create(altimeter_parameters ? altimeter_parameters->MarginalStd() : 1.0), nullptr,
+                 knot(0));
+    report.drift = drift_parameters;
+    report.altimeter_drift = altimeter_parameters;
   }
   if (rig && problem.HasParameterBlock(packed.RigRotation())) {
     problem.SetManifold(packed.RigRotation(), new ceres::EigenQuaternionManifold);
@@ -309,6 +440,16 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   report.iterations = static_cast<int>(summary.iterations.size());
   report.converged = summary.termination_type == ceres::CONVERGENCE;
   report.message = summary.BriefReport();
+  const auto describe = [](const char* what, const DriftParameters& p) {
+    return fmt::format("; {} drift{}: white {:.3f} m, {:.4f} m/sqrt(m), correlation length {}", what,
+                       p.estimated ? fmt::format(" (from {} images)", p.images) : std::string(), p.white_std_m,
+                       p.random_walk_m_per_sqrt_m,
+                       std::isinf(p.correlation_length_m) ? std::string("infinite") : fmt::format("{:.0f} m", p.correlation_length_m));
+  };
+  if (report.drift) {
+    report.message += describe("navigation", *report.drift) + fmt::format(", {} jumps", report.navigation_jumps);
+  }
+  if (report.altimeter_drift) report.message += describe("altimeter", *report.altimeter_drift);
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   // Where a solve's time goes (problem building, Ceres' preprocessing, residuals and Jacobians,
   // the linear solver): what a faster local adjustment has to cut.

@@ -1,12 +1,14 @@
 #pragma once
 
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
 
 #include "core/pose_prior.h"
 #include "core/reconstruction.h"
+#include "mapper/navigation_drift.h"
 
 namespace uwsfm {
 
@@ -22,6 +24,9 @@ struct BundleAdjustmentOptions {
   Loss loss = Loss::kCauchy;     // robust loss on the reprojection residuals
   double loss_scale_px = 1.0;
   bool use_pose_priors = true;   // DESIGN.md's pose-prior term, where an image has a prior
+  // How the priors' position errors are modelled where the whole model is adjusted (not in a
+  // local adjustment, whose held images fix the frame): as a drift along the track by default.
+  NavigationErrorModel navigation_error;
   // The altimeter term (PosePrior::altitude_m): each camera's height above the points it sees
   // within `altitude_cone_deg` of its nadir, against the DVL's altitude (AltitudeCost). It is
   // what holds a model's scale to a fraction of a percent (with priors only).
@@ -67,6 +72,10 @@ struct BundleAdjustmentReport {
   std::size_t residuals = 0;
   bool converged = false;
   bool gauge_fixed = false;  // no priors: the first image and one coordinate of the second held
+  // Where the priors were taken under the drift model: the position drift's parameters, and
+  // the altimeter's where it had enough readings.
+  std::optional<DriftParameters> drift, altimeter_drift;
+  std::size_t navigation_jumps = 0;  // where the position drift started again (NavigationJumps)
   std::string message;
 };
 

@@ -232,6 +232,116 @@ class RigPosePriorCost {
   const Matrix6d sqrt_information_;
 };
 
+// The navigation's drift at an image, interpolated between two knots (mapper/navigation_drift.h;
+// a knot is east, north, altimeter): b = (1 - w) a + w b, horizontal; the prior's centre without it is c' - b, so its translation
+// t' = -R' c' becomes t' + R' [b; 0].
+template <typename T>
+Eigen::Matrix<T, 3, 1> WithoutDrift(const Eigen::Quaternion<T>& q_prior, const Eigen::Matrix<T, 3, 1>& t_prior,
+                                    const T* knot_a, const T* knot_b, double weight) {
+  const Eigen::Matrix<T, 3, 1> drift(T(1 - weight) * knot_a[0] + T(weight) * knot_b[0],
+                                     T(1 - weight) * knot_a[1] + T(weight) * knot_b[1], T(0));
+  return t_prior + q_prior * drift;
+}
+
+// The pose prior of PosePriorCost less the navigation's drift at the image, with the white
+// covariance of the prior (navigation_drift.h's WhiteCovariance).
+class PosePriorDriftCost {
+ public:
+  PosePriorDriftCost(const Rigid3d& prior, const Matrix6d& covariance, double weight)
+      : prior_(prior), sqrt_information_(SqrtInformation(covariance)), weight_(weight) {}
+
+  static ceres::CostFunction* Create(const Rigid3d& prior, const Matrix6d& covariance, double weight) {
+    return new ceres::AutoDiffCostFunction<PosePriorDriftCost, 6, 4, 3, 3, 3>(
+        new PosePriorDriftCost(prior, covariance, weight));
+  }
+
+  template <typename T>
+  bool operator()(const T* rotation, const T* translation, const T* knot_a, const T* knot_b, T* residuals) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> q(rotation);
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t(translation);
+    const Eigen::Quaternion<T> q_prior = prior_.rotation.cast<T>();
+    const Eigen::Matrix<T, 3, 1> t_prior = WithoutDrift<T>(q_prior, prior_.translation.cast<T>(), knot_a, knot_b, weight_);
+    WhitenedPriorError<T>(q, t, q_prior, t_prior, sqrt_information_, residuals);
+    return true;
+  }
+
+ private:
+  const Rigid3d prior_;
+  const Matrix6d sqrt_information_;
+  const double weight_;
+};
+
+// The same with the camera's mounting refined (RigPosePriorCost's prior, less the drift).
+class RigPosePriorDriftCost {
+ public:
+  RigPosePriorDriftCost(const Rigid3d& body_from_world, const Matrix6d& covariance, double weight)
+      : body_from_world_(body_from_world), sqrt_information_(SqrtInformation(covariance)), weight_(weight) {}
+
+  static ceres::CostFunction* Create(const Rigid3d& body_from_world, const Matrix6d& covariance, double weight) {
+    return new ceres::AutoDiffCostFunction<RigPosePriorDriftCost, 6, 4, 3, 4, 3, 3, 3>(
+        new RigPosePriorDriftCost(body_from_world, covariance, weight));
+  }
+
+  template <typename T>
+  bool operator()(const T* rotation, const T* translation, const T* body_from_camera_rotation,
+                  const T* body_from_camera_translation, const T* knot_a, const T* knot_b, T* residuals) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> q(rotation), q_rig(body_from_camera_rotation);
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t(translation), t_rig(body_from_camera_translation);
+    const Eigen::Quaternion<T> q_prior = q_rig.conjugate() * body_from_world_.rotation.cast<T>();
+    const Eigen::Matrix<T, 3, 1> t_prior = q_rig.conjugate() * (body_from_world_.translation.cast<T>() - t_rig);
+    WhitenedPriorError<T>(q, t, q_prior, WithoutDrift<T>(q_prior, t_prior, knot_a, knot_b, weight_), sqrt_information_,
+                          residuals);
+    return true;
+  }
+
+ private:
+  const Rigid3d body_from_world_;
+  const Matrix6d sqrt_information_;
+  const double weight_;
+};
+
+// One step of a drift's first-order Gauss-Markov process between consecutive knots, on the
+// knot values [kFirst, kFirst + kCount) (0, 2: the position drift; 2, 1: the altimeter's):
+// (b_to - phi b_from) / std, with phi = exp(-spacing / L) (1 for a random walk).
+template <int kFirst, int kCount>
+class DriftStepCost {
+ public:
+  DriftStepCost(double phi, double std_m) : phi_(phi), std_m_(std_m) {}
+
+  static ceres::CostFunction* Create(double phi, double std_m) {
+    return new ceres::AutoDiffCostFunction<DriftStepCost, kCount, 3, 3>(new DriftStepCost(phi, std_m));
+  }
+
+  template <typename T>
+  bool operator()(const T* from, const T* to, T* residuals) const {
+    for (int k = 0; k < kCount; ++k) residuals[k] = (to[kFirst + k] - T(phi_) * from[kFirst + k]) / T(std_m_);
+    return true;
+  }
+
+ private:
+  const double phi_, std_m_;
+};
+
+// Where a drift starts (the launch, or a fix that resets the position drift): b / std.
+template <int kFirst, int kCount>
+class DriftStartCost {
+ public:
+  explicit DriftStartCost(double std_m) : std_m_(std_m) {}
+
+  static ceres::CostFunction* Create(double std_m) {
+    return new ceres::AutoDiffCostFunction<DriftStartCost, kCount, 3>(new DriftStartCost(std_m));
+  }
+
+  template <typename T>
+  bool operator()(const T* knot, T* residuals) const {
+    for (int k = 0; k < kCount; ++k) residuals[k] = knot[kFirst + k] / T(std_m_);
+    return true;
+  }
+
+ private:
+  const double std_m_;
+};
+
 // The height of a camera above a point it sees near its nadir, against the altimeter:
 // (c_z - X_z - a) / std with c = -R^T t. Each of an image's n nadir points measures the altitude
 // with the seafloor's relief as its noise; the caller gives std = altitude std * sqrt(n), so that
@@ -256,6 +366,32 @@ class AltitudeCost {
 
  private:
   const double altitude_m_, std_m_;
+};
+
+// AltitudeCost less the altimeter's drift at the image (the third value of its two knots):
+// (c_z - X_z - a - beta) / std.
+class AltitudeDriftCost {
+ public:
+  AltitudeDriftCost(double altitude_m, double std_m, double weight) : altitude_m_(altitude_m), std_m_(std_m), weight_(weight) {}
+
+  static ceres::CostFunction* Create(double altitude_m, double std_m, double weight) {
+    return new ceres::AutoDiffCostFunction<AltitudeDriftCost, 1, 4, 3, 3, 3, 3>(
+        new AltitudeDriftCost(altitude_m, std_m, weight));
+  }
+
+  template <typename T>
+  bool operator()(const T* rotation, const T* translation, const T* point, const T* knot_a, const T* knot_b,
+                  T* residual) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> q(rotation);
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t(translation);
+    const Eigen::Matrix<T, 3, 1> centre = -(q.conjugate() * t);
+    const T drift = T(1 - weight_) * knot_a[2] + T(weight_) * knot_b[2];
+    residual[0] = (centre.z() - point[2] - T(altitude_m_) - drift) / T(std_m_);
+    return true;
+  }
+
+ private:
+  const double altitude_m_, std_m_, weight_;
 };
 
 // A camera's focal length(s) against what EXIF said (or a guess): (f - f0) / std per focal

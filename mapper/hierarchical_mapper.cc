@@ -288,8 +288,11 @@ void AdjustMergedModel(const std::map<image_t, PosePrior>& priors, const Hierarc
   BundleAdjustmentOptions ba = options.global_ba;
   ba.threads = options.threads;
   Timed(report->seconds, "global_ba", [&] {
-    spdlog::info("map: global bundle adjustment: {}",
-                 AdjustGlobally(ba, options.global_ba_tracks, priors, merged, rig).message);
+    const GlobalAdjustmentReport adjusted = AdjustGlobally(ba, options.global_ba_tracks, priors, merged, rig);
+    spdlog::info("map: global bundle adjustment: {}", adjusted.message);
+    report->global_ba_drift = adjusted.poses.drift;
+    report->global_ba_altimeter_drift = adjusted.poses.altimeter_drift;
+    report->navigation_jumps = adjusted.poses.navigation_jumps;
     const std::size_t observations = merged->NumObservations();
     const std::size_t removed = FilterObservations(options.merge.max_reprojection_error_px,
                                                    options.merge.min_triangulation_angle_deg, {}, merged);

@@ -105,6 +105,10 @@ struct HierarchicalMapperReport {
   std::size_t retried_jobs = 0;  // runs of a job beyond its first (a worker died or the job failed)
   std::vector<RevisitRound> rounds;
   PoseGraphReport pose_graph;
+  // The navigation's drift and the altimeter's as the merged model's global BA took them
+  // (estimated from the model, or as given; navigation_drift.h), and the jumps it found.
+  std::optional<DriftParameters> global_ba_drift, global_ba_altimeter_drift;
+  std::size_t navigation_jumps = 0;
   TrackCompletionReport track_completion;  // of the merged model
   std::size_t registered_again = 0;         // its images posed again (RegisterImagesAgain)
   std::map<image_t, int> constraints;  // relative pose-graph edges per image

@@ -39,6 +39,19 @@ std::string InterpolatedCsv(const std::vector<InterpolatedPose>& poses) {
   return csv.str();
 }
 
+// The drift model the global BA took the priors under (null: independent priors).
+nlohmann::json DriftJson(const std::optional<DriftParameters>& drift, std::size_t jumps) {
+  if (!drift) return nullptr;
+  const auto finite = [](double value) { return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json("infinite"); };
+  nlohmann::json json = {{"white_std_m", drift->white_std_m},
+                         {"random_walk_m_per_sqrt_m", drift->random_walk_m_per_sqrt_m},
+                         {"correlation_length_m", finite(drift->correlation_length_m)},
+                         {"estimated", drift->estimated},
+                         {"images", drift->images}};
+  if (jumps > 0) json["jumps"] = jumps;
+  return json;
+}
+
 nlohmann::json HierarchicalJson(const HierarchicalMapperReport& report, const std::map<image_t, std::string>& names) {
   const auto named = [&](const std::vector<image_t>& image_ids) {
     nlohmann::json list = nlohmann::json::array();
@@ -105,6 +118,8 @@ nlohmann::json HierarchicalJson(const HierarchicalMapperReport& report, const st
            {{"completed_observations", report.track_completion.completed},
             {"merged_points", report.track_completion.merged}}},
           {"registered_again", report.registered_again},
+          {"navigation_drift", DriftJson(report.global_ba_drift, report.navigation_jumps)},
+          {"altimeter_drift", DriftJson(report.global_ba_altimeter_drift, 0)},
           {"constraints_histogram", constraints},
           {"interpolated", report.interpolated.size()}};
 }

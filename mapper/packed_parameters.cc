@@ -6,7 +6,7 @@ namespace uwsfm {
 
 PackedParameters::PackedParameters(const Reconstruction& reconstruction, const std::vector<image_t>& images,
                                    const std::vector<point3D_t>& points, const std::vector<camera_t>& cameras,
-                                   const RigExtrinsic* rig) {
+                                   const RigExtrinsic* rig, std::size_t extra) {
   for (const image_t image_id : images) origin_ += reconstruction.GetImage(image_id).CentreInWorld();
   if (!images.empty()) origin_ /= static_cast<double>(images.size());
   points_.reserve(3 * points.size());
@@ -33,6 +33,8 @@ PackedParameters::PackedParameters(const Reconstruction& reconstruction, const s
     rig_offset_ = append(rig->refined.rotation.coeffs().data(), 4);
     append(rig->refined.translation.data(), 3);
   }
+  extra_offset_ = others_.size();
+  others_.resize(others_.size() + extra, 0.0);
   packed_others_ = others_;
 }
 

@@ -24,9 +24,11 @@ namespace uwsfm {
 // InPackedFrame.
 class PackedParameters {
  public:
-  // `points` sorted; the images and cameras in id order.
+  // `points` sorted; the images and cameras in id order; `extra` more values after them, zero
+  // (the navigation's drift knots: blocks of the adjustment that no model holds).
   PackedParameters(const Reconstruction& reconstruction, const std::vector<image_t>& images,
-                   const std::vector<point3D_t>& points, const std::vector<camera_t>& cameras, const RigExtrinsic* rig);
+                   const std::vector<point3D_t>& points, const std::vector<camera_t>& cameras, const RigExtrinsic* rig,
+                   std::size_t extra = 0);
 
   // A world's cam_from_world (a prior, a held pose) in the packed, re-centred world.
   Rigid3d InPackedFrame(const Rigid3d& cam_from_world) const;
@@ -37,6 +39,7 @@ class PackedParameters {
   double* Params(camera_t camera_id) { return &others_[camera_offset_.at(camera_id)]; }
   double* RigRotation() { return &others_[rig_offset_]; }
   double* RigTranslation() { return &others_[rig_offset_ + 4]; }
+  double* Extra(std::size_t index) { return &others_[extra_offset_ + index]; }
   bool IsPoint(const double* block) const {
     return !points_.empty() && block >= points_.data() && block < points_.data() + points_.size();
   }
@@ -53,6 +56,7 @@ class PackedParameters {
   std::map<image_t, std::size_t> pose_offset_;
   std::map<camera_t, std::size_t> camera_offset_;
   std::size_t rig_offset_ = 0;
+  std::size_t extra_offset_ = 0;
 };
 
 }  // namespace uwsfm

@@ -66,6 +66,15 @@ void from_json(const nlohmann::json& j, BundleAdjustmentOptions::Loss& loss) {
   else if (name == "cauchy") loss = BundleAdjustmentOptions::Loss::kCauchy;
   else throw InputError("unknown loss '" + name + "' (trivial, huber, cauchy)");
 }
+void to_json(nlohmann::json& j, const NavigationErrorModel::Kind& kind) {
+  j = kind == NavigationErrorModel::Kind::kDrift ? "drift" : "independent";
+}
+void from_json(const nlohmann::json& j, NavigationErrorModel::Kind& kind) {
+  const std::string name = j.get<std::string>();
+  if (name == "drift") kind = NavigationErrorModel::Kind::kDrift;
+  else if (name == "independent") kind = NavigationErrorModel::Kind::kIndependent;
+  else throw InputError("unknown navigation error model '" + name + "' (drift, independent)");
+}
 
 // Every field but the workspace and the thread count, which come from the command line.
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(NavigationOptions, origin_lat_deg, origin_lon_deg)
@@ -91,7 +100,10 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MatchOptions, pairing, descripto
 // Not max_error_rad: the mapper sets it from map.incremental.registration_max_error_px.
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(AbsolutePoseOptions, confidence, max_iterations, min_inliers,
                                                 min_inlier_ratio)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(NavigationErrorModel, kind, knot_spacing_m, white_std_m,
+                                                random_walk_m_per_sqrt_m, correlation_length_m, min_images)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(BundleAdjustmentOptions, loss, loss_scale_px, use_pose_priors,
+                                                navigation_error,
                                                 use_altitude_priors, altitude_cone_deg, max_altitude_deviation,
                                                 refine_focal_length, refine_principal_point, refine_extra_params,
                                                 exif_focal_length_std, guessed_focal_length_std,

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/error.h"
 #include "sim/noise.h"
 
 namespace uwsfm::sim {
@@ -11,6 +12,37 @@ namespace {
 constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 }  // namespace
+
+std::vector<std::string> NavigationPresetNames() { return {"fused", "random-walk", "dvl-scale", "usbl-fixes"}; }
+
+void ApplyNavigationPreset(const std::string& name, NavigationErrorOptions* options) {
+  const auto pure_random_walk = [&] {
+    options->heading_bias_deg = 0;
+    options->velocity_scale_error = 0;
+    options->velocity_noise_mps = 0;
+    options->random_walk_m_per_sqrt_m = 0.02;
+    options->usbl_interval_s = 0;
+    options->usbl_noise_m = 0.05;  // launched from a surveyed position
+  };
+  if (name == "fused") return;
+  if (name == "random-walk") {
+    pure_random_walk();
+  } else if (name == "dvl-scale") {
+    options->heading_bias_deg = 0.5;
+    options->velocity_scale_error = 0.02;
+    options->usbl_interval_s = 0;
+  } else if (name == "usbl-fixes") {
+    pure_random_walk();
+    options->random_walk_m_per_sqrt_m = 0.05;
+    options->usbl_interval_s = 60;
+    options->usbl_noise_m = 0.1;
+    options->usbl_gain = 1.0;
+  } else {
+    std::string known;
+    for (const std::string& preset : NavigationPresetNames()) known += (known.empty() ? "" : ", ") + preset;
+    throw InputError("unknown navigation preset '" + name + "' (known: " + known + ")");
+  }
+}
 
 std::vector<NavRecord> SimulateNavigation(const std::vector<TrajectoryPoint>& truth,
                                           const NavigationErrorOptions& options, std::uint64_t seed) {
@@ -36,17 +68,20 @@ std::vector<NavRecord> SimulateNavigation(const std::vector<TrajectoryPoint>& tr
       // Dead reckoning of the true displacement through the biased, scaled DVL.
       const Eigen::Vector2d step = true_position.head<2>() - truth[i - 1].world_from_body.translation.head<2>();
       estimate += (1.0 + options.velocity_scale_error) * (bias_rotation * step) +
-                  options.velocity_noise_mps * Eigen::Vector2d(normal(i, 0), normal(i, 1));
+                  options.velocity_noise_mps * Eigen::Vector2d(normal(i, 0), normal(i, 1)) +
+                  options.random_walk_m_per_sqrt_m * std::sqrt(step.norm()) * Eigen::Vector2d(normal(i, 9), normal(i, 10));
       distance_since_fix += step.norm();
     }
-    if (point.time_s - last_fix_time >= options.usbl_interval_s) {
+    const bool fix_now = i == 0 || (options.usbl_interval_s > 0 && point.time_s - last_fix_time >= options.usbl_interval_s);
+    NavRecord record;
+    if (fix_now) {
       const Eigen::Vector2d fix = true_position.head<2>() + options.usbl_noise_m * Eigen::Vector2d(normal(i, 2), normal(i, 3));
       estimate += options.usbl_gain * (fix - estimate);
       last_fix_time = point.time_s;
       distance_since_fix = 0;
       fix_std = options.usbl_noise_m * std::sqrt(options.usbl_gain);
+      record.fix = options.usbl_gain >= 1.0;
     }
-    NavRecord record;
     record.time_s = point.time_s;
     record.position_world = Eigen::Vector3d(estimate.x(), estimate.y(), true_position.z() + options.depth_noise_m * normal(i, 4));
     const Eigen::Vector3d ypr = YawPitchRollFromWorldFromBody(point.world_from_body.rotation.toRotationMatrix());
@@ -55,7 +90,9 @@ std::vector<NavRecord> SimulateNavigation(const std::vector<TrajectoryPoint>& tr
         ypr[1] + pitch_bias + options.attitude_noise_deg * normal(i, 6),
         ypr[2] + roll_bias + options.attitude_noise_deg * normal(i, 7));
     record.altitude_m = point.altitude_m + options.altitude_noise_m * normal(i, 8);
-    const double horizontal_std = std::hypot(fix_std, drift_per_m * distance_since_fix);
+    const double walk = options.random_walk_m_per_sqrt_m;
+    const double horizontal_std = std::sqrt(fix_std * fix_std + std::pow(drift_per_m * distance_since_fix, 2) +
+                                            walk * walk * distance_since_fix);
     record.position_std_m = Eigen::Vector3d(horizontal_std, horizontal_std, std::max(options.depth_noise_m, 0.01));
     const double attitude_std = std::hypot(options.attitude_noise_deg, options.roll_pitch_bias_deg);
     record.attitude_std_deg = Eigen::Vector3d(std::hypot(options.attitude_noise_deg, options.heading_bias_deg),

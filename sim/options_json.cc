@@ -46,7 +46,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(AppearanceOptions, attenuation_p
                                                 murky_patches_per_1000m2, murky_patch_radius_m,
                                                 murky_backscatter_per_m)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(NavigationErrorOptions, heading_bias_deg, velocity_scale_error,
-                                                velocity_noise_mps, usbl_interval_s, usbl_noise_m, usbl_gain,
+                                                velocity_noise_mps, random_walk_m_per_sqrt_m, usbl_interval_s, usbl_noise_m, usbl_gain,
                                                 depth_noise_m, attitude_noise_deg, roll_pitch_bias_deg,
                                                 altitude_noise_m)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GeometryOnlyOptions, points_per_image, detection_rate, pixel_noise,

@@ -56,7 +56,9 @@ std::string NavigationCsv(const std::vector<std::string>& names, const std::vect
                           const SimulationOptions& options) {
   const GeographicLib::LocalCartesian enu(options.origin_lat_deg, options.origin_lon_deg, 0.0);
   std::ostringstream csv;
-  csv << "image,time,lat,lon,depth,yaw,pitch,roll,altitude,std_x,std_y,std_z,std_yaw,std_pitch,std_roll\n";
+  const bool fixes = options.navigation.usbl_gain >= 1.0;  // fixes that reset the estimate are marked
+  csv << "image,time,lat,lon,depth,yaw,pitch,roll,altitude,std_x,std_y,std_z,std_yaw,std_pitch,std_roll"
+      << (fixes ? ",fix\n" : "\n");
   char line[512];
   for (std::size_t i = 0; i < records.size(); ++i) {
     const NavRecord& r = records[i];
@@ -65,10 +67,10 @@ std::string NavigationCsv(const std::vector<std::string>& names, const std::vect
     const Eigen::Vector3d& ypr = *r.yaw_pitch_roll_deg;
     const Eigen::Vector3d& ps = *r.position_std_m;
     const Eigen::Vector3d& as = *r.attitude_std_deg;
-    std::snprintf(line, sizeof(line), "%s,%.3f,%.10f,%.10f,%.4f,%.5f,%.5f,%.5f,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n",
+    std::snprintf(line, sizeof(line), "%s,%.3f,%.10f,%.10f,%.4f,%.5f,%.5f,%.5f,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f",
                   names[i].c_str(), *r.time_s, lat, lon, -h, ypr[0], ypr[1], ypr[2], *r.altitude_m, ps[0], ps[1], ps[2],
                   as[0], as[1], as[2]);
-    csv << line;
+    csv << line << (fixes ? (r.fix ? ",1" : ",0") : "") << '\n';
   }
   return csv.str();
 }

@@ -22,7 +22,7 @@ std::string SimulateHelp() {
 
 CommandRunner AddSimulateCommand(CLI::App& app, const GlobalOptions& global) {
   struct Settings {
-    std::string preset = "easy", out;
+    std::string preset = "easy", navigation = "fused", out;
     std::uint64_t seed = 1;
     int width = 640, height = 480, images = 0, tracks = 0;
     double track_length = 0, altitude = 0;
@@ -32,6 +32,9 @@ CommandRunner AddSimulateCommand(CLI::App& app, const GlobalOptions& global) {
   auto settings = std::make_shared<Settings>();
   app.footer(SimulateHelp());
   app.add_option("--preset", settings->preset, "survey preset (see below)")->capture_default_str();
+  app.add_option("--navigation", settings->navigation,
+                 "navigation error model: fused (DVL + USBL), random-walk, dvl-scale, usbl-fixes")
+      ->capture_default_str();
   app.add_option("--out", settings->out, "workspace folder to write")->required();
   app.add_option("--seed", settings->seed, "random seed; same seed and options, same bytes")->capture_default_str();
   app.add_option("--width", settings->width, "image width, px")->capture_default_str();
@@ -48,6 +51,7 @@ CommandRunner AddSimulateCommand(CLI::App& app, const GlobalOptions& global) {
 
   return [settings, &global] {
     sim::SimulationOptions options = sim::PresetOptions(settings->preset);
+    sim::ApplyNavigationPreset(settings->navigation, &options.navigation);
     options.seed = settings->seed;
     options.width = settings->width;
     options.height = settings->height;

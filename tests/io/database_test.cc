@@ -60,6 +60,8 @@ TEST(Database, CamerasImagesAndPriorsRoundTrip) {
   prior.covariance = a6 * a6.transpose();
   prior.altitude_m = 2.8;
   prior.altitude_std_m = 0.028;
+  prior.time_s = 12.5;
+  prior.fix = true;
   database.WritePosePrior(a, prior);
   PosePrior position_only;
   position_only.cam_from_world = Rigid3d(Eigen::Quaterniond::Identity(), Eigen::Vector3d(-4, -5, 6));
@@ -73,6 +75,10 @@ TEST(Database, CamerasImagesAndPriorsRoundTrip) {
   EXPECT_EQ(priors.at(a).altitude_m, 2.8);
   EXPECT_EQ(priors.at(a).altitude_std_m, 0.028);
   EXPECT_FALSE(priors.at(b).altitude_m.has_value());  // no altimeter
+  EXPECT_EQ(priors.at(a).time_s, 12.5);
+  EXPECT_TRUE(priors.at(a).fix);
+  EXPECT_FALSE(priors.at(b).time_s.has_value());  // navigation without times
+  EXPECT_FALSE(priors.at(b).fix);
   database.DeletePosePrior(b);
   EXPECT_FALSE(database.ReadPosePrior(b).has_value());
 }

@@ -126,8 +126,23 @@ TEST(ReadNavigation, BadInputIsNamedByFileLineColumnAndField) {
   EXPECT_EQ(ErrorOf("image,x,y,z\na.png,1,\xE2\x88\x92" "2,3\n"),
             "nav.csv:2:3: field 'y' holds the Unicode minus (U+2212) where a minus sign '-' belongs: '\xE2\x88\x92" "2'");
   EXPECT_EQ(ErrorOf("image,x,y,z,std_x,std_y,std_z\na.png,1,2,3,0.1,0,1\n"), "nav.csv:2:6: field 'std_y' must be positive");
+  EXPECT_EQ(ErrorOf("image,x,y,z,fix\na.png,1,2,3,0.5\n"), "nav.csv:2:5: field 'fix' must be 0 or 1");
   EXPECT_EQ(ErrorOf("image,x,y,z\n"), "nav.csv: no navigation records below the header");
   EXPECT_EQ(ErrorOf(""), "nav.csv: file is empty (expected a header line)");
+}
+
+TEST(ReadNavigation, FixesAreMarkedWhereTheColumnSaysAndOnlyAtTheirOwnTimeWhenInterpolated) {
+  TempDir dir;
+  WriteText(dir / "nav.csv", "time,x,y,z,fix\n0,0,0,-10,1\n1,2,0,-10,0\n2,4,0,-10,1\n");
+  const Navigation navigation = ReadNavigation((dir / "nav.csv").string());
+  ASSERT_EQ(navigation.records.size(), 3u);
+  EXPECT_TRUE(navigation.records[0].fix);
+  EXPECT_FALSE(navigation.records[1].fix);
+  const Navigation images = InterpolateToImages(navigation, {{"a.png", 0.0}, {"b.png", 1.5}, {"c.png", 2.0}}, nullptr);
+  ASSERT_EQ(images.records.size(), 3u);
+  EXPECT_TRUE(images.records[0].fix);
+  EXPECT_FALSE(images.records[1].fix);  // between a record and a fix: not a fix
+  EXPECT_TRUE(images.records[2].fix);
 }
 
 TEST(InterpolateToImages, LinearPositionAndSlerpedAttitude) {

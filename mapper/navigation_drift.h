@@ -1,0 +1,133 @@
+#pragma once
+
+// The navigation's position error as it is (issue #29): a drift b(s) along the track, shared by
+// neighbouring images, plus white noise w on top,
+//   p_i = c_i + b(s_i) + w_i,
+// with s the distance travelled. b is a first-order Gauss-Markov process (a random walk where
+// its correlation length is infinite), reset by absolute fixes (USBL, GPS). N images then carry
+// the information of the few correlation lengths they span, not of N independent errors of the
+// stated std, so that a thousand priors cannot pull a model along the drift's low frequencies.
+// The frame and the scale still come from the navigation (the drift's start and its fixes, and
+// the increments between knots).
+//
+// b is sampled at knots every `knot_spacing_m` along the track (and on both sides of every fix)
+// and interpolated linearly; a bundle adjustment holds the knots as parameters
+// (mapper/bundle_adjustment.cc).
+
+#include <map>
+#include <set>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/pose_prior.h"
+#include "core/reconstruction.h"
+#include "core/types.h"
+
+namespace uwsfm {
+
+struct NavigationErrorModel {
+  enum class Kind {
+    kIndependent,  // every image's prior an independent error of its stated std (before #29)
+    kDrift,        // the drift above
+  };
+  Kind kind = Kind::kDrift;
+  double knot_spacing_m = 5.0;
+  // The drift's parameters (horizontal, per axis). Where any is 0 (the default) all three are
+  // estimated from the model against the navigation (EstimateDriftParameters) before each
+  // adjustment that carries the priors.
+  double white_std_m = 0;               // per image, on top of the drift
+  double random_walk_m_per_sqrt_m = 0;  // the drift's growth over short distances
+  double correlation_length_m = 0;      // how far the drift stays correlated; infinity: a random walk
+  // Fewer registered images with priors than this (an early model): the independent form.
+  int min_images = 50;
+};
+
+struct DriftParameters {
+  double white_std_m = 0;
+  double random_walk_m_per_sqrt_m = 0;
+  double correlation_length_m = 0;  // infinity: a random walk
+  bool estimated = false;           // from the data, not given
+  int images = 0;                   // the images they were estimated from
+  // The drift's stationary std (infinite for a random walk): sqrt(q^2 L / 2).
+  double MarginalStd() const;
+};
+
+// Each image's distance along the track (m, horizontal, through the prior centres in time order,
+// or in id order where any prior has no time).
+std::map<image_t, double> AlongTrackDistances(const std::map<image_t, PosePrior>& priors);
+
+// The drift's parameters from the registered images' centres against their priors: the
+// empirical semivariogram of the horizontal offsets over along-track lags, fitted by
+// white^2 + sigma^2 (1 - exp(-d / L)) (or white^2 + q^2 d / 2 for a random walk).
+DriftParameters EstimateDriftParameters(const Reconstruction& reconstruction, const std::map<image_t, PosePrior>& priors,
+                                        const std::map<image_t, double>& along_track);
+
+// The knots of the drifts over a set of images, and where each image sits between two of them.
+// A knot holds the position drift (east, north) and the altimeter's (its third value): the
+// altimeter's error is correlated along the track too (the relief under its beams), but a
+// position fix does not reset it.
+class DriftKnots {
+ public:
+  struct Place {
+    int knot = 0;       // b = (1 - weight) * b[knot] + weight * b[knot + 1]
+    double weight = 0;
+  };
+  // A step of the processes between consecutive knots; across a fix, the position drift starts
+  // again (no position step), the altimeter's goes on.
+  struct Step {
+    int from = 0;
+    double length_m = 0;
+    bool resets_position = false;
+  };
+  // The knots that start the position drift (the first one, and the one at every fix), each with
+  // the image there, whose stated std bounds the drift's start.
+  struct Start {
+    int knot = 0;
+    image_t image_id = 0;
+  };
+
+  // `resets`: images where the position drift starts again beside the priors' fixes (the jumps
+  // a filter's unmarked fixes leave, NavigationJumps).
+  DriftKnots(const std::vector<image_t>& images, const std::map<image_t, PosePrior>& priors,
+             const std::map<image_t, double>& along_track, double spacing_m, const std::set<image_t>& resets = {});
+
+  int size() const { return knots_; }  // each of 3 values, held by the adjustment
+  const Place& PlaceOf(image_t image_id) const { return places_.at(image_id); }
+  const std::vector<Step>& Steps() const { return steps_; }  // from k to k + 1
+  const std::vector<Start>& Starts() const { return starts_; }
+
+ private:
+  int knots_ = 0;
+  std::map<image_t, Place> places_;
+  std::vector<Step> steps_;
+  std::vector<Start> starts_;
+};
+
+// The images where the navigation jumps against the model: a filter that pulled its estimate
+// towards a fix it does not mark. Between consecutive images (track order) the navigation's
+// displacement and the model's differ by millimetres to centimetres; a jump differs by more than
+// `min_jump_m` and 8 times their robust spread.
+std::set<image_t> NavigationJumps(const Reconstruction& reconstruction, const std::map<image_t, PosePrior>& priors,
+                                  const std::vector<image_t>& images, const std::map<image_t, double>& along_track,
+                                  double min_jump_m = 0.05);
+
+// The parameters of a drift from samples (along-track distance, offset; `axes` of the offset's
+// used, 1 or 2) in track order: the semivariogram fit of EstimateDriftParameters. `stationary`:
+// a Gauss-Markov process only, never a random walk (an altimeter measures its range afresh at
+// every ping, so its error stays bounded).
+DriftParameters FitDrift(const std::vector<std::pair<double, Eigen::Vector2d>>& samples, int axes,
+                         bool stationary = false);
+
+// The step of a drift between knots `length_m` apart: phi and the std of b_to - phi b_from.
+std::pair<double, double> DriftStep(const DriftParameters& parameters, double length_m);
+
+// The per-image prior without the drift: the stated covariance with its horizontal position
+// part replaced by the white noise plus the drift's own wander between two knots (q^2 spacing / 6
+// on average over a span); rotation and vertical kept, their cross terms with it dropped.
+Matrix6d WhiteCovariance(const PosePrior& prior, const DriftParameters& parameters, double spacing_m);
+
+// The stated horizontal std of a prior's centre (m, the mean of east and north).
+double HorizontalStd(const PosePrior& prior);
+
+}  // namespace uwsfm

@@ -1,0 +1,133 @@
+// The navigation priors against the truth (issue #29): what they add (a metric, geo-referenced
+// model) and what they must not take on (the navigation's drift, bending the model's shape).
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "io/database.h"
+#include "io/ground_truth.h"
+#include "mapper/evaluation.h"
+#include "mapper/hierarchical_mapper.h"
+#include "mapper/incremental_mapper.h"
+#include "tests/mapper/survey_fixture.h"
+#include "tests/test_utils.h"
+
+namespace uwsfm {
+namespace {
+
+// The 200-image `medium` survey with the navigation of a preset (sim/navigation_error.h),
+// without its USBL fixes where asked.
+std::filesystem::path SurveyWithNavigation(const std::string& navigation, bool without_fixes = false) {
+  return testing::BuildOnce("navigation-" + navigation + (without_fixes ? "-unfixed" : "") + "-survey", [&](const auto& dir) {
+    sim::SimulationOptions options = sim::PresetOptions("medium");
+    options.approximate_images = 200;
+    sim::ApplyNavigationPreset(navigation, &options.navigation);
+    if (without_fixes) options.navigation.usbl_interval_s = 0;
+    testing::SimulateSurveyWithPriors(options, dir);
+  });
+}
+
+HierarchicalMapperOptions WithModel(NavigationErrorModel::Kind kind) {
+  HierarchicalMapperOptions options;
+  // As the map stage does: one bundle-adjustment setting for the clusters and the merged model.
+  options.local.bundle_adjustment.navigation_error.kind = kind;
+  options.global.bundle_adjustment = options.local.bundle_adjustment;
+  options.global_ba = options.local.bundle_adjustment;
+  return options;
+}
+
+struct Mapped {
+  TrajectoryError error;
+  HierarchicalMapperReport report;
+};
+
+Mapped MapWithPriors(const std::filesystem::path& survey, const std::map<image_t, PosePrior>& priors,
+                     NavigationErrorModel::Kind kind) {
+  const Database database((survey / "database.db").string());
+  Mapped mapped;
+  const testing::TempDir jobs;
+  const Reconstruction model = RunHierarchicalMapper(database, priors, WithModel(kind), jobs.path(), &mapped.report);
+  const auto error = EvaluateTrajectory(model, ReadGroundTruthPoses((survey / "gt_poses.csv").string()), true, true);
+  EXPECT_TRUE(error);
+  if (error) mapped.error = *error;
+  return mapped;
+}
+
+// The navigation's camera-centre RMSE against the truth.
+double NavigationRmse(const std::filesystem::path& survey, const std::map<image_t, PosePrior>& priors) {
+  const Database database((survey / "database.db").string());
+  const auto truth = ReadGroundTruthPoses((survey / "gt_poses.csv").string());
+  double sum = 0;
+  int count = 0;
+  for (const DatabaseImage& image : database.ReadAllImages()) {
+    if (!priors.count(image.image_id) || !truth.count(image.name)) continue;
+    sum += (priors.at(image.image_id).CentreInWorld() - truth.at(image.name).InverseTranslation()).squaredNorm();
+    ++count;
+  }
+  return std::sqrt(sum / count);
+}
+
+TEST(NavigationPriors, ARandomWalkNavigationGivesTheFrameAndScaleWithoutBendingTheModelAsIndependentPriorsDo) {
+  const std::filesystem::path survey = SurveyWithNavigation("random-walk");
+  const Database database((survey / "database.db").string());
+  const auto priors = database.ReadAllPosePriors();
+  const Mapped drift = MapWithPriors(survey, priors, NavigationErrorModel::Kind::kDrift);
+  const Mapped independent = MapWithPriors(survey, priors, NavigationErrorModel::Kind::kIndependent);
+  IncrementalMapperReport free_report;
+  const Reconstruction free_model = RunIncrementalMapper(database, {}, {}, IncrementalMapperOptions{}, &free_report);
+  const auto free_error = EvaluateTrajectory(free_model, ReadGroundTruthPoses((survey / "gt_poses.csv").string()), false, true);
+  ASSERT_TRUE(free_error);
+  const double navigation = NavigationRmse(survey, priors);
+  const DriftParameters& estimated = *drift.report.global_ba_drift;
+  std::printf("navigation RMSE %.3f m; shape (similarity ATE): drift %.2f mm, independent %.2f mm, no priors %.2f mm; "
+              "metric ATE %.4f / %.4f m; scale %.4f / %.4f; estimated q %.4f m/sqrt(m), L %.0f m\n",
+              navigation, 1e3 * drift.error.similarity_ate_m, 1e3 * independent.error.similarity_ate_m,
+              1e3 * free_error->similarity_ate_m, drift.error.unaligned_ate_m, independent.error.unaligned_ate_m,
+              drift.error.scale, independent.error.scale, estimated.random_walk_m_per_sqrt_m, estimated.correlation_length_m);
+  // Achieved: navigation 0.24 m; shape 3.46 mm with the drift model, 3.95 independent, 2.12
+  // without priors (1.63x: the attitude priors' constant roll and pitch bias, still independent
+  // terms, is most of what is left: 3.07 mm with their std x10); metric 0.020 m against 0.114
+  // independent (0.08x the navigation's); scale 1.0016 (1.0033 independent).
+  EXPECT_LT(drift.error.similarity_ate_m, 0.93 * independent.error.similarity_ate_m);
+  EXPECT_LT(drift.error.similarity_ate_m, 2.0 * free_error->similarity_ate_m);
+  EXPECT_LT(drift.error.unaligned_ate_m, 0.16 * navigation);
+  EXPECT_LT(drift.error.unaligned_ate_m, 0.5 * independent.error.unaligned_ate_m);
+  EXPECT_NEAR(drift.error.scale, 1.0, 0.004);
+  // The drift's parameters from the data, within a factor of 2 of the simulated 0.02 m/sqrt(m)
+  // (achieved 0.0202) and no mean reversion (a random walk).
+  EXPECT_TRUE(estimated.estimated);
+  EXPECT_GT(estimated.random_walk_m_per_sqrt_m, 0.01);
+  EXPECT_LT(estimated.random_walk_m_per_sqrt_m, 0.04);
+  EXPECT_GT(estimated.correlation_length_m, 100.0);
+}
+
+TEST(NavigationPriors, USBLFixesPinTheAbsoluteFrameAndWithoutThemTheModelKeepsTheLaunchsWhileTheNavigationDrifts) {
+  // The same random walk of 0.05 m per sqrt(m), with and without fixes of 0.1 m every 60 s.
+  const std::filesystem::path fixed = SurveyWithNavigation("usbl-fixes");
+  const std::filesystem::path unfixed = SurveyWithNavigation("usbl-fixes", /*without_fixes=*/true);
+  const auto fixed_priors = Database((fixed / "database.db").string()).ReadAllPosePriors();
+  const auto unfixed_priors = Database((unfixed / "database.db").string()).ReadAllPosePriors();
+  int fixes = 0;
+  for (const auto& [image_id, prior] : fixed_priors) fixes += prior.fix;
+  const Mapped with_fixes = MapWithPriors(fixed, fixed_priors, NavigationErrorModel::Kind::kDrift);
+  const Mapped without = MapWithPriors(unfixed, unfixed_priors, NavigationErrorModel::Kind::kDrift);
+  const double navigation_fixed = NavigationRmse(fixed, fixed_priors);
+  const double navigation_unfixed = NavigationRmse(unfixed, unfixed_priors);
+  std::printf("%d fixes; navigation RMSE %.3f m with them, %.3f m without; metric ATE %.4f / %.4f m; scale %.4f / %.4f\n",
+              fixes, navigation_fixed, navigation_unfixed, with_fixes.error.unaligned_ate_m, without.error.unaligned_ate_m,
+              with_fixes.error.scale, without.error.scale);
+  // Achieved: 6 fixes; navigation 0.244 m with them, 0.581 m without; metric ATE 0.062 m with
+  // the fixes (below their 0.1 m), 0.065 m without them, where the vision carries the launch's
+  // frame (its 0.1 m fix) through the whole survey while the navigation drifts away; scale
+  // 1.0034 / 1.0045.
+  EXPECT_GE(fixes, 4);
+  EXPECT_LT(with_fixes.error.unaligned_ate_m, 0.1);
+  EXPECT_LT(with_fixes.error.unaligned_ate_m, 0.5 * navigation_fixed);
+  EXPECT_LT(without.error.unaligned_ate_m, 0.25 * navigation_unfixed);
+  EXPECT_NEAR(with_fixes.error.scale, 1.0, 0.008);
+  EXPECT_NEAR(without.error.scale, 1.0, 0.009);
+}
+
+}  // namespace
+}  // namespace uwsfm
