@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "core/logging.h"
+#include "core/median.h"
 #include "core/thread_pool.h"
 #include "mapper/cost_functions.h"
 #include "mapper/packed_parameters.h"
@@ -48,14 +49,15 @@ DriftParameters DriftFor(const BundleAdjustmentOptions& options, const std::map<
   return parameters;
 }
 
-// The altimeter's drift from the model: each image's mean height above the points within the
-// nadir cone against its reading, as the altimeter term sees them; none with too few readings.
+// The altimeter's std from the model: the robust spread of each image's mean height above the
+// points within the nadir cone against its reading, as the altimeter term sees them (the
+// reading's noise and the relief under its beams); none with too few readings.
 template <typename AdjustedPoint>
-std::optional<DriftParameters> AltimeterDrift(const Reconstruction& reconstruction, const std::map<image_t, PosePrior>& priors,
-                                              const std::vector<image_t>& images, const std::map<image_t, double>& along_track,
-                                              const BundleAdjustmentOptions& options, const AdjustedPoint& adjusted_point) {
+std::optional<double> AltimeterStd(const Reconstruction& reconstruction, const std::map<image_t, PosePrior>& priors,
+                                   const std::vector<image_t>& images, const BundleAdjustmentOptions& options,
+                                   const AdjustedPoint& adjusted_point) {
   const double cos_cone = std::cos(options.altitude_cone_deg * M_PI / 180.0);
-  std::vector<std::pair<double, Eigen::Vector2d>> samples;
+  std::vector<double> residuals;
   for (const image_t image_id : images) {
     const PosePrior& prior = priors.at(image_id);
     if (!prior.altitude_m) continue;
@@ -72,16 +74,12 @@ std::optional<DriftParameters> AltimeterDrift(const Reconstruction& reconstructi
       }
     }
     if (count < 3 || std::abs(height / count - *prior.altitude_m) > options.max_altitude_deviation * *prior.altitude_m) continue;
-    samples.emplace_back(along_track.at(image_id), Eigen::Vector2d(height / count - *prior.altitude_m, 0.0));
+    residuals.push_back(height / count - *prior.altitude_m);
   }
-  if (static_cast<int>(samples.size()) < options.navigation_error.min_images) return std::nullopt;
-  std::sort(samples.begin(), samples.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  DriftParameters parameters = FitDrift(samples, 1, /*stationary=*/true);
-  parameters.white_std_m = std::max(parameters.white_std_m, 0.005);
-  // A drift of a millimetre at least (below it the knots would only stiffen the problem).
-  parameters.random_walk_m_per_sqrt_m =
-      std::max(parameters.random_walk_m_per_sqrt_m, 1e-3 / std::sqrt(parameters.correlation_length_m / 2));
-  return parameters;
+  if (static_cast<int>(residuals.size()) < options.navigation_error.min_images) return std::nullopt;
+  const double median = Median(residuals);
+  for (double& residual : residuals) residual = std::abs(residual - median);
+  return std::max(1.4826 * Median(residuals), 0.005);
 }
 
 ceres::CostFunction* MakeReprojectionCost(CameraModelId model, const Eigen::Vector2d& observed) {
@@ -204,7 +202,8 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   point_ids.erase(std::unique(point_ids.begin(), point_ids.end()), point_ids.end());
   // The navigation's drift as knots of the adjustment (navigation_drift.h), where the whole
   // model is adjusted: a local adjustment's held images fix its frame.
-  std::optional<DriftParameters> drift_parameters, altimeter_parameters;
+  std::optional<DriftParameters> drift_parameters;
+  std::optional<double> altimeter_std;
   std::optional<DriftKnots> drift;
   if (options.use_pose_priors && !variable_images) {
     std::vector<image_t> with_priors;
@@ -219,15 +218,16 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
       drift.emplace(with_priors, priors, along_track, options.navigation_error.knot_spacing_m, jumps);
       report.navigation_jumps = jumps.size();
       if (options.use_altitude_priors) {
-        altimeter_parameters = AltimeterDrift(*reconstruction, priors, with_priors, along_track, options, adjusted_point);
+        altimeter_std = AltimeterStd(*reconstruction, priors, with_priors, options, adjusted_point);
       }
     }
   }
   PackedParameters packed(*reconstruction, registered, point_ids, {cameras.begin(), cameras.end()}, rig,
-                          drift ? 3 * drift->size() : 0);
+                          drift ? 2 * drift->size() + 2 : 0);
   // A partial fix between two knots (a filter pulled part-way) is a jump the knots cannot follow.
   ceres::HuberLoss drift_loss(3.0);
-  const auto knot = [&](int k) { return packed.Extra(3 * k); };
+  const auto knot = [&](int k) { return packed.Extra(2 * k); };
+  double* dead_reckoning = drift ? packed.Extra(2 * drift->size()) : nullptr;  // k, psi
   std::set<camera_t> used_cameras;
   const double cos_cone = std::cos(options.altitude_cone_deg * M_PI / 180.0);
   bool any_prior = false;
@@ -279,11 +279,11 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
         double* knot_b = knot(place.knot + 1);
         if (rig && prior->second.HasRotation()) {
           const Rigid3d body_from_world = rig->nominal * packed.InPackedFrame(prior->second.cam_from_world);
-          add_residual(RigPosePriorDriftCost::Create(body_from_world, white, place.weight), &drift_loss, rotation,
-                       translation, packed.RigRotation(), packed.RigTranslation(), knot_a, knot_b);
+          add_residual(RigPosePriorDriftCost::Create(body_from_world, white, place), &drift_loss, rotation, translation,
+                       packed.RigRotation(), packed.RigTranslation(), knot_a, knot_b, dead_reckoning);
         } else {
-          add_residual(PosePriorDriftCost::Create(packed.InPackedFrame(prior->second.cam_from_world), white, place.weight),
-                       &drift_loss, rotation, translation, knot_a, knot_b);
+          add_residual(PosePriorDriftCost::Create(packed.InPackedFrame(prior->second.cam_from_world), white, place),
+                       &drift_loss, rotation, translation, knot_a, knot_b, dead_reckoning);
         }
       } else if (rig && prior->second.HasRotation()) {
         // T' = inverse(nominal) * body_from_world: the navigation's own pose, then the mounting.
@@ -301,15 +301,10 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
         // An altimeter that lost the bottom for a moment must not bend the model.
         const bool plausible =
             std::abs(nadir_height / nadir.size() - altitude) <= options.max_altitude_deviation * altitude;
-        if (nadir.size() >= 3 && plausible && altimeter_parameters) {
-          const double std_per_point = altimeter_parameters->white_std_m * std::sqrt(static_cast<double>(nadir.size()));
-          const DriftKnots::Place& place = drift->PlaceOf(image_id);
-          for (double* point : nadir) {
-            add_residual(AltitudeDriftCost::Create(altitude, std_per_point, place.weight), nullptr, rotation, translation,
-                         point, knot(place.knot), knot(place.knot + 1));
-          }
-        } else if (nadir.size() >= 3 && plausible) {
-          const double std_per_point = prior->second.altitude_std_m * std::sqrt(static_cast<double>(nadir.size()));
+        if (nadir.size() >= 3 && plausible) {
+          // The std the data show where the drift model estimated one, else the stated.
+          const double std_per_point =
+              altimeter_std.value_or(prior->second.altitude_std_m) * std::sqrt(static_cast<double>(nadir.size()));
           for (double* point : nadir) {
             add_residual(AltitudeCost::Create(altitude, std_per_point), nullptr, rotation, translation, point);
           }
@@ -326,29 +321,20 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
     return report;
   }
   if (drift) {
-    // The processes between the knots: their steps, and where they start (the position drift at
-    // the launch and at each fix, the altimeter's at the first knot).
+    // The process between the knots: its steps, and where it starts (the launch, each fix).
     for (const DriftKnots::Step& step : drift->Steps()) {
-      double* from = knot(step.from);
-      double* to = knot(step.from + 1);
-      if (!step.resets_position) {
-        const auto [phi, std_m] = DriftStep(*drift_parameters, step.length_m);
-        add_residual(DriftStepCost<0, 2>::Create(phi, std_m), &drift_loss, from, to);
-      }
-      // Without altimeter terms its drift stays 0, held by its steps.
-      const auto [phi, std_m] = altimeter_parameters ? DriftStep(*altimeter_parameters, step.length_m) : std::pair{1.0, 1.0};
-      add_residual(DriftStepCost<2, 1>::Create(phi, std_m), nullptr, from, to);
+      const auto [phi, std_m] = DriftStep(*drift_parameters, step.length_m);
+      add_residual(DriftStepCost::Create(phi, std_m), &drift_loss, knot(step.from), knot(step.from + 1));
     }
     for (const DriftKnots::Start& start : drift->Starts()) {
-      add_residual(DriftStartCost<0, 2>::Create(std::max(HorizontalStd(priors.at(start.image_id)), 1e-3)), nullptr,
+      add_residual(DriftStartCost::Create(std::max(HorizontalStd(priors.at(start.image_id)), 1e-3)), nullptr,
                    knot(start.knot));
     }
-    // The altimeter's drift about zero, with its stationary std (the relief its beams average):
-    // where it has no readings, held there.
-    add_residual(DriftStartCost<2, 1>::Create(altimeter_parameters ? altimeter_parameters->MarginalStd() : 1.0), nullptr,
-                 knot(0));
+    add_residual(DeadReckoningPriorCost::Create(options.navigation_error.dvl_scale_std,
+                                                options.navigation_error.dvl_heading_std_deg * M_PI / 180.0),
+                 nullptr, dead_reckoning);
     report.drift = drift_parameters;
-    report.altimeter_drift = altimeter_parameters;
+    report.altimeter_std_m = altimeter_std;
   }
   if (rig && problem.HasParameterBlock(packed.RigRotation())) {
     problem.SetManifold(packed.RigRotation(), new ceres::EigenQuaternionManifold);
@@ -447,9 +433,13 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
                        std::isinf(p.correlation_length_m) ? std::string("infinite") : fmt::format("{:.0f} m", p.correlation_length_m));
   };
   if (report.drift) {
-    report.message += describe("navigation", *report.drift) + fmt::format(", {} jumps", report.navigation_jumps);
+    report.dvl_scale_error = dead_reckoning[0];
+    report.dvl_heading_bias_deg = dead_reckoning[1] * 180.0 / M_PI;
+    report.message += describe("navigation", *report.drift) +
+                      fmt::format(", {} jumps, dead reckoning's scale error {:+.2f}%, heading bias {:+.2f} deg",
+                                  report.navigation_jumps, 100 * report.dvl_scale_error, report.dvl_heading_bias_deg);
   }
-  if (report.altimeter_drift) report.message += describe("altimeter", *report.altimeter_drift);
+  if (report.altimeter_std_m) report.message += fmt::format("; altimeter std {:.3f} m", *report.altimeter_std_m);
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   // Where a solve's time goes (problem building, Ceres' preprocessing, residuals and Jacobians,
   // the linear solver): what a faster local adjustment has to cut.

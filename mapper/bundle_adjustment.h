@@ -72,10 +72,12 @@ struct BundleAdjustmentReport {
   std::size_t residuals = 0;
   bool converged = false;
   bool gauge_fixed = false;  // no priors: the first image and one coordinate of the second held
-  // Where the priors were taken under the drift model: the position drift's parameters, and
-  // the altimeter's where it had enough readings.
-  std::optional<DriftParameters> drift, altimeter_drift;
+  // Where the priors were taken under the drift model: the drift's parameters, and the
+  // altimeter's std as estimated from its readings against the model (where it had enough).
+  std::optional<DriftParameters> drift;
+  std::optional<double> altimeter_std_m;
   std::size_t navigation_jumps = 0;  // where the position drift started again (NavigationJumps)
+  double dvl_scale_error = 0, dvl_heading_bias_deg = 0;  // dead reckoning's, as adjusted
   std::string message;
 };
 

@@ -17,6 +17,7 @@
 #include "core/camera_models.h"
 #include "core/pose_error.h"
 #include "core/pose_prior.h"
+#include "mapper/navigation_drift.h"
 
 namespace uwsfm {
 
@@ -232,14 +233,21 @@ class RigPosePriorCost {
   const Matrix6d sqrt_information_;
 };
 
-// The navigation's drift at an image, interpolated between two knots (mapper/navigation_drift.h;
-// a knot is east, north, altimeter): b = (1 - w) a + w b, horizontal; the prior's centre without it is c' - b, so its translation
-// t' = -R' c' becomes t' + R' [b; 0].
+// The navigation's drift at an image (mapper/navigation_drift.h): interpolated between two knots
+// (east, north), b = (1 - w) a + w b, plus dead reckoning's own error since the
+// segment began, (k I + psi J) d with d the navigation's displacement since then, k the DVL's
+// scale error and psi its heading bias (J turns by 90 degrees). The prior's centre without it
+// is c' - b, so its translation t' = -R' c' becomes t' + R' [b; 0].
 template <typename T>
 Eigen::Matrix<T, 3, 1> WithoutDrift(const Eigen::Quaternion<T>& q_prior, const Eigen::Matrix<T, 3, 1>& t_prior,
-                                    const T* knot_a, const T* knot_b, double weight) {
-  const Eigen::Matrix<T, 3, 1> drift(T(1 - weight) * knot_a[0] + T(weight) * knot_b[0],
-                                     T(1 - weight) * knot_a[1] + T(weight) * knot_b[1], T(0));
+                                    const T* knot_a, const T* knot_b, const T* dead_reckoning,
+                                    const DriftKnots::Place& place) {
+  const double w = place.weight;
+  const Eigen::Vector2d& d = place.displacement;
+  const T& k = dead_reckoning[0];
+  const T& psi = dead_reckoning[1];
+  const Eigen::Matrix<T, 3, 1> drift(T(1 - w) * knot_a[0] + T(w) * knot_b[0] + k * d.x() - psi * d.y(),
+                                     T(1 - w) * knot_a[1] + T(w) * knot_b[1] + k * d.y() + psi * d.x(), T(0));
   return t_prior + q_prior * drift;
 }
 
@@ -247,20 +255,22 @@ Eigen::Matrix<T, 3, 1> WithoutDrift(const Eigen::Quaternion<T>& q_prior, const E
 // covariance of the prior (navigation_drift.h's WhiteCovariance).
 class PosePriorDriftCost {
  public:
-  PosePriorDriftCost(const Rigid3d& prior, const Matrix6d& covariance, double weight)
-      : prior_(prior), sqrt_information_(SqrtInformation(covariance)), weight_(weight) {}
+  PosePriorDriftCost(const Rigid3d& prior, const Matrix6d& covariance, const DriftKnots::Place& place)
+      : prior_(prior), sqrt_information_(SqrtInformation(covariance)), place_(place) {}
 
-  static ceres::CostFunction* Create(const Rigid3d& prior, const Matrix6d& covariance, double weight) {
-    return new ceres::AutoDiffCostFunction<PosePriorDriftCost, 6, 4, 3, 3, 3>(
-        new PosePriorDriftCost(prior, covariance, weight));
+  static ceres::CostFunction* Create(const Rigid3d& prior, const Matrix6d& covariance, const DriftKnots::Place& place) {
+    return new ceres::AutoDiffCostFunction<PosePriorDriftCost, 6, 4, 3, 2, 2, 2>(
+        new PosePriorDriftCost(prior, covariance, place));
   }
 
   template <typename T>
-  bool operator()(const T* rotation, const T* translation, const T* knot_a, const T* knot_b, T* residuals) const {
+  bool operator()(const T* rotation, const T* translation, const T* knot_a, const T* knot_b, const T* dead_reckoning,
+                  T* residuals) const {
     const Eigen::Map<const Eigen::Quaternion<T>> q(rotation);
     const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t(translation);
     const Eigen::Quaternion<T> q_prior = prior_.rotation.cast<T>();
-    const Eigen::Matrix<T, 3, 1> t_prior = WithoutDrift<T>(q_prior, prior_.translation.cast<T>(), knot_a, knot_b, weight_);
+    const Eigen::Matrix<T, 3, 1> t_prior =
+        WithoutDrift<T>(q_prior, prior_.translation.cast<T>(), knot_a, knot_b, dead_reckoning, place_);
     WhitenedPriorError<T>(q, t, q_prior, t_prior, sqrt_information_, residuals);
     return true;
   }
@@ -268,53 +278,74 @@ class PosePriorDriftCost {
  private:
   const Rigid3d prior_;
   const Matrix6d sqrt_information_;
-  const double weight_;
+  const DriftKnots::Place place_;
 };
 
 // The same with the camera's mounting refined (RigPosePriorCost's prior, less the drift).
 class RigPosePriorDriftCost {
  public:
-  RigPosePriorDriftCost(const Rigid3d& body_from_world, const Matrix6d& covariance, double weight)
-      : body_from_world_(body_from_world), sqrt_information_(SqrtInformation(covariance)), weight_(weight) {}
+  RigPosePriorDriftCost(const Rigid3d& body_from_world, const Matrix6d& covariance, const DriftKnots::Place& place)
+      : body_from_world_(body_from_world), sqrt_information_(SqrtInformation(covariance)), place_(place) {}
 
-  static ceres::CostFunction* Create(const Rigid3d& body_from_world, const Matrix6d& covariance, double weight) {
-    return new ceres::AutoDiffCostFunction<RigPosePriorDriftCost, 6, 4, 3, 4, 3, 3, 3>(
-        new RigPosePriorDriftCost(body_from_world, covariance, weight));
+  static ceres::CostFunction* Create(const Rigid3d& body_from_world, const Matrix6d& covariance,
+                                     const DriftKnots::Place& place) {
+    return new ceres::AutoDiffCostFunction<RigPosePriorDriftCost, 6, 4, 3, 4, 3, 2, 2, 2>(
+        new RigPosePriorDriftCost(body_from_world, covariance, place));
   }
 
   template <typename T>
   bool operator()(const T* rotation, const T* translation, const T* body_from_camera_rotation,
-                  const T* body_from_camera_translation, const T* knot_a, const T* knot_b, T* residuals) const {
+                  const T* body_from_camera_translation, const T* knot_a, const T* knot_b, const T* dead_reckoning,
+                  T* residuals) const {
     const Eigen::Map<const Eigen::Quaternion<T>> q(rotation), q_rig(body_from_camera_rotation);
     const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t(translation), t_rig(body_from_camera_translation);
     const Eigen::Quaternion<T> q_prior = q_rig.conjugate() * body_from_world_.rotation.cast<T>();
     const Eigen::Matrix<T, 3, 1> t_prior = q_rig.conjugate() * (body_from_world_.translation.cast<T>() - t_rig);
-    WhitenedPriorError<T>(q, t, q_prior, WithoutDrift<T>(q_prior, t_prior, knot_a, knot_b, weight_), sqrt_information_,
-                          residuals);
+    WhitenedPriorError<T>(q, t, q_prior, WithoutDrift<T>(q_prior, t_prior, knot_a, knot_b, dead_reckoning, place_),
+                          sqrt_information_, residuals);
     return true;
   }
 
  private:
   const Rigid3d body_from_world_;
   const Matrix6d sqrt_information_;
-  const double weight_;
+  const DriftKnots::Place place_;
 };
 
-// One step of a drift's first-order Gauss-Markov process between consecutive knots, on the
-// knot values [kFirst, kFirst + kCount) (0, 2: the position drift; 2, 1: the altimeter's):
+// The dead reckoning's scale error and heading bias against what a DVL and compass are good to:
+// (k / k_std, psi / psi_std).
+class DeadReckoningPriorCost {
+ public:
+  DeadReckoningPriorCost(double scale_std, double heading_std_rad) : scale_std_(scale_std), heading_std_(heading_std_rad) {}
+
+  static ceres::CostFunction* Create(double scale_std, double heading_std_rad) {
+    return new ceres::AutoDiffCostFunction<DeadReckoningPriorCost, 2, 2>(new DeadReckoningPriorCost(scale_std, heading_std_rad));
+  }
+
+  template <typename T>
+  bool operator()(const T* dead_reckoning, T* residuals) const {
+    residuals[0] = dead_reckoning[0] / T(scale_std_);
+    residuals[1] = dead_reckoning[1] / T(heading_std_);
+    return true;
+  }
+
+ private:
+  const double scale_std_, heading_std_;
+};
+
+// One step of the drift's first-order Gauss-Markov process between consecutive knots:
 // (b_to - phi b_from) / std, with phi = exp(-spacing / L) (1 for a random walk).
-template <int kFirst, int kCount>
 class DriftStepCost {
  public:
   DriftStepCost(double phi, double std_m) : phi_(phi), std_m_(std_m) {}
 
   static ceres::CostFunction* Create(double phi, double std_m) {
-    return new ceres::AutoDiffCostFunction<DriftStepCost, kCount, 3, 3>(new DriftStepCost(phi, std_m));
+    return new ceres::AutoDiffCostFunction<DriftStepCost, 2, 2, 2>(new DriftStepCost(phi, std_m));
   }
 
   template <typename T>
   bool operator()(const T* from, const T* to, T* residuals) const {
-    for (int k = 0; k < kCount; ++k) residuals[k] = (to[kFirst + k] - T(phi_) * from[kFirst + k]) / T(std_m_);
+    for (int k = 0; k < 2; ++k) residuals[k] = (to[k] - T(phi_) * from[k]) / T(std_m_);
     return true;
   }
 
@@ -322,19 +353,18 @@ class DriftStepCost {
   const double phi_, std_m_;
 };
 
-// Where a drift starts (the launch, or a fix that resets the position drift): b / std.
-template <int kFirst, int kCount>
+// Where the drift starts (the launch, or a fix that resets it): b / std.
 class DriftStartCost {
  public:
   explicit DriftStartCost(double std_m) : std_m_(std_m) {}
 
   static ceres::CostFunction* Create(double std_m) {
-    return new ceres::AutoDiffCostFunction<DriftStartCost, kCount, 3>(new DriftStartCost(std_m));
+    return new ceres::AutoDiffCostFunction<DriftStartCost, 2, 2>(new DriftStartCost(std_m));
   }
 
   template <typename T>
   bool operator()(const T* knot, T* residuals) const {
-    for (int k = 0; k < kCount; ++k) residuals[k] = knot[kFirst + k] / T(std_m_);
+    for (int k = 0; k < 2; ++k) residuals[k] = knot[k] / T(std_m_);
     return true;
   }
 
@@ -366,32 +396,6 @@ class AltitudeCost {
 
  private:
   const double altitude_m_, std_m_;
-};
-
-// AltitudeCost less the altimeter's drift at the image (the third value of its two knots):
-// (c_z - X_z - a - beta) / std.
-class AltitudeDriftCost {
- public:
-  AltitudeDriftCost(double altitude_m, double std_m, double weight) : altitude_m_(altitude_m), std_m_(std_m), weight_(weight) {}
-
-  static ceres::CostFunction* Create(double altitude_m, double std_m, double weight) {
-    return new ceres::AutoDiffCostFunction<AltitudeDriftCost, 1, 4, 3, 3, 3, 3>(
-        new AltitudeDriftCost(altitude_m, std_m, weight));
-  }
-
-  template <typename T>
-  bool operator()(const T* rotation, const T* translation, const T* point, const T* knot_a, const T* knot_b,
-                  T* residual) const {
-    const Eigen::Map<const Eigen::Quaternion<T>> q(rotation);
-    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t(translation);
-    const Eigen::Matrix<T, 3, 1> centre = -(q.conjugate() * t);
-    const T drift = T(1 - weight_) * knot_a[2] + T(weight_) * knot_b[2];
-    residual[0] = (centre.z() - point[2] - T(altitude_m_) - drift) / T(std_m_);
-    return true;
-  }
-
- private:
-  const double altitude_m_, std_m_, weight_;
 };
 
 // A camera's focal length(s) against what EXIF said (or a guess): (f - f0) / std per focal

@@ -291,8 +291,10 @@ void AdjustMergedModel(const std::map<image_t, PosePrior>& priors, const Hierarc
     const GlobalAdjustmentReport adjusted = AdjustGlobally(ba, options.global_ba_tracks, priors, merged, rig);
     spdlog::info("map: global bundle adjustment: {}", adjusted.message);
     report->global_ba_drift = adjusted.poses.drift;
-    report->global_ba_altimeter_drift = adjusted.poses.altimeter_drift;
     report->navigation_jumps = adjusted.poses.navigation_jumps;
+    report->dvl_scale_error = adjusted.poses.dvl_scale_error;
+    report->dvl_heading_bias_deg = adjusted.poses.dvl_heading_bias_deg;
+    report->global_ba_altimeter_std_m = adjusted.poses.altimeter_std_m;
     const std::size_t observations = merged->NumObservations();
     const std::size_t removed = FilterObservations(options.merge.max_reprojection_error_px,
                                                    options.merge.min_triangulation_angle_deg, {}, merged);

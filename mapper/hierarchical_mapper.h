@@ -105,10 +105,13 @@ struct HierarchicalMapperReport {
   std::size_t retried_jobs = 0;  // runs of a job beyond its first (a worker died or the job failed)
   std::vector<RevisitRound> rounds;
   PoseGraphReport pose_graph;
-  // The navigation's drift and the altimeter's as the merged model's global BA took them
-  // (estimated from the model, or as given; navigation_drift.h), and the jumps it found.
-  std::optional<DriftParameters> global_ba_drift, global_ba_altimeter_drift;
+  // The navigation's drift as the merged model's global BA took it (estimated from the model,
+  // or as given; navigation_drift.h), the jumps it found, dead reckoning's scale error and
+  // heading bias, and the altimeter's std.
+  std::optional<DriftParameters> global_ba_drift;
   std::size_t navigation_jumps = 0;
+  double dvl_scale_error = 0, dvl_heading_bias_deg = 0;
+  std::optional<double> global_ba_altimeter_std_m;
   TrackCompletionReport track_completion;  // of the merged model
   std::size_t registered_again = 0;         // its images posed again (RegisterImagesAgain)
   std::map<image_t, int> constraints;  // relative pose-graph edges per image

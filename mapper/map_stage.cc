@@ -40,16 +40,19 @@ std::string InterpolatedCsv(const std::vector<InterpolatedPose>& poses) {
 }
 
 // The drift model the global BA took the priors under (null: independent priors).
-nlohmann::json DriftJson(const std::optional<DriftParameters>& drift, std::size_t jumps) {
-  if (!drift) return nullptr;
+nlohmann::json DriftJson(const HierarchicalMapperReport& report) {
+  if (!report.global_ba_drift) return nullptr;
+  const DriftParameters& drift = *report.global_ba_drift;
   const auto finite = [](double value) { return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json("infinite"); };
-  nlohmann::json json = {{"white_std_m", drift->white_std_m},
-                         {"random_walk_m_per_sqrt_m", drift->random_walk_m_per_sqrt_m},
-                         {"correlation_length_m", finite(drift->correlation_length_m)},
-                         {"estimated", drift->estimated},
-                         {"images", drift->images}};
-  if (jumps > 0) json["jumps"] = jumps;
-  return json;
+  return {{"white_std_m", drift.white_std_m},
+          {"random_walk_m_per_sqrt_m", drift.random_walk_m_per_sqrt_m},
+          {"correlation_length_m", finite(drift.correlation_length_m)},
+          {"estimated", drift.estimated},
+          {"images", drift.images},
+          {"jumps", report.navigation_jumps},
+          {"dvl_scale_error", report.dvl_scale_error},
+          {"dvl_heading_bias_deg", report.dvl_heading_bias_deg},
+          {"altimeter_std_m", report.global_ba_altimeter_std_m ? nlohmann::json(*report.global_ba_altimeter_std_m) : nullptr}};
 }
 
 nlohmann::json HierarchicalJson(const HierarchicalMapperReport& report, const std::map<image_t, std::string>& names) {
@@ -118,8 +121,7 @@ nlohmann::json HierarchicalJson(const HierarchicalMapperReport& report, const st
            {{"completed_observations", report.track_completion.completed},
             {"merged_points", report.track_completion.merged}}},
           {"registered_again", report.registered_again},
-          {"navigation_drift", DriftJson(report.global_ba_drift, report.navigation_jumps)},
-          {"altimeter_drift", DriftJson(report.global_ba_altimeter_drift, 0)},
+          {"navigation_drift", DriftJson(report)},
           {"constraints_histogram", constraints},
           {"interpolated", report.interpolated.size()}};
 }

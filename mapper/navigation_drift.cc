@@ -98,10 +98,10 @@ DriftParameters EstimateDriftParameters(const Reconstruction& reconstruction, co
     const Eigen::Vector3d centre = reconstruction.GetImage(image_id).CentreInWorld();
     offsets.emplace_back(along_track.at(image_id), (priors.at(image_id).CentreInWorld() - centre).head<2>());
   }
-  return FitDrift(offsets, 2);
+  return FitDrift(offsets);
 }
 
-DriftParameters FitDrift(const std::vector<std::pair<double, Eigen::Vector2d>>& samples, int axes, bool stationary) {
+DriftParameters FitDrift(const std::vector<std::pair<double, Eigen::Vector2d>>& samples) {
   DriftParameters parameters;
   parameters.estimated = true;
   parameters.images = static_cast<int>(samples.size());
@@ -113,7 +113,7 @@ DriftParameters FitDrift(const std::vector<std::pair<double, Eigen::Vector2d>>& 
     LagBin bin;
     for (std::size_t i = 0; i + step < samples.size(); ++i) {
       bin.lag_m += std::abs(samples[i + step].first - samples[i].first);
-      bin.semivariance += 0.5 * (samples[i + step].second - samples[i].second).squaredNorm() / axes;
+      bin.semivariance += 0.25 * (samples[i + step].second - samples[i].second).squaredNorm();  // half, per axis
       ++bin.pairs;
     }
     bin.lag_m /= bin.pairs;
@@ -124,10 +124,8 @@ DriftParameters FitDrift(const std::vector<std::pair<double, Eigen::Vector2d>>& 
   // The correlation length that fits best, from a metre to beyond the track (a random walk).
   double best_error = kInfinity, white2 = 0, sill = 0;
   const double longest = bins.back().lag_m;
-  std::vector<double> lengths;
-  if (!stationary) lengths.push_back(kInfinity);
-  for (double length = 1.0; length < (stationary ? longest : 1e5); length *= 1.25) lengths.push_back(length);
-  if (lengths.empty()) lengths.push_back(longest);
+  std::vector<double> lengths{kInfinity};
+  for (double length = 1.0; length < 1e5; length *= 1.25) lengths.push_back(length);
   for (const double length : lengths) {
     double a = 0, c = 0;
     const double error = FitBins(bins, length, &a, &c);
@@ -139,7 +137,7 @@ DriftParameters FitDrift(const std::vector<std::pair<double, Eigen::Vector2d>>& 
     }
   }
   // Beyond the longest lag seen, a Gauss-Markov process cannot be told from a random walk.
-  if (!stationary && parameters.correlation_length_m > 4 * longest) {
+  if (parameters.correlation_length_m > 4 * longest) {
     parameters.correlation_length_m = kInfinity;
     FitBins(bins, kInfinity, &white2, &sill);
   }
@@ -189,8 +187,7 @@ DriftKnots::DriftKnots(const std::vector<image_t>& images, const std::map<image_
   std::vector<image_t> sorted = images;
   std::stable_sort(sorted.begin(), sorted.end(),
                    [&](image_t a, image_t b) { return along_track.at(a) < along_track.at(b); });
-  // Segments from one fix to the next: the position drift starts again at each.
-  double last_knot_m = 0;
+  // Segments from one fix (or jump) to the next: the drift starts again at each.
   std::size_t begin = 0;
   while (begin < sorted.size()) {
     std::size_t end = begin + 1;
@@ -199,17 +196,17 @@ DriftKnots::DriftKnots(const std::vector<image_t>& images, const std::map<image_
     const double length = along_track.at(sorted[end - 1]) - start;
     const int spans = std::max(1, static_cast<int>(std::ceil(length / spacing_m)));
     const int first = size();
-    if (first > 0) steps_.push_back({first - 1, std::max(start - last_knot_m, 1e-3), true});
     starts_.push_back({first, sorted[begin]});
     for (int k = 0; k <= spans; ++k) {
       ++knots_;
-      if (k > 0) steps_.push_back({first + k - 1, spacing_m, false});
+      if (k > 0) steps_.push_back({first + k - 1, spacing_m});
     }
-    last_knot_m = start + spans * spacing_m;
     for (std::size_t i = begin; i < end; ++i) {
       const double position = (along_track.at(sorted[i]) - start) / spacing_m;
       const int span = std::clamp(static_cast<int>(std::floor(position)), 0, spans - 1);
-      places_[sorted[i]] = {first + span, std::clamp(position - span, 0.0, 1.0)};
+      const Eigen::Vector2d displacement =
+          (priors.at(sorted[i]).CentreInWorld() - priors.at(sorted[begin]).CentreInWorld()).head<2>();
+      places_[sorted[i]] = {first + span, std::clamp(position - span, 0.0, 1.0), displacement};
     }
     begin = end;
   }

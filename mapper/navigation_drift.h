@@ -33,6 +33,11 @@ struct NavigationErrorModel {
   };
   Kind kind = Kind::kDrift;
   double knot_spacing_m = 5.0;
+  // Dead reckoning's systematic error, one for the survey: a DVL's velocity scale error and a
+  // heading bias, estimated with these stds (what a calibrated DVL and compass are good to). They
+  // keep a scale error of the navigation out of the model's scale, which the altimeter holds.
+  double dvl_scale_std = 0.03;
+  double dvl_heading_std_deg = 3.0;
   // The drift's parameters (horizontal, per axis). Where any is 0 (the default) all three are
   // estimated from the model against the navigation (EstimateDriftParameters) before each
   // adjustment that carries the priors.
@@ -63,22 +68,18 @@ std::map<image_t, double> AlongTrackDistances(const std::map<image_t, PosePrior>
 DriftParameters EstimateDriftParameters(const Reconstruction& reconstruction, const std::map<image_t, PosePrior>& priors,
                                         const std::map<image_t, double>& along_track);
 
-// The knots of the drifts over a set of images, and where each image sits between two of them.
-// A knot holds the position drift (east, north) and the altimeter's (its third value): the
-// altimeter's error is correlated along the track too (the relief under its beams), but a
-// position fix does not reset it.
+// The knots of b (east, north) over a set of images, and where each image sits between two.
 class DriftKnots {
  public:
   struct Place {
     int knot = 0;       // b = (1 - weight) * b[knot] + weight * b[knot + 1]
     double weight = 0;
+    Eigen::Vector2d displacement = Eigen::Vector2d::Zero();  // the navigation's since its segment began
   };
-  // A step of the processes between consecutive knots; across a fix, the position drift starts
-  // again (no position step), the altimeter's goes on.
+  // A step of the process between consecutive knots (none across a fix: it starts again).
   struct Step {
     int from = 0;
     double length_m = 0;
-    bool resets_position = false;
   };
   // The knots that start the position drift (the first one, and the one at every fix), each with
   // the image there, whose stated std bounds the drift's start.
@@ -92,7 +93,7 @@ class DriftKnots {
   DriftKnots(const std::vector<image_t>& images, const std::map<image_t, PosePrior>& priors,
              const std::map<image_t, double>& along_track, double spacing_m, const std::set<image_t>& resets = {});
 
-  int size() const { return knots_; }  // each of 3 values, held by the adjustment
+  int size() const { return knots_; }  // each of 2 values, held by the adjustment
   const Place& PlaceOf(image_t image_id) const { return places_.at(image_id); }
   const std::vector<Step>& Steps() const { return steps_; }  // from k to k + 1
   const std::vector<Start>& Starts() const { return starts_; }
@@ -112,12 +113,9 @@ std::set<image_t> NavigationJumps(const Reconstruction& reconstruction, const st
                                   const std::vector<image_t>& images, const std::map<image_t, double>& along_track,
                                   double min_jump_m = 0.05);
 
-// The parameters of a drift from samples (along-track distance, offset; `axes` of the offset's
-// used, 1 or 2) in track order: the semivariogram fit of EstimateDriftParameters. `stationary`:
-// a Gauss-Markov process only, never a random walk (an altimeter measures its range afresh at
-// every ping, so its error stays bounded).
-DriftParameters FitDrift(const std::vector<std::pair<double, Eigen::Vector2d>>& samples, int axes,
-                         bool stationary = false);
+// The parameters of a drift from samples (along-track distance, horizontal offset) in track
+// order: the semivariogram fit of EstimateDriftParameters.
+DriftParameters FitDrift(const std::vector<std::pair<double, Eigen::Vector2d>>& samples);
 
 // The step of a drift between knots `length_m` apart: phi and the std of b_to - phi b_from.
 std::pair<double, double> DriftStep(const DriftParameters& parameters, double length_m);

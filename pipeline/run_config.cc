@@ -100,7 +100,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MatchOptions, pairing, descripto
 // Not max_error_rad: the mapper sets it from map.incremental.registration_max_error_px.
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(AbsolutePoseOptions, confidence, max_iterations, min_inliers,
                                                 min_inlier_ratio)
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(NavigationErrorModel, kind, knot_spacing_m, white_std_m,
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(NavigationErrorModel, kind, knot_spacing_m, dvl_scale_std,
+                                                dvl_heading_std_deg, white_std_m,
                                                 random_walk_m_per_sqrt_m, correlation_length_m, min_images)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(BundleAdjustmentOptions, loss, loss_scale_px, use_pose_priors,
                                                 navigation_error,

@@ -103,13 +103,8 @@ TEST(NavigationDrift, KnotsSpanTheTrackAndStartAgainAtEveryFix) {
   ASSERT_EQ(knots.Starts().size(), 2u);
   EXPECT_EQ(knots.Starts()[0].image_id, 1u);
   EXPECT_EQ(knots.Starts()[1].image_id, 41u);
-  // The one step into the fix's knot resets the position drift (the altimeter's goes on).
-  int resets = 0;
-  for (const DriftKnots::Step& step : knots.Steps()) {
-    EXPECT_EQ(step.resets_position, step.from + 1 == knots.Starts()[1].knot);
-    resets += step.resets_position;
-  }
-  EXPECT_EQ(resets, 1);
+  // No step links the segment before the fix to the one it starts.
+  for (const DriftKnots::Step& step : knots.Steps()) EXPECT_NE(step.from + 1, knots.Starts()[1].knot);
   EXPECT_EQ(knots.PlaceOf(41).knot, knots.Starts()[1].knot);
   EXPECT_DOUBLE_EQ(knots.PlaceOf(41).weight, 0.0);
   // Image 3 is 1 m along: a fifth of the way from the first knot to the second.
