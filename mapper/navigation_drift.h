@@ -4,14 +4,16 @@
 // neighbouring images, plus white noise w on top,
 //   p_i = c_i + b(s_i) + w_i,
 // with s the distance travelled. b is a first-order Gauss-Markov process (a random walk where
-// its correlation length is infinite), reset by absolute fixes (USBL, GPS). N images then carry
-// the information of the few correlation lengths they span, not of N independent errors of the
-// stated std, so that a thousand priors cannot pull a model along the drift's low frequencies.
-// The frame and the scale still come from the navigation (the drift's start and its fixes, and
-// the increments between knots).
+// its correlation length is infinite) that starts again at absolute fixes (USBL, GPS), plus dead
+// reckoning's systematic error since it last started: (k I + psi J) times the navigation's
+// displacement, with one velocity scale error k and one heading bias psi for the survey. N
+// images then carry the information of the few correlation lengths they span, not of N
+// independent errors of the stated std, so that a thousand priors cannot pull a model along the
+// drift's low frequencies. The frame comes from the navigation (the drift's starts and the
+// process between them), the scale from the altimeter (a DVL's scale error being estimated).
 //
-// b is sampled at knots every `knot_spacing_m` along the track (and on both sides of every fix)
-// and interpolated linearly; a bundle adjustment holds the knots as parameters
+// b is sampled at knots every `knot_spacing_m` along the track, starting again at every fix and
+// jump, and interpolated linearly; a bundle adjustment holds the knots, k and psi as parameters
 // (mapper/bundle_adjustment.cc).
 
 #include <map>
