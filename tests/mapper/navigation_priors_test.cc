@@ -68,7 +68,7 @@ double NavigationRmse(const std::filesystem::path& survey, const std::map<image_
   return std::sqrt(sum / count);
 }
 
-TEST(NavigationPriors, ARandomWalkNavigationGivesTheFrameAndScaleWithoutBendingTheModelAsIndependentPriorsDo) {
+TEST(NavigationPriorsOnSurvey, ARandomWalkNavigationGivesTheFrameAndScaleWithoutBendingTheModelAsIndependentPriorsDo) {
   const std::filesystem::path survey = SurveyWithNavigation("random-walk");
   const Database database((survey / "database.db").string());
   const auto priors = database.ReadAllPosePriors();
@@ -103,7 +103,7 @@ TEST(NavigationPriors, ARandomWalkNavigationGivesTheFrameAndScaleWithoutBendingT
   EXPECT_GT(estimated.correlation_length_m, 100.0);
 }
 
-TEST(NavigationPriors, USBLFixesPinTheAbsoluteFrameAndWithoutThemTheModelKeepsTheLaunchsWhileTheNavigationDrifts) {
+TEST(NavigationPriorsOnSurvey, USBLFixesPinTheAbsoluteFrameAndWithoutThemTheModelKeepsTheLaunchsWhileTheNavigationDrifts) {
   // The same random walk of 0.05 m per sqrt(m), with and without fixes of 0.1 m every 60 s.
   const std::filesystem::path fixed = SurveyWithNavigation("usbl-fixes");
   const std::filesystem::path unfixed = SurveyWithNavigation("usbl-fixes", /*without_fixes=*/true);
