@@ -212,8 +212,12 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
     }
     if (options.navigation_error.kind == NavigationErrorModel::Kind::kDrift &&
         static_cast<int>(with_priors.size()) >= options.navigation_error.min_images) {
-      const std::map<image_t, double> along_track = AlongTrackDistances(priors);
-      drift_parameters = DriftFor(options, priors, *reconstruction, with_priors, along_track);
+      // Along the track through this problem's images only: a cluster job run in another
+      // process, with only its own priors, then takes the same drift as one run in a thread.
+      std::map<image_t, PosePrior> own_priors;
+      for (const image_t image_id : with_priors) own_priors.emplace(image_id, priors.at(image_id));
+      const std::map<image_t, double> along_track = AlongTrackDistances(own_priors);
+      drift_parameters = DriftFor(options, own_priors, *reconstruction, with_priors, along_track);
       const std::set<image_t> jumps = NavigationJumps(*reconstruction, priors, with_priors, along_track);
       drift.emplace(with_priors, priors, along_track, options.navigation_error.knot_spacing_m, jumps);
       report.navigation_jumps = jumps.size();
