@@ -40,6 +40,11 @@ struct PosePrior {
 
   bool HasRotation() const { return std::isfinite(covariance(0, 0)); }
   Eigen::Vector3d CentreInWorld() const { return cam_from_world.InverseTranslation(); }
+  // The centre's covariance along the world's axes (the translation block is along the camera's).
+  Eigen::Matrix3d CentreCovarianceInWorld() const {
+    const Eigen::Matrix3d prior_from_world = cam_from_world.rotation.toRotationMatrix();
+    return prior_from_world.transpose() * covariance.bottomRightCorner<3, 3>() * prior_from_world;
+  }
 };
 
 // Whether there are priors and none has an attitude: position fixes alone (EXIF GPS).

@@ -63,10 +63,7 @@ PosePrior CameraPriorFromNav(const NavRecord& record, const Rigid3d& body_from_c
 }
 
 Eigen::Vector3d PriorCentreStd(const PosePrior& prior) {
-  const Eigen::Matrix3d world_from_cam = prior.cam_from_world.rotation.inverse().toRotationMatrix();
-  const Eigen::Matrix3d centre_covariance =
-      world_from_cam * prior.covariance.bottomRightCorner<3, 3>() * world_from_cam.transpose();
-  return centre_covariance.diagonal().cwiseSqrt();
+  return prior.CentreCovarianceInWorld().diagonal().cwiseSqrt();
 }
 
 Eigen::Vector3d PriorRotationStdDeg(const PosePrior& prior) {

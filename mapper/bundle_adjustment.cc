@@ -29,8 +29,8 @@ ceres::LossFunction* MakeLoss(const BundleAdjustmentOptions& options) {
 // The parameters of the navigation's drift for this adjustment: as given, or estimated from the
 // model against the priors (navigation_drift.h).
 DriftParameters DriftFor(const BundleAdjustmentOptions& options, const std::map<image_t, PosePrior>& priors,
-                                        const Reconstruction& reconstruction, const std::vector<image_t>& images,
-                                        const std::map<image_t, double>& along_track) {
+                         const Reconstruction& reconstruction, const std::vector<image_t>& images,
+                         const std::map<image_t, double>& along_track) {
   const NavigationErrorModel& model = options.navigation_error;
   DriftParameters parameters;
   if (model.white_std_m > 0 && model.random_walk_m_per_sqrt_m > 0 && model.correlation_length_m > 0) {
@@ -49,6 +49,37 @@ DriftParameters DriftFor(const BundleAdjustmentOptions& options, const std::map<
   return parameters;
 }
 
+// The points an image sees within the cone about its nadir, where the altimeter's beams hit,
+// and their mean depth below the camera.
+struct NadirView {
+  std::vector<point3D_t> points;
+  double mean_height = 0;
+
+  // Whether a reading agrees with them: an altimeter that lost the bottom for a moment must not
+  // bend the model.
+  bool Plausible(double altitude_m, double max_deviation) const {
+    return points.size() >= 3 && std::abs(mean_height - altitude_m) <= max_deviation * altitude_m;
+  }
+};
+
+template <typename AdjustedPoint>
+NadirView NadirOf(const Reconstruction& reconstruction, const Image& image, double cone_deg,
+                  const AdjustedPoint& adjusted_point) {
+  const double cos_cone = std::cos(cone_deg * M_PI / 180.0);
+  const Eigen::Vector3d centre = image.CentreInWorld();
+  NadirView nadir;
+  for (const Point2D& point2D : image.points2D) {
+    if (!adjusted_point(point2D)) continue;
+    const Eigen::Vector3d ray = reconstruction.GetPoint3D(point2D.point3D_id).xyz - centre;
+    if (-ray.z() >= cos_cone * ray.norm()) {
+      nadir.points.push_back(point2D.point3D_id);
+      nadir.mean_height -= ray.z();
+    }
+  }
+  if (!nadir.points.empty()) nadir.mean_height /= nadir.points.size();
+  return nadir;
+}
+
 // The altimeter's std from the model: the robust spread of each image's mean height above the
 // points within the nadir cone against its reading, as the altimeter term sees them (the
 // reading's noise and the relief under its beams); none with too few readings.
@@ -56,30 +87,46 @@ template <typename AdjustedPoint>
 std::optional<double> AltimeterStd(const Reconstruction& reconstruction, const std::map<image_t, PosePrior>& priors,
                                    const std::vector<image_t>& images, const BundleAdjustmentOptions& options,
                                    const AdjustedPoint& adjusted_point) {
-  const double cos_cone = std::cos(options.altitude_cone_deg * M_PI / 180.0);
   std::vector<double> residuals;
   for (const image_t image_id : images) {
     const PosePrior& prior = priors.at(image_id);
     if (!prior.altitude_m) continue;
-    const Image& image = reconstruction.GetImage(image_id);
-    const Eigen::Vector3d centre = image.CentreInWorld();
-    double height = 0;
-    int count = 0;
-    for (const Point2D& point2D : image.points2D) {
-      if (!adjusted_point(point2D)) continue;
-      const Eigen::Vector3d ray = reconstruction.GetPoint3D(point2D.point3D_id).xyz - centre;
-      if (-ray.z() >= cos_cone * ray.norm()) {
-        height -= ray.z();
-        ++count;
-      }
+    const NadirView nadir = NadirOf(reconstruction, reconstruction.GetImage(image_id), options.altitude_cone_deg, adjusted_point);
+    if (nadir.Plausible(*prior.altitude_m, options.max_altitude_deviation)) {
+      residuals.push_back(nadir.mean_height - *prior.altitude_m);
     }
-    if (count < 3 || std::abs(height / count - *prior.altitude_m) > options.max_altitude_deviation * *prior.altitude_m) continue;
-    residuals.push_back(height / count - *prior.altitude_m);
   }
   if (static_cast<int>(residuals.size()) < options.navigation_error.min_images) return std::nullopt;
   const double median = Median(residuals);
   for (double& residual : residuals) residual = std::abs(residual - median);
   return std::max(1.4826 * Median(residuals), 0.005);
+}
+
+// The keypoints' noise (px, per coordinate) from the residuals of the observations in the
+// adjustment: a squared residual norm is sigma^2 chi^2 with 2 degrees of freedom, whose median is
+// 2 ln 2, so the median is robust to the outliers the loss is there for. It is the residuals'
+// spread, a little below the keypoints' (each point takes 3 of its track's degrees of freedom:
+// 0.39 px for 0.5 on the tests' surveys), which leans on the images where in doubt. At most
+// 100,000 samples.
+template <typename AdjustedPoint>
+std::optional<double> ReprojectionStd(const Reconstruction& reconstruction, const std::vector<image_t>& images,
+                                      const AdjustedPoint& adjusted_point) {
+  std::size_t observations = 0;
+  for (const image_t image_id : images) observations += reconstruction.GetImage(image_id).points2D.size();
+  const std::size_t stride = std::max<std::size_t>(1, observations / 100000);
+  std::vector<double> squared;
+  std::size_t index = 0;
+  for (const image_t image_id : images) {
+    const Image& image = reconstruction.GetImage(image_id);
+    const Camera& camera = reconstruction.GetCamera(image.camera_id);
+    for (const Point2D& point2D : image.points2D) {
+      if (index++ % stride != 0 || !adjusted_point(point2D)) continue;
+      const auto pixel = camera.ImgFromCam(image.cam_from_world * reconstruction.GetPoint3D(point2D.point3D_id).xyz);
+      if (pixel) squared.push_back((*pixel - point2D.xy).squaredNorm());
+    }
+  }
+  if (squared.size() < 100) return std::nullopt;
+  return std::sqrt(Median(squared) / (2.0 * std::log(2.0)));
 }
 
 ceres::CostFunction* MakeReprojectionCost(CameraModelId model, const Eigen::Vector2d& observed) {
@@ -226,14 +273,31 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
       }
     }
   }
+  // The priors weighed against the reprojection residuals at the keypoints' noise: the
+  // reprojection terms are in pixels (loss_scale_px), the priors whitened, so a prior's weight
+  // relative to the images' is sigma^2 (px). Taken as 1 px, keypoints good to half a pixel
+  // would give every prior four times the information it has, and the navigation's errors would
+  // bend the model (issue #29: 3.1 mm of shape error against 2.2 on the 196-image random walk).
+  double prior_weight = 1.0;
+  if (options.use_pose_priors && !priors.empty()) {
+    double sigma = options.reprojection_std_px;
+    if (!(sigma > 0)) sigma = ReprojectionStd(*reconstruction, registered, adjusted_point).value_or(1.0);
+    // Above a pixel the model is still far from its optimum (a first adjustment after a merge)
+    // rather than its keypoints that poor: the priors then weigh as before, never more.
+    sigma = std::clamp(sigma, 0.05, 1.0);
+    prior_weight = sigma * sigma;
+    report.reprojection_std_px = sigma;
+  }
+  ceres::ScaledLoss prior_loss(nullptr, prior_weight, ceres::DO_NOT_TAKE_OWNERSHIP);
   PackedParameters packed(*reconstruction, registered, point_ids, {cameras.begin(), cameras.end()}, rig,
                           drift ? 2 * drift->size() + 2 : 0);
   // A partial fix between two knots (a filter pulled part-way) is a jump the knots cannot follow.
-  ceres::HuberLoss drift_loss(3.0);
+  ceres::HuberLoss huber(3.0);
+  ceres::ScaledLoss drift_loss(&huber, prior_weight, ceres::DO_NOT_TAKE_OWNERSHIP);
   const auto knot = [&](int k) { return packed.Extra(2 * k); };
   double* dead_reckoning = drift ? packed.Extra(2 * drift->size()) : nullptr;  // k, psi
   std::set<camera_t> used_cameras;
-  const double cos_cone = std::cos(options.altitude_cone_deg * M_PI / 180.0);
+  int altimeter_readings = 0;
   bool any_prior = false;
   for (const image_t image_id : registered) {
     Image& image = reconstruction->GetImage(image_id);
@@ -246,20 +310,9 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
     // only (most residuals of a local adjustment), and its prior is a constant.
     const bool fixed_image = fixed_camera && held.count(image_id);
     const Rigid3d packed_pose = packed.InPackedFrame(image.cam_from_world);  // a fixed image's, once
-    // The points seen within the cone about the nadir, where the altimeter's beams hit, and
-    // their mean depth below the camera.
-    const Eigen::Vector3d centre = image.CentreInWorld();
-    std::vector<double*> nadir;
-    double nadir_height = 0;
     for (Point2D& point2D : image.points2D) {
       if (!adjusted_point(point2D)) continue;
-      const Eigen::Vector3d& xyz = reconstruction->GetPoint3D(point2D.point3D_id).xyz;
       double* point = packed.Point(point2D.point3D_id);
-      const Eigen::Vector3d ray = xyz - centre;
-      if (-ray.z() >= cos_cone * ray.norm()) {
-        nadir.push_back(point);
-        nadir_height -= ray.z();
-      }
       if (fixed_image) {
         add_residual(MakeFixedPoseReprojectionCost(camera, packed_pose, point2D.xy), loss.get(), point);
       } else if (fixed_camera) {
@@ -292,26 +345,26 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
       } else if (rig && prior->second.HasRotation()) {
         // T' = inverse(nominal) * body_from_world: the navigation's own pose, then the mounting.
         const Rigid3d body_from_world = rig->nominal * packed.InPackedFrame(prior->second.cam_from_world);
-        add_residual(RigPosePriorCost::Create(body_from_world, prior->second.covariance), nullptr, rotation,
+        add_residual(RigPosePriorCost::Create(body_from_world, prior->second.covariance), &prior_loss, rotation,
                      translation, packed.RigRotation(), packed.RigTranslation());
       } else {
         PosePrior packed_prior = prior->second;
         packed_prior.cam_from_world = packed.InPackedFrame(prior->second.cam_from_world);
-        add_residual(PosePriorCost::Create(packed_prior), nullptr, rotation, translation);
+        add_residual(PosePriorCost::Create(packed_prior), &prior_loss, rotation, translation);
       }
       any_prior = true;
       if (options.use_altitude_priors && prior->second.altitude_m && !held.count(image_id)) {
         const double altitude = *prior->second.altitude_m;
-        // An altimeter that lost the bottom for a moment must not bend the model.
-        const bool plausible =
-            std::abs(nadir_height / nadir.size() - altitude) <= options.max_altitude_deviation * altitude;
-        if (nadir.size() >= 3 && plausible) {
+        const NadirView nadir = NadirOf(*reconstruction, image, options.altitude_cone_deg, adjusted_point);
+        if (nadir.Plausible(altitude, options.max_altitude_deviation)) {
           // The std the data show where the drift model estimated one, else the stated.
           const double std_per_point =
-              altimeter_std.value_or(prior->second.altitude_std_m) * std::sqrt(static_cast<double>(nadir.size()));
-          for (double* point : nadir) {
-            add_residual(AltitudeCost::Create(altitude, std_per_point), nullptr, rotation, translation, point);
+              altimeter_std.value_or(prior->second.altitude_std_m) * std::sqrt(static_cast<double>(nadir.points.size()));
+          for (const point3D_t point3D_id : nadir.points) {
+            add_residual(AltitudeCost::Create(altitude, std_per_point), &prior_loss, rotation, translation,
+                         packed.Point(point3D_id));
           }
+          ++altimeter_readings;
         }
       }
     }
@@ -331,12 +384,17 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
       add_residual(DriftStepCost::Create(phi, std_m), &drift_loss, knot(step.from), knot(step.from + 1));
     }
     for (const DriftKnots::Start& start : drift->Starts()) {
-      add_residual(DriftStartCost::Create(std::max(HorizontalStd(priors.at(start.image_id)), 1e-3)), nullptr,
+      add_residual(DriftStartCost::Create(std::max(HorizontalStd(priors.at(start.image_id)), 1e-3)), &prior_loss,
                    knot(start.knot));
     }
     add_residual(DeadReckoningPriorCost::Create(options.navigation_error.dvl_scale_std,
                                                 options.navigation_error.dvl_heading_std_deg * M_PI / 180.0),
-                 nullptr, dead_reckoning);
+                 &prior_loss, dead_reckoning);
+    if (altimeter_readings < options.navigation_error.min_images) {
+      // Without an altimeter the model's scale is the navigation's: a DVL scale error would take
+      // it (the scale drifted by 4% on the tests' random walk), so dead reckoning's scale is held.
+      problem.SetManifold(dead_reckoning, new ceres::SubsetManifold(2, {0}));
+    }
     report.drift = drift_parameters;
     report.altimeter_std_m = altimeter_std;
   }
@@ -353,7 +411,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
       drawing.covariance.setZero();
       drawing.covariance.diagonal().head<3>().setConstant(std::pow(options.rig_rotation_std_deg * M_PI / 180.0, 2));
       drawing.covariance.diagonal().tail<3>().setConstant(std::pow(options.rig_translation_std_m, 2));
-      add_residual(PosePriorCost::Create(drawing), nullptr, packed.RigRotation(), packed.RigTranslation());
+      add_residual(PosePriorCost::Create(drawing), &prior_loss, packed.RigRotation(), packed.RigTranslation());
     }
   }
   for (const camera_t camera_id : used_cameras) {
@@ -370,7 +428,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
       const double relative_std = prior.from_exif ? options.exif_focal_length_std : options.guessed_focal_length_std;
       add_residual(new FocalLengthPriorCost(FocalLengthIndices(camera), static_cast<int>(camera.params.size()),
                                             prior.focal_length_px, relative_std * prior.focal_length_px),
-                   nullptr, packed.Params(camera_id));
+                   &prior_loss, packed.Params(camera_id));
     }
   }
   // The images in the problem (one whose points were all filtered away is not), in id order.
@@ -430,20 +488,21 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   report.iterations = static_cast<int>(summary.iterations.size());
   report.converged = summary.termination_type == ceres::CONVERGENCE;
   report.message = summary.BriefReport();
-  const auto describe = [](const char* what, const DriftParameters& p) {
-    return fmt::format("; {} drift{}: white {:.3f} m, {:.4f} m/sqrt(m), correlation length {}", what,
-                       p.estimated ? fmt::format(" (from {} images)", p.images) : std::string(), p.white_std_m,
-                       p.random_walk_m_per_sqrt_m,
-                       std::isinf(p.correlation_length_m) ? std::string("infinite") : fmt::format("{:.0f} m", p.correlation_length_m));
-  };
   if (report.drift) {
+    const DriftParameters& p = *report.drift;
     report.dvl_scale_error = dead_reckoning[0];
     report.dvl_heading_bias_deg = dead_reckoning[1] * 180.0 / M_PI;
-    report.message += describe("navigation", *report.drift) +
-                      fmt::format(", {} jumps, dead reckoning's scale error {:+.2f}%, heading bias {:+.2f} deg",
-                                  report.navigation_jumps, 100 * report.dvl_scale_error, report.dvl_heading_bias_deg);
+    report.message += fmt::format(
+        "; navigation drift{}: white {:.3f} m, {:.4f} m/sqrt(m), correlation length {}, {} jumps, dead reckoning's "
+        "scale error {:+.2f}%, heading bias {:+.2f} deg",
+        p.estimated ? fmt::format(" (from {} images)", p.images) : std::string(), p.white_std_m, p.random_walk_m_per_sqrt_m,
+        std::isinf(p.correlation_length_m) ? std::string("infinite") : fmt::format("{:.0f} m", p.correlation_length_m),
+        report.navigation_jumps, 100 * report.dvl_scale_error, report.dvl_heading_bias_deg);
   }
   if (report.altimeter_std_m) report.message += fmt::format("; altimeter std {:.3f} m", *report.altimeter_std_m);
+  if (report.reprojection_std_px > 0) {
+    report.message += fmt::format("; priors weighed against keypoints of {:.2f} px", report.reprojection_std_px);
+  }
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   // Where a solve's time goes (problem building, Ceres' preprocessing, residuals and Jacobians,
   // the linear solver): what a faster local adjustment has to cut.

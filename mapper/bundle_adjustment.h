@@ -48,6 +48,11 @@ struct BundleAdjustmentOptions {
   bool refine_body_from_camera = false;
   double rig_rotation_std_deg = 2.0;   // how far the mounting may be from its nominal value,
   double rig_translation_std_m = 0.05;  // which holds the directions the survey cannot see
+  // The keypoints' noise (px, per coordinate) against which the priors are weighed: the
+  // reprojection residuals are in pixels and the priors whitened by their stds, so a prior counts
+  // sigma^2 times as much as an observation. 0: estimated from the adjustment's residuals
+  // (ReprojectionStd's robust median, at most 1 px), where it carries priors.
+  double reprojection_std_px = 0;
   int max_iterations = 100;
   double function_tolerance = 1e-6;
   // The reduced camera system's solver, by the number of variable poses: dense Schur below
@@ -78,6 +83,7 @@ struct BundleAdjustmentReport {
   std::optional<double> altimeter_std_m;
   std::size_t navigation_jumps = 0;  // where the position drift started again (NavigationJumps)
   double dvl_scale_error = 0, dvl_heading_bias_deg = 0;  // dead reckoning's, as adjusted
+  double reprojection_std_px = 0;  // the keypoints' noise the priors were weighed against (0: no priors)
   std::string message;
 };
 

@@ -68,9 +68,7 @@ double DriftParameters::MarginalStd() const {
 }
 
 double HorizontalStd(const PosePrior& prior) {
-  // The centre's covariance along the world axes, from the prior camera's.
-  const Eigen::Matrix3d world_from_prior = prior.cam_from_world.rotation.inverse().toRotationMatrix();
-  const Eigen::Matrix3d world = world_from_prior * prior.covariance.bottomRightCorner<3, 3>() * world_from_prior.transpose();
+  const Eigen::Matrix3d world = prior.CentreCovarianceInWorld();
   return std::sqrt(0.5 * (world(0, 0) + world(1, 1)));
 }
 
@@ -216,8 +214,7 @@ Matrix6d WhiteCovariance(const PosePrior& prior, const DriftParameters& paramete
   const double q = parameters.random_walk_m_per_sqrt_m;
   const double horizontal = parameters.white_std_m * parameters.white_std_m + q * q * spacing_m / 6.0;
   const Eigen::Matrix3d prior_from_world = prior.cam_from_world.rotation.toRotationMatrix();
-  const Eigen::Matrix3d world = prior_from_world.transpose() * prior.covariance.bottomRightCorner<3, 3>() * prior_from_world;
-  const Eigen::Vector3d world_variance(horizontal, horizontal, world(2, 2));
+  const Eigen::Vector3d world_variance(horizontal, horizontal, prior.CentreCovarianceInWorld()(2, 2));
   Matrix6d covariance = Matrix6d::Zero();
   covariance.topLeftCorner<3, 3>() = prior.covariance.topLeftCorner<3, 3>();
   covariance.bottomRightCorner<3, 3>() = prior_from_world * world_variance.asDiagonal() * prior_from_world.transpose();

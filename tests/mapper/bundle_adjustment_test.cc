@@ -93,6 +93,30 @@ TEST(BundleAdjustment, ConvergesToTheNoiseLevelInThePriorsFrame) {
   EXPECT_LT(centre_error, 0.07);  // achieved 0.034 m from 0.145 (priors of 5 cm at 3 m)
 }
 
+TEST(BundleAdjustment, WeighsThePriorsAgainstTheKeypointsNoise) {
+  // At the true poses and points the residuals are the keypoints' noise (the spread is taken
+  // before the solve); a model far from them weighs the priors as a pixel would (the noisy
+  // start's residuals are of 5 px and more).
+  for (const double noise : {0.2, 0.5}) {
+    Scene scene = MakeScene(2, noise);
+    Reconstruction at_truth = scene.truth;
+    for (const image_t id : at_truth.RegisteredImageIds()) {
+      at_truth.GetImage(id).points2D = scene.noisy.GetImage(id).points2D;
+    }
+    const BundleAdjustmentReport report = RunBundleAdjustment({}, scene.priors, &at_truth);
+    std::printf("keypoint noise %.1f px: priors weighed against %.3f px\n", noise, report.reprojection_std_px);
+    EXPECT_NEAR(report.reprojection_std_px, noise, 0.1 * noise);  // achieved 0.199, 0.497
+  }
+  Scene scene = MakeScene(2, 0.5);
+  EXPECT_EQ(RunBundleAdjustment({}, scene.priors, &scene.noisy).reprojection_std_px, 1.0);
+  BundleAdjustmentOptions stated;
+  stated.reprojection_std_px = 0.3;
+  scene = MakeScene(2, 0.5);
+  EXPECT_EQ(RunBundleAdjustment(stated, scene.priors, &scene.noisy).reprojection_std_px, 0.3);
+  scene = MakeScene(2, 0.5);
+  EXPECT_EQ(RunBundleAdjustment({}, {}, &scene.noisy).reprojection_std_px, 0.0);  // no priors to weigh
+}
+
 // The same scene with the world moved by `offset`: the points and the camera centres (and so
 // the priors) by offset, the rotations as they were.
 void MoveWorld(const Eigen::Vector3d& offset, Scene* scene) {

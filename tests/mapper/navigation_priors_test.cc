@@ -28,10 +28,11 @@ std::filesystem::path SurveyWithNavigation(const std::string& navigation, bool w
   });
 }
 
-HierarchicalMapperOptions WithModel(NavigationErrorModel::Kind kind) {
+HierarchicalMapperOptions WithModel(NavigationErrorModel::Kind kind, bool altimeter = true) {
   HierarchicalMapperOptions options;
   // As the map stage does: one bundle-adjustment setting for the clusters and the merged model.
   options.local.bundle_adjustment.navigation_error.kind = kind;
+  options.local.bundle_adjustment.use_altitude_priors = altimeter;
   options.global.bundle_adjustment = options.local.bundle_adjustment;
   options.global_ba = options.local.bundle_adjustment;
   return options;
@@ -43,11 +44,11 @@ struct Mapped {
 };
 
 Mapped MapWithPriors(const std::filesystem::path& survey, const std::map<image_t, PosePrior>& priors,
-                     NavigationErrorModel::Kind kind) {
+                     NavigationErrorModel::Kind kind, bool altimeter = true) {
   const Database database((survey / "database.db").string());
   Mapped mapped;
   const testing::TempDir jobs;
-  const Reconstruction model = RunHierarchicalMapper(database, priors, WithModel(kind), jobs.path(), &mapped.report);
+  const Reconstruction model = RunHierarchicalMapper(database, priors, WithModel(kind, altimeter), jobs.path(), &mapped.report);
   const auto error = EvaluateTrajectory(model, ReadGroundTruthPoses((survey / "gt_poses.csv").string()), true, true);
   EXPECT_TRUE(error);
   if (error) mapped.error = *error;
@@ -68,12 +69,13 @@ double NavigationRmse(const std::filesystem::path& survey, const std::map<image_
   return std::sqrt(sum / count);
 }
 
-TEST(NavigationPriorsOnSurvey, ARandomWalkNavigationGivesTheFrameAndScaleWithoutBendingTheModelAsIndependentPriorsDo) {
+TEST(NavigationPriorsOnSurvey, ARandomWalkNavigationGivesTheFrameAndScaleWithoutBendingTheModel) {
   const std::filesystem::path survey = SurveyWithNavigation("random-walk");
   const Database database((survey / "database.db").string());
   const auto priors = database.ReadAllPosePriors();
   const Mapped drift = MapWithPriors(survey, priors, NavigationErrorModel::Kind::kDrift);
   const Mapped independent = MapWithPriors(survey, priors, NavigationErrorModel::Kind::kIndependent);
+  const Mapped without_altimeter = MapWithPriors(survey, priors, NavigationErrorModel::Kind::kDrift, false);
   IncrementalMapperReport free_report;
   const Reconstruction free_model = RunIncrementalMapper(database, {}, {}, IncrementalMapperOptions{}, &free_report);
   const auto free_error = EvaluateTrajectory(free_model, ReadGroundTruthPoses((survey / "gt_poses.csv").string()), false, true);
@@ -81,20 +83,22 @@ TEST(NavigationPriorsOnSurvey, ARandomWalkNavigationGivesTheFrameAndScaleWithout
   const double navigation = NavigationRmse(survey, priors);
   const DriftParameters& estimated = *drift.report.global_ba_drift;
   std::printf("navigation RMSE %.3f m; shape (similarity ATE): drift %.2f mm, independent %.2f mm, no priors %.2f mm; "
-              "metric ATE %.4f / %.4f m; scale %.4f / %.4f; estimated q %.4f m/sqrt(m), L %.0f m\n",
+              "metric ATE %.4f / %.4f m; scale %.4f / %.4f, without the altimeter %.4f; estimated q %.4f m/sqrt(m), L %.0f m\n",
               navigation, 1e3 * drift.error.similarity_ate_m, 1e3 * independent.error.similarity_ate_m,
               1e3 * free_error->similarity_ate_m, drift.error.unaligned_ate_m, independent.error.unaligned_ate_m,
-              drift.error.scale, independent.error.scale, estimated.random_walk_m_per_sqrt_m, estimated.correlation_length_m);
-  // Achieved: navigation 0.235 m; shape 3.49 mm with the drift model, 3.95 independent, 2.12
-  // without priors (1.65x: the attitude priors, still independent terms, are most of what is
-  // left: 3.07 mm with their std x10); metric 0.043 m against 0.114 independent (0.18x the
-  // navigation's); scale 1.0038 (1.0033 independent: the altimeter holds it, dead reckoning's
-  // scale being estimated).
-  EXPECT_LT(drift.error.similarity_ate_m, 0.93 * independent.error.similarity_ate_m);
-  EXPECT_LT(drift.error.similarity_ate_m, 2.0 * free_error->similarity_ate_m);
+              drift.error.scale, independent.error.scale, without_altimeter.error.scale, estimated.random_walk_m_per_sqrt_m,
+              estimated.correlation_length_m);
+  // Achieved: navigation 0.235 m; shape 2.38 mm with the drift model, 2.41 independent, 2.12
+  // without priors (1.12x; 3.49 and 1.65x before the priors were weighed against the keypoints'
+  // noise); metric 0.042 m against 0.113 independent (0.18x the navigation's); scale 1.0038
+  // (the altimeter holds it, dead reckoning's scale being estimated), 1.0011 without the
+  // altimeter (dead reckoning's scale then held: 1.039 when it was not).
+  EXPECT_LT(drift.error.similarity_ate_m, 1.2 * free_error->similarity_ate_m);
+  EXPECT_LT(drift.error.similarity_ate_m, 1.1 * independent.error.similarity_ate_m);
   EXPECT_LT(drift.error.unaligned_ate_m, 0.25 * navigation);
   EXPECT_LT(drift.error.unaligned_ate_m, 0.6 * independent.error.unaligned_ate_m);
   EXPECT_NEAR(drift.error.scale, 1.0, 0.006);
+  EXPECT_NEAR(without_altimeter.error.scale, 1.0, 0.004);
   // The drift's parameters from the data, within a factor of 2 of the simulated 0.02 m/sqrt(m)
   // (achieved 0.0202) and no mean reversion (a random walk).
   EXPECT_TRUE(estimated.estimated);
