@@ -55,10 +55,11 @@ struct NadirView {
   std::vector<point3D_t> points;
   double mean_height = 0;
 
-  // Whether a reading agrees with them: an altimeter that lost the bottom for a moment must not
-  // bend the model.
-  bool Plausible(double altitude_m, double max_deviation) const {
-    return points.size() >= 3 && std::abs(mean_height - altitude_m) <= max_deviation * altitude_m;
+  // Whether a reading agrees with them, the model's heights taken at `scale` times the
+  // readings (AltimeterScale): an altimeter that lost the bottom for a moment must not bend the
+  // model, and a model whose scale is still off must not lose its altimeter.
+  bool Plausible(double altitude_m, double max_deviation, double scale) const {
+    return points.size() >= 3 && std::abs(mean_height - scale * altitude_m) <= max_deviation * scale * altitude_m;
   }
 };
 
@@ -80,20 +81,37 @@ NadirView NadirOf(const Reconstruction& reconstruction, const Image& image, doub
   return nadir;
 }
 
+// The median ratio of the images' heights above their nadir points to their readings: 1 for a
+// model at the altimeter's scale. A model whose global solve took its scale from metre-level
+// fixes may be off by more than the dropout test allows (10%).
+template <typename AdjustedPoint>
+double AltimeterScale(const Reconstruction& reconstruction, const std::map<image_t, PosePrior>& priors,
+                      const std::vector<image_t>& images, const BundleAdjustmentOptions& options,
+                      const AdjustedPoint& adjusted_point) {
+  std::vector<double> ratios;
+  for (const image_t image_id : images) {
+    const auto prior = priors.find(image_id);
+    if (prior == priors.end() || !prior->second.altitude_m || !(*prior->second.altitude_m > 0)) continue;
+    const NadirView nadir = NadirOf(reconstruction, reconstruction.GetImage(image_id), options.altitude_cone_deg, adjusted_point);
+    if (nadir.points.size() >= 3) ratios.push_back(nadir.mean_height / *prior->second.altitude_m);
+  }
+  return ratios.empty() ? 1.0 : Median(ratios);
+}
+
 // The altimeter's std from the model: the robust spread of each image's mean height above the
 // points within the nadir cone against its reading, as the altimeter term sees them (the
 // reading's noise and the relief under its beams); none with too few readings.
 template <typename AdjustedPoint>
 std::optional<double> AltimeterStd(const Reconstruction& reconstruction, const std::map<image_t, PosePrior>& priors,
                                    const std::vector<image_t>& images, const BundleAdjustmentOptions& options,
-                                   const AdjustedPoint& adjusted_point) {
+                                   double scale, const AdjustedPoint& adjusted_point) {
   std::vector<double> residuals;
   for (const image_t image_id : images) {
     const PosePrior& prior = priors.at(image_id);
     if (!prior.altitude_m) continue;
     const NadirView nadir = NadirOf(reconstruction, reconstruction.GetImage(image_id), options.altitude_cone_deg, adjusted_point);
-    if (nadir.Plausible(*prior.altitude_m, options.max_altitude_deviation)) {
-      residuals.push_back(nadir.mean_height - *prior.altitude_m);
+    if (nadir.Plausible(*prior.altitude_m, options.max_altitude_deviation, scale)) {
+      residuals.push_back(nadir.mean_height - scale * *prior.altitude_m);
     }
   }
   if (static_cast<int>(residuals.size()) < options.navigation_error.min_images) return std::nullopt;
@@ -251,6 +269,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   // model is adjusted: a local adjustment's held images fix its frame.
   std::optional<DriftParameters> drift_parameters;
   std::optional<double> altimeter_std;
+  double altimeter_scale = 1.0;  // the model's heights against the readings, where the drift model looked
   std::optional<DriftKnots> drift;
   if (options.use_pose_priors && !variable_images) {
     std::vector<image_t> with_priors;
@@ -269,7 +288,8 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
       drift.emplace(with_priors, priors, along_track, options.navigation_error.knot_spacing_m, jumps);
       report.navigation_jumps = jumps.size();
       if (options.use_altitude_priors) {
-        altimeter_std = AltimeterStd(*reconstruction, priors, with_priors, options, adjusted_point);
+        altimeter_scale = AltimeterScale(*reconstruction, priors, with_priors, options, adjusted_point);
+        altimeter_std = AltimeterStd(*reconstruction, priors, with_priors, options, altimeter_scale, adjusted_point);
       }
     }
   }
@@ -356,7 +376,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
       if (options.use_altitude_priors && prior->second.altitude_m && !held.count(image_id)) {
         const double altitude = *prior->second.altitude_m;
         const NadirView nadir = NadirOf(*reconstruction, image, options.altitude_cone_deg, adjusted_point);
-        if (nadir.Plausible(altitude, options.max_altitude_deviation)) {
+        if (nadir.Plausible(altitude, options.max_altitude_deviation, altimeter_scale)) {
           // The std the data show where the drift model estimated one, else the stated.
           const double std_per_point =
               altimeter_std.value_or(prior->second.altitude_std_m) * std::sqrt(static_cast<double>(nadir.points.size()));
