@@ -83,7 +83,9 @@ NadirView NadirOf(const Reconstruction& reconstruction, const Image& image, doub
 
 // The median ratio of the images' heights above their nadir points to their readings: 1 for a
 // model at the altimeter's scale. A model whose global solve took its scale from metre-level
-// fixes may be off by more than the dropout test allows (10%).
+// fixes may be off by more than the dropout test allows (10%); one off by more than 30% is taken
+// to be at its scale, with readings that are wrong (feet for metres), which then drop out.
+constexpr double kMaxAltimeterScaleError = 0.3;
 template <typename AdjustedPoint>
 double AltimeterScale(const Reconstruction& reconstruction, const std::map<image_t, PosePrior>& priors,
                       const std::vector<image_t>& images, const BundleAdjustmentOptions& options,
@@ -95,7 +97,9 @@ double AltimeterScale(const Reconstruction& reconstruction, const std::map<image
     const NadirView nadir = NadirOf(reconstruction, reconstruction.GetImage(image_id), options.altitude_cone_deg, adjusted_point);
     if (nadir.points.size() >= 3) ratios.push_back(nadir.mean_height / *prior->second.altitude_m);
   }
-  return ratios.empty() ? 1.0 : Median(ratios);
+  if (ratios.empty()) return 1.0;
+  const double scale = Median(ratios);
+  return std::abs(scale - 1.0) <= kMaxAltimeterScaleError ? scale : 1.0;
 }
 
 // The altimeter's std from the model: the robust spread of each image's mean height above the
