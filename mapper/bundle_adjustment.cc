@@ -86,16 +86,11 @@ NadirView NadirOf(const Reconstruction& reconstruction, const Image& image, doub
 // fixes may be off by more than the dropout test allows (10%); one off by more than 30% is taken
 // to be at its scale, with readings that are wrong (feet for metres), which then drop out.
 constexpr double kMaxAltimeterScaleError = 0.3;
-template <typename AdjustedPoint>
-double AltimeterScale(const Reconstruction& reconstruction, const std::map<image_t, PosePrior>& priors,
-                      const std::vector<image_t>& images, const BundleAdjustmentOptions& options,
-                      const AdjustedPoint& adjusted_point) {
+double AltimeterScale(const std::map<image_t, NadirView>& nadirs, const std::map<image_t, PosePrior>& priors) {
   std::vector<double> ratios;
-  for (const image_t image_id : images) {
-    const auto prior = priors.find(image_id);
-    if (prior == priors.end() || !prior->second.altitude_m || !(*prior->second.altitude_m > 0)) continue;
-    const NadirView nadir = NadirOf(reconstruction, reconstruction.GetImage(image_id), options.altitude_cone_deg, adjusted_point);
-    if (nadir.points.size() >= 3) ratios.push_back(nadir.mean_height / *prior->second.altitude_m);
+  for (const auto& [image_id, nadir] : nadirs) {
+    const double altitude = *priors.at(image_id).altitude_m;
+    if (altitude > 0 && nadir.points.size() >= 3) ratios.push_back(nadir.mean_height / altitude);
   }
   if (ratios.empty()) return 1.0;
   const double scale = Median(ratios);
@@ -105,18 +100,12 @@ double AltimeterScale(const Reconstruction& reconstruction, const std::map<image
 // The altimeter's std from the model: the robust spread of each image's mean height above the
 // points within the nadir cone against its reading, as the altimeter term sees them (the
 // reading's noise and the relief under its beams); none with too few readings.
-template <typename AdjustedPoint>
-std::optional<double> AltimeterStd(const Reconstruction& reconstruction, const std::map<image_t, PosePrior>& priors,
-                                   const std::vector<image_t>& images, const BundleAdjustmentOptions& options,
-                                   double scale, const AdjustedPoint& adjusted_point) {
+std::optional<double> AltimeterStd(const std::map<image_t, NadirView>& nadirs, const std::map<image_t, PosePrior>& priors,
+                                   const BundleAdjustmentOptions& options, double scale) {
   std::vector<double> residuals;
-  for (const image_t image_id : images) {
-    const PosePrior& prior = priors.at(image_id);
-    if (!prior.altitude_m) continue;
-    const NadirView nadir = NadirOf(reconstruction, reconstruction.GetImage(image_id), options.altitude_cone_deg, adjusted_point);
-    if (nadir.Plausible(*prior.altitude_m, options.max_altitude_deviation, scale)) {
-      residuals.push_back(nadir.mean_height - scale * *prior.altitude_m);
-    }
+  for (const auto& [image_id, nadir] : nadirs) {
+    const double altitude = *priors.at(image_id).altitude_m;
+    if (nadir.Plausible(altitude, options.max_altitude_deviation, scale)) residuals.push_back(nadir.mean_height - scale * altitude);
   }
   if (static_cast<int>(residuals.size()) < options.navigation_error.min_images) return std::nullopt;
   const double median = Median(residuals);
@@ -274,6 +263,17 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   std::optional<DriftParameters> drift_parameters;
   std::optional<double> altimeter_std;
   double altimeter_scale = 1.0;  // the model's heights against the readings, where the drift model looked
+  // Each adjusted image's nadir points, for its altimeter reading (before the solve).
+  std::map<image_t, NadirView> nadirs;
+  if (options.use_pose_priors && options.use_altitude_priors) {
+    for (const image_t image_id : registered) {
+      const auto prior = priors.find(image_id);
+      if (prior != priors.end() && prior->second.altitude_m && !held.count(image_id)) {
+        nadirs.emplace(image_id, NadirOf(*reconstruction, reconstruction->GetImage(image_id), options.altitude_cone_deg,
+                                         adjusted_point));
+      }
+    }
+  }
   std::optional<DriftKnots> drift;
   if (options.use_pose_priors && !variable_images) {
     std::vector<image_t> with_priors;
@@ -292,8 +292,8 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
       drift.emplace(with_priors, priors, along_track, options.navigation_error.knot_spacing_m, jumps);
       report.navigation_jumps = jumps.size();
       if (options.use_altitude_priors) {
-        altimeter_scale = AltimeterScale(*reconstruction, priors, with_priors, options, adjusted_point);
-        altimeter_std = AltimeterStd(*reconstruction, priors, with_priors, options, altimeter_scale, adjusted_point);
+        altimeter_scale = AltimeterScale(nadirs, priors);
+        altimeter_std = AltimeterStd(nadirs, priors, options, altimeter_scale);
       }
     }
   }
@@ -379,7 +379,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
       any_prior = true;
       if (options.use_altitude_priors && prior->second.altitude_m && !held.count(image_id)) {
         const double altitude = *prior->second.altitude_m;
-        const NadirView nadir = NadirOf(*reconstruction, image, options.altitude_cone_deg, adjusted_point);
+        const NadirView& nadir = nadirs.at(image_id);
         if (nadir.Plausible(altitude, options.max_altitude_deviation, altimeter_scale)) {
           // The std the data show where the drift model estimated one, else the stated.
           const double std_per_point =
