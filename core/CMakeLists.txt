@@ -4,6 +4,7 @@ add_library(uwsfm_core
   error.cc
   logging.cc
   median.cc
+  port_housing.cc
   pose_prior.cc
   natural_order.cc
   progress.cc

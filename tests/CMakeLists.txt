@@ -19,8 +19,8 @@ endfunction()
 uwsfm_add_test(core_test
   SOURCES core/camera_test.cc core/pose_prior_test.cc core/reconstruction_test.cc core/rigid3_test.cc
           core/thread_pool_test.cc core/progress_test.cc core/view_graph_test.cc
-          core/natural_order_test.cc
-  LIBS uwsfm_core opencv_core opencv_calib3d)
+          core/natural_order_test.cc core/port_housing_test.cc
+  LIBS uwsfm_core opencv_core opencv_calib3d Ceres::ceres)
 
 uwsfm_add_test(geometry_test
   SOURCES geometry/alignment_test.cc geometry/plane_test.cc geometry/pose_estimation_test.cc
