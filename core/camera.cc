@@ -114,13 +114,16 @@ std::string Camera::ParamsError() const {
   for (const double value : params) {
     if (!std::isfinite(value)) return "parameters must be finite";
   }
-  return VisitCameraModel(model_id, [&](auto model) -> std::string {
+  const std::string error = VisitCameraModel(model_id, [&](auto model) -> std::string {
     using Model = decltype(model);
     if (!(params[Model::kFxIdx] > 0 && params[Model::kFyIdx] > 0)) {
       return "focal length must be positive";
     }
     return "";
   });
+  if (!error.empty()) return error;
+  if (std::string housing_error = housing.ParamsError(); !housing_error.empty()) return "housing: " + housing_error;
+  return "";
 }
 
 std::optional<Eigen::Vector2d> Camera::ImgFromCam(const Eigen::Vector3d& point_in_cam) const {
@@ -161,6 +164,19 @@ std::optional<Eigen::Vector3d> Camera::CamFromImg(const Eigen::Vector2d& pixel) 
       return Eigen::Vector3d(uv->x(), uv->y(), 1.0).normalized();
     }
   });
+}
+
+std::optional<Eigen::Vector2d> Camera::ImgFromPoint(const Eigen::Vector3d& point_in_cam) const {
+  if (!housing.IsRefractive()) return ImgFromCam(point_in_cam);
+  const std::optional<Eigen::Vector3d> air_direction = AirDirectionToPoint(housing, point_in_cam);
+  if (!air_direction) return std::nullopt;
+  return ImgFromCam(*air_direction);
+}
+
+std::optional<Ray3d> Camera::RayFromImg(const Eigen::Vector2d& pixel) const {
+  const std::optional<Eigen::Vector3d> air_direction = CamFromImg(pixel);
+  if (!air_direction) return std::nullopt;
+  return WaterRayOfAirDirection(housing, *air_direction);
 }
 
 bool Camera::IsInImage(const Eigen::Vector2d& pixel) const {

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include "core/camera_models.h"
+#include "core/port_housing.h"
 #include "core/types.h"
 
 namespace uwsfm {
@@ -22,6 +23,9 @@ struct Camera {
   // True where the focal length came from a calibration or EXIF, not a guess (COLMAP's
   // prior_focal_length).
   bool has_prior_focal_length = true;
+  // The port the camera looks through (none: a central camera in air, or one calibrated in
+  // water). The model and params above are the camera inside the housing.
+  PortHousing housing;
 
   std::string_view ModelName() const { return CameraModelName(model_id); }
   double MeanFocalLength() const;
@@ -30,7 +34,8 @@ struct Camera {
   double AngleOfPixels(double pixels) const;
   Eigen::Vector2d PrincipalPoint() const;
 
-  // Empty when the parameters fit the model and the size is positive, else what is wrong.
+  // Empty when the parameters fit the model, the size is positive and the housing is
+  // physically meaningful, else what is wrong.
   std::string ParamsError() const;
 
   // Pixel of a point in camera coordinates; nullopt behind the camera or where the
@@ -41,6 +46,12 @@ struct Camera {
   // iteration does not converge or the pixel lies beyond the model's one-to-one range.
   // Fisheye bearings cover the whole field of view, beyond 90 degrees from the axis too.
   std::optional<Eigen::Vector3d> CamFromImg(const Eigen::Vector2d& pixel) const;
+
+  // Through the housing: the pixel of a point in camera coordinates, and the ray in water a pixel
+  // sees (from the camera centre without a housing). As ImgFromCam and CamFromImg where the
+  // camera has none.
+  std::optional<Eigen::Vector2d> ImgFromPoint(const Eigen::Vector3d& point_in_cam) const;
+  std::optional<Ray3d> RayFromImg(const Eigen::Vector2d& pixel) const;
 
   // Inside the image rectangle [0, width] x [0, height].
   bool IsInImage(const Eigen::Vector2d& pixel) const;

@@ -23,6 +23,7 @@ std::size_t Image::NumPoints3D() const {
 }
 
 const Camera& Reconstruction::GetCamera(camera_t id) const { return FindOrThrow(cameras_, id, "camera"); }
+Camera& Reconstruction::GetCamera(camera_t id) { return FindOrThrow(cameras_, id, "camera"); }
 const Image& Reconstruction::GetImage(image_t id) const { return FindOrThrow(images_, id, "image"); }
 Image& Reconstruction::GetImage(image_t id) { return FindOrThrow(images_, id, "image"); }
 const Point3D& Reconstruction::GetPoint3D(point3D_t id) const {
@@ -188,7 +189,7 @@ void Reconstruction::UpdatePointErrors() {
     std::size_t count = 0;
     for (const TrackElement& element : point.track) {
       const Image& image = GetImage(element.image_id);
-      const auto pixel = GetCamera(image.camera_id).ImgFromCam(image.cam_from_world * point.xyz);
+      const auto pixel = GetCamera(image.camera_id).ImgFromPoint(image.cam_from_world * point.xyz);
       if (!pixel) continue;
       sum += (*pixel - image.points2D[element.point2D_idx].xy).norm();
       ++count;

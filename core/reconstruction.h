@@ -53,6 +53,7 @@ class Reconstruction {
   const std::unordered_map<point3D_t, Point3D>& Points3D() const { return points3D_; }
 
   const Camera& GetCamera(camera_t camera_id) const;
+  Camera& GetCamera(camera_t camera_id);
   const Image& GetImage(image_t image_id) const;
   Image& GetImage(image_t image_id);
   const Point3D& GetPoint3D(point3D_t point3D_id) const;

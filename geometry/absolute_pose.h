@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 
+#include "core/port_housing.h"
 #include "core/rigid3.h"
 
 namespace uwsfm {
@@ -28,5 +29,13 @@ struct AbsolutePose {
 std::optional<AbsolutePose> EstimateAbsolutePose(const std::vector<Eigen::Vector3d>& bearings,
                                                  const std::vector<Eigen::Vector3d>& points,
                                                  const AbsolutePoseOptions& options);
+
+// The same for a camera behind a port, whose pixels see along rays with origins (camera frame:
+// Camera::RayFromImg): OpenGV's generalized P3P (GP3P) in RANSAC, then the non-linear refinement
+// of the generalized camera; errors are the angles between the rays and the directions from
+// their origins to the points.
+std::optional<AbsolutePose> EstimateNonCentralAbsolutePose(const std::vector<Ray3d>& rays,
+                                                           const std::vector<Eigen::Vector3d>& points,
+                                                           const AbsolutePoseOptions& options);
 
 }  // namespace uwsfm

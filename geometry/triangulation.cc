@@ -9,10 +9,12 @@ namespace uwsfm {
 
 std::optional<Eigen::Vector3d> TriangulatePoint(const std::vector<BearingObservation>& observations) {
   if (observations.size() < 2) return std::nullopt;
-  // Each observation: [b]x [R t] X_h = 0, two independent rows of three.
+  // Each observation: [b]x [R t-o] X_h = 0, two independent rows of three.
   Eigen::MatrixXd A(3 * observations.size(), 4);
   for (std::size_t i = 0; i < observations.size(); ++i) {
-    A.block<3, 4>(3 * i, 0) = CrossProductMatrix(observations[i].bearing) * observations[i].cam_from_world.ToMatrix();
+    Eigen::Matrix<double, 3, 4> projection = observations[i].cam_from_world.ToMatrix();
+    projection.col(3) -= observations[i].origin;
+    A.block<3, 4>(3 * i, 0) = CrossProductMatrix(observations[i].bearing) * projection;
   }
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
   const Eigen::Vector4d homogeneous = svd.matrixV().col(3);
@@ -35,12 +37,12 @@ double MaxTriangulationAngle(const std::vector<Eigen::Vector3d>& centres, const 
 }
 
 double AngularError(const BearingObservation& observation, const Eigen::Vector3d& point) {
-  const Eigen::Vector3d direction = observation.cam_from_world * point;
+  const Eigen::Vector3d direction = observation.cam_from_world * point - observation.origin;
   return std::atan2(direction.cross(observation.bearing).norm(), direction.dot(observation.bearing));
 }
 
 bool IsInFront(const BearingObservation& observation, const Eigen::Vector3d& point) {
-  return (observation.cam_from_world * point).dot(observation.bearing) > 0;
+  return (observation.cam_from_world * point - observation.origin).dot(observation.bearing) > 0;
 }
 
 namespace {
@@ -64,7 +66,7 @@ std::pair<std::vector<int>, double> Agreeing(const std::vector<BearingObservatio
 double AngleOf(const std::vector<BearingObservation>& observations, const std::vector<int>& indices,
                const Eigen::Vector3d& point) {
   std::vector<Eigen::Vector3d> centres;
-  for (const int k : indices) centres.push_back(observations[k].cam_from_world.InverseTranslation());
+  for (const int k : indices) centres.push_back(observations[k].cam_from_world.Inverse() * observations[k].origin);
   return MaxTriangulationAngle(centres, point);
 }
 

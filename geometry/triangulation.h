@@ -9,23 +9,26 @@
 
 namespace uwsfm {
 
-// One observation of a point: the camera's pose and the unit bearing of the point in it.
+// One observation of a point: the camera's pose and the ray it sees the point along, in the
+// camera frame: a unit bearing from the camera centre, or from `origin` on a port's outer glass
+// surface for a camera behind one (its ray in water: Camera::RayFromImg).
 struct BearingObservation {
   Rigid3d cam_from_world;
   Eigen::Vector3d bearing;  // unit, camera frame
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
 };
 
-// The point minimizing the algebraic error of all observations (linear, DLT on bearings: each
-// bearing b gives b x (R X + t) = 0), so fisheye bearings need no undistortion. nullopt for
-// fewer than two observations or a degenerate system.
+// The point minimizing the algebraic error of all observations (linear, DLT on rays: each gives
+// b x (R X + t - o) = 0), so fisheye bearings need no undistortion and refracted rays no
+// central approximation. nullopt for fewer than two observations or a degenerate system.
 std::optional<Eigen::Vector3d> TriangulatePoint(const std::vector<BearingObservation>& observations);
 
-// The largest angle (rad) between the rays from any two camera centres to the point: the
-// parallax a triangulation rests on.
+// The largest angle (rad) between the rays from any two camera centres (or ray origins) to the
+// point: the parallax a triangulation rests on.
 double MaxTriangulationAngle(const std::vector<Eigen::Vector3d>& centres, const Eigen::Vector3d& point);
 
-// Angle (rad) between an observed bearing and the direction to the point: the angular
-// reprojection error, valid for any camera model.
+// Angle (rad) between an observed bearing and the direction from its origin to the point: the
+// angular reprojection error, valid for any camera model.
 double AngularError(const BearingObservation& observation, const Eigen::Vector3d& point);
 
 // Whether the point lies in front of the camera (positive depth along the bearing).

@@ -14,6 +14,7 @@ add_library(uwsfm_io
   geotiff.cc
   image_list.cc
   image_reader.cc
+  model_port_housings.cc
   navigation.cc
   plot_canvas.cc
   ply.cc

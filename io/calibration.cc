@@ -88,6 +88,100 @@ std::string FormatList(const double* values, std::size_t count) {
   return text.str();
 }
 
+double ReadNumber(const YAML::Node& root, const std::string& path, const std::string& field) {
+  const YAML::Node node = RequireNode(root, path, field);
+  const std::optional<double> value = Scalar<double>(node);
+  if (!value || !std::isfinite(*value)) throw InputError(path, LineOf(node), 0, "field '" + field + "' must be a number");
+  return *value;
+}
+
+double ReadOptionalNumber(const YAML::Node& root, const std::string& path, const std::string& field, double fallback) {
+  return root[field] && !root[field].IsNull() ? ReadNumber(root, path, field) : fallback;
+}
+
+Eigen::Vector3d ReadVector3(const YAML::Node& root, const std::string& path, const std::string& field) {
+  const std::vector<double> values = ReadNumberList(root, path, field, 3);
+  return Eigen::Vector3d(values[0], values[1], values[2]);
+}
+
+// The keys of each port type (DESIGN.md "Conventions"); a key of the other type is a mistake.
+const std::vector<std::string>& PortKeys(PortType type) {
+  static const std::vector<std::string> kFlat = {"interface_normal", "interface_distance"};
+  static const std::vector<std::string> kDome = {"dome_centre", "dome_radius"};
+  static const std::vector<std::string> kNone;
+  return type == PortType::kFlat ? kFlat : type == PortType::kDome ? kDome : kNone;
+}
+
+PortHousing ReadPortHousing(const YAML::Node& root, const std::string& path) {
+  PortHousing housing;
+  const YAML::Node type_node = root["housing"];
+  if (!type_node || type_node.IsNull()) {
+    for (const PortType type : {PortType::kFlat, PortType::kDome}) {
+      for (const std::string& key : PortKeys(type)) {
+        if (root[key]) {
+          throw InputError(path, LineOf(root[key]), 0,
+                           "field '" + key + "' without 'housing: " + std::string(PortTypeName(type)) + "'");
+        }
+      }
+    }
+    return housing;
+  }
+  const std::optional<std::string> name = Scalar<std::string>(type_node);
+  const std::optional<PortType> type = name ? PortTypeFromName(*name) : std::nullopt;
+  if (!type) {
+    throw InputError(path, LineOf(type_node), 0,
+                     "field 'housing': unknown port '" + name.value_or("") + "' (known: NONE, FLAT_PORT, DOME_PORT)");
+  }
+  housing.type = *type;
+  if (housing.type == PortType::kNone) return housing;
+  const PortType other = housing.type == PortType::kFlat ? PortType::kDome : PortType::kFlat;
+  for (const std::string& key : PortKeys(other)) {
+    if (root[key]) {
+      throw InputError(path, LineOf(root[key]), 0,
+                       "field '" + key + "' belongs to " + std::string(PortTypeName(other)) + ", not " +
+                           std::string(PortTypeName(housing.type)));
+    }
+  }
+  if (housing.type == PortType::kFlat) {
+    housing.interface_normal = ReadVector3(root, path, "interface_normal");
+    housing.interface_distance = ReadNumber(root, path, "interface_distance");
+  } else {
+    housing.dome_centre = ReadVector3(root, path, "dome_centre");
+    housing.dome_radius = ReadNumber(root, path, "dome_radius");
+  }
+  housing.glass_thickness = ReadNumber(root, path, "glass_thickness");
+  const RefractiveIndices defaults;
+  housing.indices.air = ReadOptionalNumber(root, path, "n_air", defaults.air);
+  housing.indices.glass = ReadOptionalNumber(root, path, "n_glass", defaults.glass);
+  housing.indices.water = ReadOptionalNumber(root, path, "n_water", defaults.water);
+  if (const std::string error = housing.ParamsError(); !error.empty()) {
+    throw InputError(path, LineOf(type_node), 0, "housing " + std::string(PortTypeName(housing.type)) + ": " + error);
+  }
+  return housing;
+}
+
+std::string FormatNumber(double value) {
+  std::ostringstream text;
+  text.precision(17);
+  text << value;
+  return text.str();
+}
+
+std::string PortHousingYaml(const PortHousing& housing) {
+  if (!housing.IsRefractive()) return "";
+  std::string text = "housing: " + std::string(PortTypeName(housing.type)) + "\n";
+  if (housing.type == PortType::kFlat) {
+    text += "interface_normal: " + FormatList(housing.interface_normal.data(), 3) + "\n" +
+            "interface_distance: " + FormatNumber(housing.interface_distance) + "\n";
+  } else {
+    text += "dome_centre: " + FormatList(housing.dome_centre.data(), 3) + "\n" +
+            "dome_radius: " + FormatNumber(housing.dome_radius) + "\n";
+  }
+  return text + "glass_thickness: " + FormatNumber(housing.glass_thickness) + "\n" +
+         "n_air: " + FormatNumber(housing.indices.air) + "\n" + "n_glass: " + FormatNumber(housing.indices.glass) +
+         "\n" + "n_water: " + FormatNumber(housing.indices.water) + "\n";
+}
+
 }  // namespace
 
 Camera ReadCameraYaml(const std::string& path) {
@@ -109,6 +203,7 @@ Camera ReadCameraYaml(const std::string& path) {
   if (const std::string error = camera.ParamsError(); !error.empty()) {
     throw InputError(path, 0, 0, "field 'params': " + error);
   }
+  camera.housing = ReadPortHousing(storage, path);
   return camera;
 }
 
@@ -129,7 +224,8 @@ void WriteCameraYaml(const std::string& path, const Camera& camera) {
        << "model: " << camera.ModelName() << "\n"
        << "width: " << camera.width << "\n"
        << "height: " << camera.height << "\n"
-       << "params: " << FormatList(camera.params.data(), camera.params.size()) << "\n";
+       << "params: " << FormatList(camera.params.data(), camera.params.size()) << "\n"
+       << PortHousingYaml(camera.housing);
   WriteFileAtomically(path, text.str());
 }
 

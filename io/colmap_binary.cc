@@ -11,6 +11,7 @@
 #include "io/atomic_file.h"
 #include "io/colmap_model.h"
 #include "io/colmap_model_checks.h"
+#include "io/model_port_housings.h"
 
 namespace uwsfm {
 namespace {
@@ -204,12 +205,14 @@ void WriteModelBinary(const std::filesystem::path& directory, const Reconstructi
   WriteCamerasBinary(directory / "cameras.bin", reconstruction);
   WriteImagesBinary(directory / "images.bin", reconstruction);
   WritePoints3DBinary(directory / "points3D.bin", reconstruction);
+  WriteModelPortHousings(directory, reconstruction);
 }
 
 Reconstruction ReadModelBinary(const std::filesystem::path& directory) {
   Reconstruction reconstruction;
   std::vector<ImagePointRefs> point_refs;
   ReadCamerasBinary(directory / "cameras.bin", &reconstruction);
+  ReadModelPortHousings(directory, &reconstruction);
   ReadImagesBinary(directory / "images.bin", &reconstruction, &point_refs);
   ReadPoints3DBinary(directory / "points3D.bin", &reconstruction);
   CheckPointRefs(point_refs, reconstruction);

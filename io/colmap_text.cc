@@ -9,6 +9,7 @@
 #include "io/atomic_file.h"
 #include "io/colmap_model.h"
 #include "io/colmap_model_checks.h"
+#include "io/model_port_housings.h"
 
 namespace uwsfm {
 namespace {
@@ -215,12 +216,14 @@ void WriteModelText(const std::filesystem::path& directory, const Reconstruction
   WriteCamerasText(directory / "cameras.txt", reconstruction);
   WriteImagesText(directory / "images.txt", reconstruction);
   WritePoints3DText(directory / "points3D.txt", reconstruction);
+  WriteModelPortHousings(directory, reconstruction);
 }
 
 Reconstruction ReadModelText(const std::filesystem::path& directory) {
   Reconstruction reconstruction;
   std::vector<ImagePointRefs> point_refs;
   ReadCamerasText(directory / "cameras.txt", &reconstruction);
+  ReadModelPortHousings(directory, &reconstruction);
   ReadImagesText(directory / "images.txt", &reconstruction, &point_refs);
   ReadPoints3DText(directory / "points3D.txt", &reconstruction);
   CheckPointRefs(point_refs, reconstruction);

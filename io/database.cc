@@ -153,6 +153,7 @@ Database::Database(const std::string& path, Access access) : path_(path) {
       Execute("PRAGMA foreign_keys=ON");
       CreateTables();
     }
+    has_port_housings_ = !ColumnsOf("port_housings").empty();
   } catch (const InputError&) {
     statements_.clear();
     sqlite3_close(connection_);
@@ -203,6 +204,7 @@ void Database::CheckSchema() const {
       {"two_view_geometries", {"pair_id", "rows", "cols", "data", "config", "F", "E", "H", "qvec", "tvec"}},
       {"pose_priors", {"image_id", "qw", "qx", "qy", "qz", "tx", "ty", "tz", "covariance"}},
       {"world_origin", {"id", "lat", "lon"}},
+      {"port_housings", {"camera_id", "type", "params", "n_air", "n_glass", "n_water"}},
   };
   std::vector<std::string> tables;
   Statement& list = Prepare("SELECT lower(name) FROM sqlite_master WHERE type = 'table' AND name NOT LIKE 'sqlite_%' ORDER BY name");
@@ -268,7 +270,12 @@ void Database::CreateTables() const {
       " FOREIGN KEY(image_id) REFERENCES images(image_id) ON DELETE CASCADE);"
       // Ours: the geodetic origin of the world (ENU) frame, one row; none for a local x,y,z frame.
       "CREATE TABLE IF NOT EXISTS world_origin (id INTEGER PRIMARY KEY CHECK (id = 1), lat REAL NOT NULL,"
-      " lon REAL NOT NULL);");
+      " lon REAL NOT NULL);"
+      // Ours: the port a camera looks through (DESIGN.md), beside COLMAP's row of the inner camera;
+      // params in PortHousing::Params()' order. No row: a central camera.
+      "CREATE TABLE IF NOT EXISTS port_housings (camera_id INTEGER PRIMARY KEY NOT NULL, type TEXT NOT NULL,"
+      " params BLOB NOT NULL, n_air REAL NOT NULL, n_glass REAL NOT NULL, n_water REAL NOT NULL,"
+      " FOREIGN KEY(camera_id) REFERENCES cameras(camera_id) ON DELETE CASCADE);");
   // Databases written before the altitude, time and fix columns existed gain them (empty: none).
   const std::set<std::string> columns = ColumnsOf("pose_priors");
   for (const char* column : {"altitude", "altitude_std", "time", "fix"}) {
@@ -291,7 +298,43 @@ camera_t Database::WriteCamera(const Camera& camera, bool use_given_id) {
       .BindBlob(5, camera.params.data(), camera.params.size() * sizeof(double))
       .Bind(6, static_cast<std::int64_t>(camera.has_prior_focal_length));
   statement.Run();
-  return static_cast<camera_t>(sqlite3_last_insert_rowid(connection_));
+  const auto camera_id = static_cast<camera_t>(sqlite3_last_insert_rowid(connection_));
+  WritePortHousing(camera_id, camera.housing);
+  return camera_id;
+}
+
+void Database::WritePortHousing(camera_t camera_id, const PortHousing& housing) {
+  Prepare("DELETE FROM port_housings WHERE camera_id=?").Bind(1, static_cast<std::int64_t>(camera_id)).Run();
+  if (!housing.IsRefractive()) return;
+  const std::array<double, kPortNumParams> params = housing.Params();
+  Prepare("INSERT INTO port_housings(camera_id, type, params, n_air, n_glass, n_water) VALUES(?, ?, ?, ?, ?, ?)")
+      .Bind(1, static_cast<std::int64_t>(camera_id))
+      .Bind(2, std::string(PortTypeName(housing.type)))
+      .BindBlob(3, params.data(), params.size() * sizeof(double))
+      .Bind(4, housing.indices.air)
+      .Bind(5, housing.indices.glass)
+      .Bind(6, housing.indices.water)
+      .Run();
+}
+
+void Database::ReadPortHousing(Camera* camera) const {
+  if (!has_port_housings_) return;
+  Statement& statement = Prepare("SELECT type, params, n_air, n_glass, n_water FROM port_housings WHERE camera_id=?");
+  ResetOnExit reset{[&] { statement.Reset(); }};
+  statement.Bind(1, static_cast<std::int64_t>(camera->camera_id));
+  if (!statement.Step()) return;
+  const std::string where = path_ + ": port_housings: camera " + std::to_string(camera->camera_id);
+  const std::optional<PortType> type = PortTypeFromName(statement.Text(0));
+  if (!type) throw InputError(where + " has unknown port '" + statement.Text(0) + "'");
+  if (statement.BlobBytes(1) != kPortNumParams * sizeof(double)) {
+    throw InputError(where + ": params must be " + std::to_string(kPortNumParams) + " numbers");
+  }
+  std::array<double, kPortNumParams> params{};
+  statement.Blob(1, params.data(), params.size());
+  camera->housing.type = *type;
+  camera->housing.SetParams(params.data());
+  camera->housing.indices = {statement.Double(2), statement.Double(3), statement.Double(4)};
+  if (const std::string error = camera->housing.ParamsError(); !error.empty()) throw InputError(where + ": " + error);
 }
 
 void Database::UpdateCamera(const Camera& camera) {
@@ -304,6 +347,7 @@ void Database::UpdateCamera(const Camera& camera) {
       .Bind(5, static_cast<std::int64_t>(camera.has_prior_focal_length))
       .Bind(6, static_cast<std::int64_t>(camera.camera_id))
       .Run();
+  WritePortHousing(camera.camera_id, camera.housing);
 }
 
 namespace {
@@ -335,6 +379,7 @@ std::vector<Camera> Database::ReadAllCameras() const {
   ResetOnExit reset{[&] { statement.Reset(); }};
   std::vector<Camera> cameras;
   while (statement.Step()) cameras.push_back(CameraFromRow(statement, path_));
+  for (Camera& camera : cameras) ReadPortHousing(&camera);
   return cameras;
 }
 
@@ -345,7 +390,9 @@ std::optional<Camera> Database::ReadCamera(camera_t camera_id) const {
   ResetOnExit reset{[&] { statement.Reset(); }};
   statement.Bind(1, static_cast<std::int64_t>(camera_id));
   if (!statement.Step()) return std::nullopt;
-  return CameraFromRow(statement, path_);
+  Camera camera = CameraFromRow(statement, path_);
+  ReadPortHousing(&camera);
+  return camera;
 }
 
 image_t Database::WriteImage(const DatabaseImage& image, bool use_given_id) {

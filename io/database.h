@@ -124,8 +124,12 @@ class Database {
   void CheckSchema() const;  // throws InputError for another tool's tables
   std::set<std::string> ColumnsOf(const std::string& table) const;  // lower-cased names
   void CreateTables() const;
+  // The port_housings row of a camera (none: central); called with the mutex held.
+  void WritePortHousing(camera_t camera_id, const PortHousing& housing);
+  void ReadPortHousing(Camera* camera) const;
 
   std::string path_;
+  bool has_port_housings_ = false;  // a read-only database of another tool may lack the table
   sqlite3* connection_ = nullptr;
   mutable std::recursive_mutex mutex_;
   mutable std::unordered_map<std::string, std::unique_ptr<Statement>> statements_;

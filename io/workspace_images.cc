@@ -39,7 +39,14 @@ std::vector<DatabaseImage> EnsureDatabaseImages(const Workspace& workspace, Came
   const std::vector<std::string> names = ListImages(workspace.Images());
   if (names.empty()) throw InputError(workspace.Images().string() + ": no images found");
   if (std::filesystem::exists(workspace.CameraYaml())) {
-    const camera_t camera_id = database->WriteCamera(ReadCameraYaml(workspace.CameraYaml().string()));
+    const Camera camera = ReadCameraYaml(workspace.CameraYaml().string());
+    if (camera.housing.IsRefractive()) {
+      // The housing is kept with the camera; the stages that bend rays through it land one by one
+      // (DESIGN.md's refractive cameras), and until then treat the camera as central.
+      spdlog::warn("{}: {} kept with the camera; matching and mapping still treat it as a central {}",
+                   workspace.CameraYaml().string(), PortTypeName(camera.housing.type), camera.ModelName());
+    }
+    const camera_t camera_id = database->WriteCamera(camera);
     for (const std::string& name : names) database->WriteImage({0, name, camera_id});
   } else {
     // No calibration: one camera per folder of images, sized by its first image, its focal

@@ -132,7 +132,7 @@ std::optional<double> ReprojectionStd(const Reconstruction& reconstruction, cons
     const Camera& camera = reconstruction.GetCamera(image.camera_id);
     for (const Point2D& point2D : image.points2D) {
       if (index++ % stride != 0 || !adjusted_point(point2D)) continue;
-      const auto pixel = camera.ImgFromCam(image.cam_from_world * reconstruction.GetPoint3D(point2D.point3D_id).xyz);
+      const auto pixel = camera.ImgFromPoint(image.cam_from_world * reconstruction.GetPoint3D(point2D.point3D_id).xyz);
       if (pixel) squared.push_back((*pixel - point2D.xy).squaredNorm());
     }
   }
@@ -140,22 +140,24 @@ std::optional<double> ReprojectionStd(const Reconstruction& reconstruction, cons
   return std::sqrt(Median(squared) / (2.0 * std::log(2.0)));
 }
 
-ceres::CostFunction* MakeReprojectionCost(CameraModelId model, const Eigen::Vector2d& observed) {
-  return VisitCameraModel(model, [&](auto camera_model) -> ceres::CostFunction* {
-    return ReprojectionCost<decltype(camera_model)>::Create(observed);
+// The camera (its parameters and housing) must outlive the costs: the adjusted model's.
+ceres::CostFunction* MakeReprojectionCost(const Camera& camera, const Eigen::Vector2d& observed) {
+  return VisitCameraModel(camera.model_id, [&](auto camera_model) -> ceres::CostFunction* {
+    return ReprojectionCost<decltype(camera_model)>::Create(observed, &camera.housing);
   });
 }
 
 ceres::CostFunction* MakeFixedCameraReprojectionCost(const Camera& camera, const Eigen::Vector2d& observed) {
   return VisitCameraModel(camera.model_id, [&](auto camera_model) -> ceres::CostFunction* {
-    return FixedCameraReprojectionCost<decltype(camera_model)>::Create(observed, camera.params.data());
+    return FixedCameraReprojectionCost<decltype(camera_model)>::Create(observed, camera.params.data(), &camera.housing);
   });
 }
 
 ceres::CostFunction* MakeFixedPoseReprojectionCost(const Camera& camera, const Rigid3d& cam_from_world,
                                                    const Eigen::Vector2d& observed) {
   return VisitCameraModel(camera.model_id, [&](auto camera_model) -> ceres::CostFunction* {
-    return FixedPoseReprojectionCost<decltype(camera_model)>::Create(observed, cam_from_world, camera.params.data());
+    return FixedPoseReprojectionCost<decltype(camera_model)>::Create(observed, cam_from_world, camera.params.data(),
+                                                                     &camera.housing);
   });
 }
 
@@ -342,7 +344,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
       } else if (fixed_camera) {
         add_residual(MakeFixedCameraReprojectionCost(camera, point2D.xy), loss.get(), rotation, translation, point);
       } else {
-        add_residual(MakeReprojectionCost(camera.model_id, point2D.xy), loss.get(), rotation, translation, point,
+        add_residual(MakeReprojectionCost(camera, point2D.xy), loss.get(), rotation, translation, point,
                      packed.Params(image.camera_id));
       }
       ++report.residuals;

@@ -1,7 +1,8 @@
 #pragma once
 
 // Ceres cost functors: the reprojection error of a 3D point in a camera (every camera model,
-// through the templated projection of core/camera_models.h) and DESIGN.md's pose-prior term.
+// through the templated projection of core/camera_models.h, and through the camera's port
+// where it has one: core/port_housing.h) and DESIGN.md's pose-prior term.
 
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
@@ -15,11 +16,29 @@
 #include <Eigen/Geometry>
 
 #include "core/camera_models.h"
+#include "core/port_housing.h"
 #include "core/pose_error.h"
 #include "core/pose_prior.h"
 #include "mapper/navigation_drift.h"
 
 namespace uwsfm {
+
+// The pixel of a point in camera coordinates, through the port where the camera has one
+// (housing null or NONE: the camera's own projection). The port's geometric parameters are
+// housing->Params(), as constants.
+template <typename Model, typename T>
+bool ImgFromPointThroughPort(const T* params, const PortHousing* housing, const T* point_in_cam, T* pixel) {
+  if (!housing || !housing->IsRefractive()) return ImgFromCam<Model>(params, point_in_cam, pixel);
+  const std::array<double, kPortNumParams> port_value = housing->Params();
+  T port[kPortNumParams];
+  for (int i = 0; i < kPortNumParams; ++i) port[i] = T(port_value[i]);
+  Eigen::Matrix<T, 3, 1> direction;
+  if (!AirDirectionThroughPort(housing->type, port, housing->indices,
+                               Eigen::Matrix<T, 3, 1>(point_in_cam[0], point_in_cam[1], point_in_cam[2]), &direction)) {
+    return false;
+  }
+  return ImgFromCam<Model>(params, direction.data(), pixel);
+}
 
 // Parameter blocks: cam_from_world rotation as Eigen's quaternion coefficients (x, y, z, w:
 // Rigid3d's storage, with ceres::EigenQuaternionManifold), its translation, the point, the
@@ -27,11 +46,13 @@ namespace uwsfm {
 template <typename Model>
 class ReprojectionCost {
  public:
-  explicit ReprojectionCost(const Eigen::Vector2d& observed_px) : observed_px_(observed_px) {}
+  // `housing` (may be null) must outlive the cost: the adjusted reconstruction's camera's.
+  ReprojectionCost(const Eigen::Vector2d& observed_px, const PortHousing* housing)
+      : observed_px_(observed_px), housing_(housing) {}
 
-  static ceres::CostFunction* Create(const Eigen::Vector2d& observed_px) {
+  static ceres::CostFunction* Create(const Eigen::Vector2d& observed_px, const PortHousing* housing = nullptr) {
     return new ceres::AutoDiffCostFunction<ReprojectionCost, 2, 4, 3, 3, Model::kNumParams>(
-        new ReprojectionCost(observed_px));
+        new ReprojectionCost(observed_px, housing));
   }
 
   template <typename T>
@@ -41,7 +62,7 @@ class ReprojectionCost {
     const Eigen::Matrix<T, 3, 1> point_in_cam =
         cam_from_world_rotation * Eigen::Map<const Eigen::Matrix<T, 3, 1>>(point) + cam_from_world_translation;
     T pixel[2];
-    if (!ImgFromCam<Model>(params, point_in_cam.data(), pixel)) return false;  // behind the camera
+    if (!ImgFromPointThroughPort<Model>(params, housing_, point_in_cam.data(), pixel)) return false;  // behind
     residuals[0] = pixel[0] - T(observed_px_.x());
     residuals[1] = pixel[1] - T(observed_px_.y());
     return true;
@@ -49,20 +70,22 @@ class ReprojectionCost {
 
  private:
   const Eigen::Vector2d observed_px_;
+  const PortHousing* housing_;
 };
 
-// The pixel of a point in the camera, and where asked its 2x3 derivative with respect to that
-// point: automatic differentiation through the camera model only (3 derivative dimensions).
+// The pixel of a point in the camera (through its port where it has one), and where asked its
+// 2x3 derivative with respect to that point: automatic differentiation through the camera model
+// (and the port) only, 3 derivative dimensions.
 template <typename Model>
-bool ImgFromCamWithJacobian(const double* params, const Eigen::Vector3d& point_in_cam, Eigen::Vector2d* pixel,
-                            Eigen::Matrix<double, 2, 3, Eigen::RowMajor>* jacobian) {
-  if (!jacobian) return ImgFromCam<Model>(params, point_in_cam.data(), pixel->data());
+bool ImgFromCamWithJacobian(const double* params, const PortHousing* housing, const Eigen::Vector3d& point_in_cam,
+                            Eigen::Vector2d* pixel, Eigen::Matrix<double, 2, 3, Eigen::RowMajor>* jacobian) {
+  if (!jacobian) return ImgFromPointThroughPort<Model>(params, housing, point_in_cam.data(), pixel->data());
   using Jet = ceres::Jet<double, 3>;
   const Jet point[3] = {Jet(point_in_cam.x(), 0), Jet(point_in_cam.y(), 1), Jet(point_in_cam.z(), 2)};
   Jet jet_params[Model::kNumParams];
   for (int i = 0; i < Model::kNumParams; ++i) jet_params[i] = Jet(params[i]);
   Jet jet_pixel[2];
-  if (!ImgFromCam<Model>(jet_params, point, jet_pixel)) return false;
+  if (!ImgFromPointThroughPort<Model>(jet_params, housing, point, jet_pixel)) return false;
   *pixel = Eigen::Vector2d(jet_pixel[0].a, jet_pixel[1].a);
   jacobian->row(0) = jet_pixel[0].v.transpose();
   jacobian->row(1) = jet_pixel[1].v.transpose();
@@ -106,11 +129,13 @@ inline Eigen::Matrix<double, 3, 4> RotatePointByRotation(const double* rotation,
 template <typename Model>
 class FixedCameraReprojectionCost : public ceres::SizedCostFunction<2, 4, 3, 3> {
  public:
-  FixedCameraReprojectionCost(const Eigen::Vector2d& observed_px, const double* params)
-      : observed_px_(observed_px), params_(params) {}
+  FixedCameraReprojectionCost(const Eigen::Vector2d& observed_px, const double* params,
+                              const PortHousing* housing = nullptr)
+      : observed_px_(observed_px), params_(params), housing_(housing) {}
 
-  static ceres::CostFunction* Create(const Eigen::Vector2d& observed_px, const double* params) {
-    return new FixedCameraReprojectionCost(observed_px, params);
+  static ceres::CostFunction* Create(const Eigen::Vector2d& observed_px, const double* params,
+                                     const PortHousing* housing = nullptr) {
+    return new FixedCameraReprojectionCost(observed_px, params, housing);
   }
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
@@ -118,7 +143,7 @@ class FixedCameraReprojectionCost : public ceres::SizedCostFunction<2, 4, 3, 3> 
     const Eigen::Vector3d point_in_cam = RotatePoint(parameters[0], point) + Eigen::Map<const Eigen::Vector3d>(parameters[1]);
     Eigen::Vector2d pixel;
     Eigen::Matrix<double, 2, 3, Eigen::RowMajor> by_point_in_cam;
-    if (!ImgFromCamWithJacobian<Model>(params_, point_in_cam, &pixel, jacobians ? &by_point_in_cam : nullptr)) {
+    if (!ImgFromCamWithJacobian<Model>(params_, housing_, point_in_cam, &pixel, jacobians ? &by_point_in_cam : nullptr)) {
       return false;  // behind the camera
     }
     Eigen::Map<Eigen::Vector2d>{residuals} = pixel - observed_px_;
@@ -135,6 +160,7 @@ class FixedCameraReprojectionCost : public ceres::SizedCostFunction<2, 4, 3, 3> 
  private:
   const Eigen::Vector2d observed_px_;
   const double* params_;
+  const PortHousing* housing_;
 };
 
 // The same with the pose held too (an image held constant in a local bundle adjustment): the
@@ -142,15 +168,17 @@ class FixedCameraReprojectionCost : public ceres::SizedCostFunction<2, 4, 3, 3> 
 template <typename Model>
 class FixedPoseReprojectionCost : public ceres::SizedCostFunction<2, 3> {
  public:
-  FixedPoseReprojectionCost(const Eigen::Vector2d& observed_px, const Rigid3d& cam_from_world, const double* params)
+  FixedPoseReprojectionCost(const Eigen::Vector2d& observed_px, const Rigid3d& cam_from_world, const double* params,
+                            const PortHousing* housing = nullptr)
       : observed_px_(observed_px),
         rotation_(RotatePointByPoint(cam_from_world.rotation.coeffs().data())),
         translation_(cam_from_world.translation),
-        params_(params) {}
+        params_(params),
+        housing_(housing) {}
 
   static ceres::CostFunction* Create(const Eigen::Vector2d& observed_px, const Rigid3d& cam_from_world,
-                                     const double* params) {
-    return new FixedPoseReprojectionCost(observed_px, cam_from_world, params);
+                                     const double* params, const PortHousing* housing = nullptr) {
+    return new FixedPoseReprojectionCost(observed_px, cam_from_world, params, housing);
   }
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
@@ -158,7 +186,7 @@ class FixedPoseReprojectionCost : public ceres::SizedCostFunction<2, 3> {
     const bool derivatives = jacobians && jacobians[0];
     Eigen::Vector2d pixel;
     Eigen::Matrix<double, 2, 3, Eigen::RowMajor> by_point_in_cam;
-    if (!ImgFromCamWithJacobian<Model>(params_, point_in_cam, &pixel, derivatives ? &by_point_in_cam : nullptr)) {
+    if (!ImgFromCamWithJacobian<Model>(params_, housing_, point_in_cam, &pixel, derivatives ? &by_point_in_cam : nullptr)) {
       return false;
     }
     Eigen::Map<Eigen::Vector2d>{residuals} = pixel - observed_px_;
@@ -171,6 +199,7 @@ class FixedPoseReprojectionCost : public ceres::SizedCostFunction<2, 3> {
   const Eigen::Matrix3d rotation_;
   const Eigen::Vector3d translation_;
   const double* params_;
+  const PortHousing* housing_;
 };
 
 // S d(T, T'), with d of core/pose_error.h.

@@ -331,7 +331,7 @@ std::optional<std::pair<image_t, Rigid3d>> PoseAcrossScenePlane(
     std::vector<Eigen::Vector3d> scene_in_anchor;
     for (const point3D_t point3D_id : nearby) {
       const Eigen::Vector3d in_anchor = anchor.cam_from_world * reconstruction.GetPoint3D(point3D_id).xyz;
-      const auto pixel = camera.ImgFromCam(in_anchor);
+      const auto pixel = camera.ImgFromPoint(in_anchor);
       if (pixel && camera.IsInImage(*pixel)) scene_in_anchor.push_back(in_anchor);
     }
     std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> matches;

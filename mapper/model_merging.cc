@@ -127,7 +127,7 @@ void TriangulateTracks(const std::vector<std::vector<TrackElement>>& tracks, con
       std::vector<Eigen::Vector3d> centres;
       for (std::size_t k = 0; k < track.size(); ++k) {
         const Image& image = model->GetImage(track[k].image_id);
-        const auto pixel = model->GetCamera(image.camera_id).ImgFromCam(image.cam_from_world * *xyz);
+        const auto pixel = model->GetCamera(image.camera_id).ImgFromPoint(image.cam_from_world * *xyz);
         if (pass == 0) {
           if (IsInFront(observations[k], *xyz) && pixel) {
             counted.sum_error_px += (*pixel - image.points2D[track[k].point2D_idx].xy).norm();

@@ -25,7 +25,7 @@ std::size_t FilterObservations(double max_error_px, double min_angle_deg, const 
     const Point3D point = reconstruction->GetPoint3D(id);
     for (const TrackElement& element : point.track) {
       const Image& image = reconstruction->GetImage(element.image_id);
-      const auto pixel = reconstruction->GetCamera(image.camera_id).ImgFromCam(image.cam_from_world * point.xyz);
+      const auto pixel = reconstruction->GetCamera(image.camera_id).ImgFromPoint(image.cam_from_world * point.xyz);
       if (!pixel || (*pixel - image.points2D[element.point2D_idx].xy).norm() > max_error_px) {
         if (!reconstruction->HasPoint3D(id)) break;
         reconstruction->DeleteObservation(element.image_id, element.point2D_idx);

@@ -11,7 +11,7 @@ std::uint64_t Key(const TrackElement& element) {
 
 bool Fits(const Reconstruction& model, const TrackElement& element, const Eigen::Vector3d& xyz, double max_error_px) {
   const Image& image = model.GetImage(element.image_id);
-  const auto pixel = model.GetCamera(image.camera_id).ImgFromCam(image.cam_from_world * xyz);
+  const auto pixel = model.GetCamera(image.camera_id).ImgFromPoint(image.cam_from_world * xyz);
   return pixel && (*pixel - image.points2D[element.point2D_idx].xy).norm() <= max_error_px;
 }
 

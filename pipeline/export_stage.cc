@@ -53,6 +53,12 @@ ExportSummary RunExport(const Workspace& workspace, const ExportOptions& options
     if (options.colmap_binary) WriteModelBinary(out / "colmap", model);
     else WriteModelText(out / "colmap", model);
     summary.written.push_back("export/colmap");
+    for (const auto& [id, camera] : model.Cameras()) {
+      if (!camera.housing.IsRefractive()) continue;
+      notes.push_back("COLMAP 3.8 has no refractive models: its cameras are the ones inside the ports, "
+                      "whose housings are in export/colmap/port_housings.txt");
+      break;
+    }
   }
   if (wants("ply")) {
     if (image_root) ColorPointsFromImages(*image_root, threads, &model);

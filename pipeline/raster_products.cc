@@ -213,7 +213,7 @@ RasterReport ExportRasters(const Reconstruction& model, const GeodeticOrigin& or
         for (const std::size_t candidate : indices[0]) {
           const Image& image = model.GetImage(image_ids[candidate]);
           const Camera& camera = model.GetCamera(image.camera_id);
-          const std::optional<Eigen::Vector2d> pixel = camera.ImgFromCam(image.cam_from_world * world);
+          const std::optional<Eigen::Vector2d> pixel = camera.ImgFromPoint(image.cam_from_world * world);
           if (!pixel || pixel->x() < 1 || pixel->y() < 1 || pixel->x() > camera.width - 1 ||
               pixel->y() > camera.height - 1) {
             continue;

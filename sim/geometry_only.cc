@@ -119,7 +119,7 @@ GeometryOnlySummary WriteGeometryOnlySurvey(const Terrain& terrain, const Camera
     for (const std::size_t i : candidates) {
       const std::uint64_t h = Hash(seed + 2, static_cast<std::int64_t>(i), static_cast<std::int64_t>(j));
       if (HashToUnit(h) >= detection_rate) continue;
-      const auto pixel = camera.ImgFromCam(cam_from_world * points[i]);
+      const auto pixel = camera.ImgFromPoint(cam_from_world * points[i]);
       if (!pixel || !camera.IsInImage(*pixel)) continue;
       const Eigen::Vector2d noisy = *pixel + options.pixel_noise * Eigen::Vector2d(HashToNormal(h + 1), HashToNormal(h + 2));
       if (!camera.IsInImage(noisy)) continue;

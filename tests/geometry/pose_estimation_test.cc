@@ -85,5 +85,73 @@ TEST(AbsolutePose, RecoversThePoseWithOutliers) {
   EXPECT_FALSE(EstimateAbsolutePose(bearings, points, strict).has_value());
 }
 
+// A flat port 2 cm in front of the lens with 12 mm of glass: rays whose origins spread over
+// centimetres of glass.
+PortHousing FlatPort() {
+  PortHousing housing;
+  housing.type = PortType::kFlat;
+  housing.interface_distance = 0.02;
+  housing.glass_thickness = 0.012;
+  return housing;
+}
+
+// The ray in water along which a camera behind the port sees a point (camera frame).
+Ray3d RayTo(const PortHousing& housing, const Rigid3d& cam_from_world, const Eigen::Vector3d& point) {
+  return *WaterRayOfAirDirection(housing, *AirDirectionToPoint(housing, cam_from_world * point));
+}
+
+TEST(Triangulation, RaysFromBehindAFlatPortMeetWhereTheirCentralApproximationDoesNot) {
+  const PortHousing housing = FlatPort();
+  const Eigen::Vector3d point(0.9, -0.6, -3.2);
+  std::vector<BearingObservation> rays, central;
+  for (int k = 0; k < 4; ++k) {
+    const Rigid3d cam_from_world = LookingDownFrom(Eigen::Vector3d(0.6 * k, 0.2 * k, 0), 0.1 * k);
+    const Ray3d ray = RayTo(housing, cam_from_world, point);
+    rays.push_back({cam_from_world, ray.direction, ray.origin});
+    central.push_back({cam_from_world, ray.direction});  // the origins dropped
+    EXPECT_TRUE(IsInFront(rays.back(), point));
+    EXPECT_LT(AngularError(rays.back(), point), 1e-12);
+  }
+  EXPECT_LT((*TriangulatePoint(rays) - point).norm(), 1e-9);  // achieved 2e-16 m
+  EXPECT_GT((*TriangulatePoint(central) - point).norm(), 0.003);  // 7.2 mm
+  const auto robust = TriangulateRobustly(rays, 1e-3, 2 * M_PI / 180);
+  ASSERT_TRUE(robust);
+  EXPECT_EQ(robust->inliers.size(), 4u);
+}
+
+TEST(AbsolutePose, NonCentralRecoversThePoseBehindAFlatPortWithOutliers) {
+  std::mt19937 random(3);
+  std::uniform_real_distribution<double> uniform(-1, 1);
+  std::normal_distribution<double> noise(0, 0.0002);  // 0.25 px at a 1250 px focal length
+  const PortHousing housing = FlatPort();
+  const Rigid3d truth = LookingDownFrom(Eigen::Vector3d(2, 1, 0), 0.7);
+  std::vector<Ray3d> rays;
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < 200; ++i) {
+    const Eigen::Vector3d point(2 + 1.5 * uniform(random), 1 + 1.2 * uniform(random), -3 + 0.5 * uniform(random));
+    points.push_back(point);
+    Ray3d ray = RayTo(housing, truth, point);
+    if (i % 4 == 0) ray = *WaterRayOfAirDirection(housing, Eigen::Vector3d(uniform(random), uniform(random), 2));
+    ray.direction = (ray.direction + Eigen::Vector3d(noise(random), noise(random), noise(random))).normalized();
+    rays.push_back(ray);
+  }
+  const auto pose = EstimateNonCentralAbsolutePose(rays, points, {});
+  ASSERT_TRUE(pose.has_value());
+  const double centre_error = (pose->cam_from_world.InverseTranslation() - truth.InverseTranslation()).norm();
+  EXPECT_LT(pose->cam_from_world.rotation.angularDistance(truth.rotation), 0.001);  // achieved 5e-4 rad
+  EXPECT_LT(centre_error, 0.003);  // achieved 1.6 mm
+  // The same rays as a central camera's (origins dropped): 8.7 mm.
+  std::vector<Eigen::Vector3d> directions;
+  for (const Ray3d& ray : rays) directions.push_back(ray.direction);
+  const auto central = EstimateAbsolutePose(directions, points, {});
+  ASSERT_TRUE(central.has_value());
+  EXPECT_GT((central->cam_from_world.InverseTranslation() - truth.InverseTranslation()).norm(), 2 * centre_error);
+  EXPECT_GE(pose->inliers.size(), 148u);
+  for (const int i : pose->inliers) EXPECT_NE(i % 4, 0) << i;
+  AbsolutePoseOptions strict;
+  strict.min_inliers = 500;
+  EXPECT_FALSE(EstimateNonCentralAbsolutePose(rays, points, strict).has_value());
+}
+
 }  // namespace
 }  // namespace uwsfm

@@ -71,6 +71,37 @@ TEST(ColmapModel, BinaryRoundTripIsExact) {
   ExpectSameModel(model, ReadModel(dir.path()));
 }
 
+TEST(ColmapModel, PortHousingsTravelBesideColmapsCamerasInBothFormats) {
+  Reconstruction model = testing::RandomReconstruction();
+  PortHousing& housing = model.GetCamera(model.Cameras().begin()->first).housing;
+  housing.type = PortType::kDome;
+  housing.dome_centre = Eigen::Vector3d(0.001, -0.002, 1.0 / 3.0 * 0.01);
+  housing.dome_radius = 0.05;
+  housing.glass_thickness = 0.008;
+  for (const bool binary : {false, true}) {
+    TempDir dir;
+    binary ? WriteModelBinary(dir.path(), model) : WriteModelText(dir.path(), model);
+    const Reconstruction back = ReadModel(dir.path());
+    ExpectSameModel(model, back);
+    const PortHousing& read = back.GetCamera(model.Cameras().begin()->first).housing;
+    EXPECT_EQ(read.type, PortType::kDome);
+    EXPECT_EQ(read.dome_centre, housing.dome_centre);
+    EXPECT_EQ(read.Params(), housing.Params());
+    // A central model written over it takes the stale file away.
+    binary ? WriteModelBinary(dir.path(), testing::RandomReconstruction())
+           : WriteModelText(dir.path(), testing::RandomReconstruction());
+    EXPECT_FALSE(std::filesystem::exists(dir / "port_housings.txt"));
+  }
+  TempDir dir;
+  WriteModelText(dir.path(), model);
+  WriteText(dir / "port_housings.txt", "# c\n1 DOME_PORT 0 0 0.07 0.05 0.008 1 1.49 1.334\n");
+  EXPECT_EQ(testing::InputErrorOf([&] { ReadModel(dir.path()); }),
+            (dir / "port_housings.txt").string() + ":2: dome_centre must lie within dome_radius of the camera centre");
+  WriteText(dir / "port_housings.txt", "999 FLAT_PORT 0 0 1 0.02 0.01 1 1.49 1.334\n");
+  EXPECT_EQ(testing::InputErrorOf([&] { ReadModel(dir.path()); }),
+            (dir / "port_housings.txt").string() + ":1: camera 999 is not in the model's cameras");
+}
+
 TEST(ColmapModel, TextKeepsImageNamesWithSpaces) {
   // COLMAP's own text reader stops a name at the first space; ours reads to the line's end.
   TempDir dir;

@@ -188,7 +188,39 @@ TEST(Database, RefusesAFileThatIsNotADatabase) {
   EXPECT_THROW(Database((dir / "database.db").string()), InputError);
 }
 
-TEST(ColmapInterop, SchemaIsCOLMAPsPlusOurPriorAndOriginTables) {
+// COLMAP's camera row holds the camera inside the housing; the port is in our table beside it.
+TEST(Database, APortHousingRoundTripsBesideColmapsCameraRow) {
+  TempDir dir;
+  const std::string path = (dir / "database.db").string();
+  Camera camera = MakeDefaultCamera(CameraModelId::kPinhole, 1600, 1200, 1250);
+  camera.housing.type = PortType::kFlat;
+  camera.housing.interface_normal = Eigen::Vector3d(0.01, 0, 1).normalized();
+  camera.housing.interface_distance = 0.021;
+  camera.housing.glass_thickness = 0.012;
+  camera.housing.indices.water = 1.339;
+  const camera_t flat_id = Database(path).WriteCamera(camera);
+  const camera_t central_id = Database(path).WriteCamera(MakeDefaultCamera(CameraModelId::kPinhole, 640, 480, 500));
+  {
+    const Database database(path, Database::Access::kReadOnly);
+    const Camera back = *database.ReadCamera(flat_id);
+    EXPECT_EQ(back.model_id, CameraModelId::kPinhole);
+    EXPECT_EQ(back.params, camera.params);
+    EXPECT_EQ(back.housing.type, PortType::kFlat);
+    EXPECT_EQ(back.housing.interface_normal, camera.housing.interface_normal);
+    EXPECT_EQ(back.housing.interface_distance, 0.021);
+    EXPECT_EQ(back.housing.glass_thickness, 0.012);
+    EXPECT_EQ(back.housing.indices.water, 1.339);
+    EXPECT_FALSE(database.ReadCamera(central_id)->housing.IsRefractive());
+    EXPECT_EQ(database.ReadAllCameras().at(0).housing.type, PortType::kFlat);
+  }
+  // A camera updated without its housing (a recalibration in air) loses it.
+  camera.camera_id = flat_id;
+  camera.housing = PortHousing{};
+  Database(path).UpdateCamera(camera);
+  EXPECT_FALSE(Database(path).ReadCamera(flat_id)->housing.IsRefractive());
+}
+
+TEST(ColmapInterop, SchemaIsCOLMAPsPlusOurPriorOriginAndPortTables) {
   const std::string colmap = testing::FindColmap();
   if (colmap.empty()) UWSFM_SKIP_OR_FAIL("Debian's colmap is not installed: schema not compared");
   TempDir dir;
@@ -198,8 +230,10 @@ TEST(ColmapInterop, SchemaIsCOLMAPsPlusOurPriorAndOriginTables) {
   auto ours = Schema((dir / "ours.db").string());
   ASSERT_EQ(ours.count("pose_priors"), 1u);
   ASSERT_EQ(ours.count("world_origin"), 1u);
+  ASSERT_EQ(ours.count("port_housings"), 1u);
   ours.erase("pose_priors");
   ours.erase("world_origin");
+  ours.erase("port_housings");
   EXPECT_EQ(ours, Schema((dir / "colmap.db").string()));
 }
 

@@ -48,7 +48,18 @@ TEST_P(AnalyticReprojection, MatchesAutodiffOfTheWholeExpression) {
   std::mt19937 random(7);
   std::uniform_real_distribution<double> uniform(-1, 1);
   const Eigen::Vector2d observed(300.5, 250.25);
-  for (int trial = 0; trial < 50; ++trial) {
+  // Central, then behind a flat port and a decentred dome: the analytic chain through the port.
+  PortHousing flat, dome;
+  flat.type = PortType::kFlat;
+  flat.interface_normal = Eigen::Vector3d(0.02, -0.01, 1).normalized();
+  flat.interface_distance = 0.02;
+  flat.glass_thickness = 0.01;
+  dome.type = PortType::kDome;
+  dome.dome_centre = Eigen::Vector3d(0.002, 0.001, 0.004);
+  dome.dome_radius = 0.05;
+  dome.glass_thickness = 0.008;
+  for (int trial = 0; trial < 150; ++trial) {
+    const PortHousing* housing = trial < 50 ? nullptr : trial < 100 ? &flat : &dome;
     Eigen::Quaterniond rotation = Eigen::Quaterniond::UnitRandom();
     rotation.coeffs() *= 1 + 1e-3 * uniform(random);
     const Eigen::Vector3d direction(0.6 * uniform(random), 0.6 * uniform(random), 1);
@@ -60,12 +71,12 @@ TEST_P(AnalyticReprojection, MatchesAutodiffOfTheWholeExpression) {
 
     std::vector<double> params = camera.params;
     const Evaluation autodiff = VisitCameraModel(camera.model_id, [&](auto model) {
-      std::unique_ptr<ceres::CostFunction> cost(ReprojectionCost<decltype(model)>::Create(observed));
+      std::unique_ptr<ceres::CostFunction> cost(ReprojectionCost<decltype(model)>::Create(observed, housing));
       return Evaluate(*cost, {rotation.coeffs().data(), translation.data(), point.data(), params.data()});
     });
     ASSERT_TRUE(autodiff.ok);
     const Evaluation fixed_camera = VisitCameraModel(camera.model_id, [&](auto model) {
-      FixedCameraReprojectionCost<decltype(model)> cost(observed, params.data());
+      FixedCameraReprojectionCost<decltype(model)> cost(observed, params.data(), housing);
       return Evaluate(cost, {rotation.coeffs().data(), translation.data(), point.data()});
     });
     ASSERT_TRUE(fixed_camera.ok);
@@ -79,13 +90,13 @@ TEST_P(AnalyticReprojection, MatchesAutodiffOfTheWholeExpression) {
     rotation.normalize();
     const Rigid3d cam_from_world(rotation, point_in_cam - rotation * point);
     const Evaluation fixed_pose = VisitCameraModel(camera.model_id, [&](auto model) {
-      FixedPoseReprojectionCost<decltype(model)> cost(observed, cam_from_world, params.data());
+      FixedPoseReprojectionCost<decltype(model)> cost(observed, cam_from_world, params.data(), housing);
       return Evaluate(cost, {point.data()});
     });
     Eigen::Quaterniond unit = rotation;
     Eigen::Vector3d unit_translation = cam_from_world.translation;
     const Evaluation reference = VisitCameraModel(camera.model_id, [&](auto model) {
-      std::unique_ptr<ceres::CostFunction> cost(ReprojectionCost<decltype(model)>::Create(observed));
+      std::unique_ptr<ceres::CostFunction> cost(ReprojectionCost<decltype(model)>::Create(observed, housing));
       return Evaluate(*cost, {unit.coeffs().data(), unit_translation.data(), point.data(), params.data()});
     });
     ASSERT_TRUE(fixed_pose.ok);
