@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 
 namespace uwsfm {
@@ -94,7 +95,15 @@ double Camera::MeanFocalLength() const {
   });
 }
 
-double Camera::AngleOfPixels(double pixels) const { return std::atan(pixels / MeanFocalLength()); }
+double Camera::AngleOfPixels(double pixels) const {
+  const double in_air = std::atan(pixels / MeanFocalLength());
+  if (!housing.IsRefractive()) return in_air;
+  // In water, where the errors are measured: a flat port narrows every angle by about n_water.
+  const Eigen::Vector2d centre = PrincipalPoint();
+  const std::optional<Ray3d> a = RayFromImg(centre), b = RayFromImg(centre + Eigen::Vector2d(pixels, 0));
+  if (!a || !b) return in_air;
+  return std::atan2(a->direction.cross(b->direction).norm(), a->direction.dot(b->direction));
+}
 
 Eigen::Vector2d Camera::PrincipalPoint() const {
   return VisitCameraModel(model_id, [&](auto model) {
@@ -176,6 +185,7 @@ std::optional<Eigen::Vector2d> Camera::ImgFromPoint(const Eigen::Vector3d& point
 std::optional<Ray3d> Camera::RayFromImg(const Eigen::Vector2d& pixel) const {
   const std::optional<Eigen::Vector3d> air_direction = CamFromImg(pixel);
   if (!air_direction) return std::nullopt;
+  if (!housing.IsRefractive()) return Ray3d{Eigen::Vector3d::Zero(), *air_direction};
   return WaterRayOfAirDirection(housing, *air_direction);
 }
 

@@ -31,11 +31,12 @@ std::optional<double> MedianAltitude(const Workspace& workspace) {
   return Median(altitudes);
 }
 
-// Half the field of view across the image diagonal, the widest a camera sees.
+// Half the field of view across the image diagonal, the widest a camera sees (in water, behind
+// a port).
 double HalfDiagonalFov(const Camera& camera) {
   const auto angle = [&](double x, double y) {
-    const auto bearing = camera.CamFromImg(Eigen::Vector2d(x, y));
-    return bearing ? std::atan2(bearing->head<2>().norm(), bearing->z()) : M_PI / 2;
+    const auto ray = camera.RayFromImg(Eigen::Vector2d(x, y));
+    return ray ? std::atan2(ray->direction.head<2>().norm(), ray->direction.z()) : M_PI / 2;
   };
   return std::max(angle(0, 0), angle(camera.width, camera.height));
 }

@@ -56,11 +56,14 @@ TwoViewGeometry EstimateTwoViewGeometry(const Camera& camera1, const FeatureKeyp
   for (const FeatureMatch& match : matches) {
     const FeatureKeypoint& k1 = keypoints1.at(match.point2D_idx1);
     const FeatureKeypoint& k2 = keypoints2.at(match.point2D_idx2);
-    const auto f1 = camera1.CamFromImg(Eigen::Vector2d(k1.x, k1.y));
-    const auto f2 = camera2.CamFromImg(Eigen::Vector2d(k2.x, k2.y));
+    // Behind a port, the rays' directions in water as a central camera's bearings: their origins
+    // lie within centimetres of the centre, a small fraction of the error RANSAC allows at
+    // metres' range, and the bundle adjustment projects through the port.
+    const auto f1 = camera1.RayFromImg(Eigen::Vector2d(k1.x, k1.y));
+    const auto f2 = camera2.RayFromImg(Eigen::Vector2d(k2.x, k2.y));
     if (!f1 || !f2) continue;
-    bearings1.push_back(*f1);
-    bearings2.push_back(*f2);
+    bearings1.push_back(f1->direction);
+    bearings2.push_back(f2->direction);
     usable.push_back(match);
   }
   if (static_cast<int>(usable.size()) < std::max(options.min_inliers, 5)) return geometry;

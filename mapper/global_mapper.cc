@@ -86,8 +86,10 @@ BearingTrack Bearings(const Reconstruction& model, const std::vector<TrackElemen
   BearingTrack bearings;
   for (const TrackElement& element : track) {
     const Image& image = model.GetImage(element.image_id);
-    const auto bearing = model.GetCamera(image.camera_id).CamFromImg(image.points2D[element.point2D_idx].xy);
-    if (bearing && bearing->allFinite()) bearings.push_back({element.image_id, bearing->normalized()});
+    // Behind a port, the ray's direction in water: positioning's central approximation (the
+    // bundle adjustment after it projects through the port).
+    const auto ray = model.GetCamera(image.camera_id).RayFromImg(image.points2D[element.point2D_idx].xy);
+    if (ray && ray->direction.allFinite()) bearings.push_back({element.image_id, ray->direction.normalized()});
   }
   return bearings;
 }

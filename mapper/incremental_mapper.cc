@@ -69,15 +69,26 @@ class MapperState {
     retriangulation_trials.assign(pairs.size(), 0);
   }
 
-  // The unit bearing of every 2D point of an image (NaN where the camera model has none).
+  // The ray of every 2D point of an image, camera frame: its unit bearing (NaN where the camera
+  // model has none) and, for a camera behind a port, its origin on the glass (central cameras
+  // keep none: their rays start at the centre).
   void ComputeBearings(image_t image_id) {
     const Image& image = reconstruction.GetImage(image_id);
     const Camera& camera = reconstruction.GetCamera(image.camera_id);
     std::vector<Eigen::Vector3d>& image_bearings = bearings[image_id];
+    std::vector<Eigen::Vector3d>& image_origins = origins[image_id];
     image_bearings.clear();
+    image_origins.clear();
+    const Eigen::Vector3d none = Eigen::Vector3d::Constant(NAN);
     for (const Point2D& point : image.points2D) {
-      image_bearings.push_back(camera.CamFromImg(point.xy).value_or(Eigen::Vector3d::Constant(NAN)));
+      const std::optional<Ray3d> ray = camera.RayFromImg(point.xy);
+      image_bearings.push_back(ray ? ray->direction : none);
+      if (camera.housing.IsRefractive()) image_origins.push_back(ray ? ray->origin : none);
     }
+  }
+  Eigen::Vector3d Origin(image_t image_id, point2D_t idx) const {
+    const std::vector<Eigen::Vector3d>& image_origins = origins.at(image_id);
+    return image_origins.empty() ? Eigen::Vector3d::Zero() : image_origins[idx];
   }
   // After a bundle adjustment that refined the intrinsics: registration and triangulation go on
   // with the calibration as refined, not as guessed.
@@ -90,7 +101,7 @@ class MapperState {
   }
 
   BearingObservation Observation(image_t image_id, point2D_t idx) const {
-    return {reconstruction.GetImage(image_id).cam_from_world, bearings.at(image_id)[idx]};
+    return {reconstruction.GetImage(image_id).cam_from_world, bearings.at(image_id)[idx], Origin(image_id, idx)};
   }
 
   // Continues tracks and triangulates new points for the 2D points of a newly posed image. A
@@ -203,6 +214,7 @@ class MapperState {
 
   Reconstruction reconstruction;
   std::unordered_map<image_t, std::vector<Eigen::Vector3d>> bearings;
+  std::unordered_map<image_t, std::vector<Eigen::Vector3d>> origins;  // behind a port only
   CorrespondenceGraph correspondences;
   std::vector<VerifiedPair> pairs;
   std::vector<int> retriangulation_trials;  // by index into pairs
@@ -237,7 +249,8 @@ bool Initialize(MapperState* state, const std::map<image_t, PosePrior>& priors, 
     for (const FeatureMatch& match : pair.geometry.inlier_matches) {
       const Eigen::Vector3d& f1 = state->bearings[pair.image_id1][match.point2D_idx1];
       const Eigen::Vector3d& f2 = state->bearings[pair.image_id2][match.point2D_idx2];
-      const auto xyz = TriangulatePoint({{cam1_from_world, f1}, {cam2_from_world, f2}});
+      const auto xyz = TriangulatePoint({{cam1_from_world, f1, state->Origin(pair.image_id1, match.point2D_idx1)},
+                                         {cam2_from_world, f2, state->Origin(pair.image_id2, match.point2D_idx2)}});
       if (!xyz) continue;
       angles.push_back(MaxTriangulationAngle({centre1, cam2_from_world.InverseTranslation()}, *xyz));
       const Eigen::Vector3d ray = *xyz - centre1;
@@ -500,14 +513,20 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
         continue;
       }
       std::vector<Eigen::Vector3d> bearings, points;
+      std::vector<Ray3d> rays;  // behind a port: the rays with their origins
+      const bool refractive = reconstruction.GetCamera(reconstruction.GetImage(best).camera_id).housing.IsRefractive();
       for (const auto& [idx, point3D_id] : best_matches) {
         bearings.push_back(state.bearings[best][idx]);
+        if (refractive) rays.push_back({state.Origin(best, idx), state.bearings[best][idx]});
         points.push_back(reconstruction.GetPoint3D(point3D_id).xyz);
       }
       AbsolutePoseOptions pose_options = options.absolute_pose;
       pose_options.min_inliers = min_inliers_for(best);
       pose_options.max_error_rad = state.AngularThreshold(best, options.registration_max_error_px);
-      auto pose = timed("register", [&] { return EstimateAbsolutePose(bearings, points, pose_options); });
+      auto pose = timed("register", [&] {
+        return refractive ? EstimateNonCentralAbsolutePose(rays, points, pose_options)
+                          : EstimateAbsolutePose(bearings, points, pose_options);
+      });
       if (pose && static_cast<int>(pose->inliers.size()) < options.absolute_pose.min_inliers &&
           !AgreesWithPrior(pose->cam_from_world, priors.at(best), options.prior_agreement_stds)) {
         pose.reset();  // too few inliers to stand alone, and the prior does not vouch for it

@@ -109,10 +109,10 @@ void TriangulateTracks(const std::vector<std::vector<TrackElement>>& tracks, con
     for (const TrackElement& element : all) {
       if (!model->HasImage(element.image_id) || !model->GetImage(element.image_id).registered) continue;
       const Image& image = model->GetImage(element.image_id);
-      const auto bearing = model->GetCamera(image.camera_id).CamFromImg(image.points2D[element.point2D_idx].xy);
-      if (!bearing || !bearing->allFinite()) continue;
+      const auto ray = model->GetCamera(image.camera_id).RayFromImg(image.points2D[element.point2D_idx].xy);
+      if (!ray || !ray->direction.allFinite()) continue;
       track.push_back(element);
-      observations.push_back({image.cam_from_world, *bearing});
+      observations.push_back({image.cam_from_world, ray->direction, ray->origin});
     }
     if (track.size() >= 2) counted.observations += track.size();
     // Triangulate, drop what does not fit, and once more without it.

@@ -1,5 +1,6 @@
 add_library(uwsfm_sim
   geometry_only.cc
+  inwater_calibration.cc
   options_json.cc
   navigation_error.cc
   presets.cc
@@ -8,4 +9,4 @@ add_library(uwsfm_sim
   terrain.cc
   trajectory.cc)
 target_link_libraries(uwsfm_sim PUBLIC uwsfm_io uwsfm_geometry uwsfm_core opencv_core
-  PRIVATE GeographicLib::GeographicLib nlohmann_json::nlohmann_json opencv_imgcodecs)
+  PRIVATE Ceres::ceres GeographicLib::GeographicLib nlohmann_json::nlohmann_json opencv_imgcodecs)

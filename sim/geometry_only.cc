@@ -6,6 +6,7 @@
 
 #include "core/progress.h"
 #include "core/thread_pool.h"
+#include "geometry/triangulation.h"
 #include "geometry/two_view.h"
 #include "io/database.h"
 #include "sim/noise.h"
@@ -59,12 +60,23 @@ TwoViewGeometry TrueTwoViewGeometry(const Camera& camera, const FeatureKeypoints
   for (const FeatureMatch& match : matches) {
     const FeatureKeypoint& k1 = keypoints1[match.point2D_idx1];
     const FeatureKeypoint& k2 = keypoints2[match.point2D_idx2];
-    const auto f1 = camera.CamFromImg(Eigen::Vector2d(k1.x, k1.y));
-    const auto f2 = camera.CamFromImg(Eigen::Vector2d(k2.x, k2.y));
-    if (!f1 || !f2) continue;
+    const auto ray1 = camera.RayFromImg(Eigen::Vector2d(k1.x, k1.y));
+    const auto ray2 = camera.RayFromImg(Eigen::Vector2d(k2.x, k2.y));
+    if (!ray1 || !ray2) continue;
+    if (camera.housing.IsRefractive()) {
+      // Rays with origins meet in no epipolar plane: both within the bound of where they meet.
+      const std::vector<BearingObservation> rays{{Rigid3d(), ray1->direction, ray1->origin},
+                                                 {cam2_from_cam1, ray2->direction, ray2->origin}};
+      const std::optional<Eigen::Vector3d> point = TriangulatePoint(rays);
+      if (point && IsInFront(rays[0], *point) && IsInFront(rays[1], *point) &&
+          std::max(AngularError(rays[0], *point), AngularError(rays[1], *point)) <= max_error_deg * M_PI / 180) {
+        geometry.inlier_matches.push_back(match);
+      }
+      continue;
+    }
     // Angle between f2 and the epipolar plane of f1.
-    const Eigen::Vector3d normal = geometry.E * *f1;
-    if (std::abs(f2->dot(normal)) <= max_error * normal.norm()) geometry.inlier_matches.push_back(match);
+    const Eigen::Vector3d normal = geometry.E * ray1->direction;
+    if (std::abs(ray2->direction.dot(normal)) <= max_error * normal.norm()) geometry.inlier_matches.push_back(match);
   }
   return geometry;
 }
@@ -84,7 +96,7 @@ GeometryOnlySummary WriteGeometryOnlySurvey(const Terrain& terrain, const Camera
   double max_tan = 0, max_height = 0;
   for (const Eigen::Vector2d& corner : {Eigen::Vector2d(0, 0), Eigen::Vector2d(camera.width, camera.height),
                                        Eigen::Vector2d(0, camera.height), Eigen::Vector2d(camera.width, 0)}) {
-    const Eigen::Vector3d bearing = camera.CamFromImg(corner).value_or(Eigen::Vector3d::UnitZ());
+    const Eigen::Vector3d bearing = camera.RayFromImg(corner).value_or(Ray3d{{}, Eigen::Vector3d::UnitZ()}).direction;
     max_tan = std::max(max_tan, bearing.head<2>().norm() / std::max(bearing.z(), 0.2));
   }
   for (const Rigid3d& cam_from_world : cams_from_world) {

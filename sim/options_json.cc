@@ -28,6 +28,37 @@ struct adl_serializer<uwsfm::Rigid3d> {
   }
 };
 
+// Every key written; a key left out keeps the housing's default (a sim.json of an older version
+// has no housing: NONE).
+template <>
+struct adl_serializer<uwsfm::PortHousing> {
+  static void to_json(json& j, const uwsfm::PortHousing& h) {
+    j = json{{"type", std::string(uwsfm::PortTypeName(h.type))},
+             {"interface_normal", h.interface_normal},
+             {"interface_distance", h.interface_distance},
+             {"dome_centre", h.dome_centre},
+             {"dome_radius", h.dome_radius},
+             {"glass_thickness", h.glass_thickness},
+             {"n_air", h.indices.air},
+             {"n_glass", h.indices.glass},
+             {"n_water", h.indices.water}};
+  }
+  static void from_json(const json& j, uwsfm::PortHousing& h) {
+    const std::string type = j.value("type", std::string(uwsfm::PortTypeName(h.type)));
+    const std::optional<uwsfm::PortType> parsed = uwsfm::PortTypeFromName(type);
+    if (!parsed) throw std::invalid_argument("housing.type '" + type + "' is not NONE, FLAT_PORT or DOME_PORT");
+    h.type = *parsed;
+    if (j.contains("interface_normal")) h.interface_normal = j.at("interface_normal").get<Eigen::Vector3d>();
+    if (j.contains("dome_centre")) h.dome_centre = j.at("dome_centre").get<Eigen::Vector3d>();
+    h.interface_distance = j.value("interface_distance", h.interface_distance);
+    h.dome_radius = j.value("dome_radius", h.dome_radius);
+    h.glass_thickness = j.value("glass_thickness", h.glass_thickness);
+    h.indices.air = j.value("n_air", h.indices.air);
+    h.indices.glass = j.value("n_glass", h.indices.glass);
+    h.indices.water = j.value("n_water", h.indices.water);
+  }
+};
+
 }  // namespace nlohmann
 
 namespace uwsfm::sim {
@@ -55,7 +86,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GeometryOnlyOptions, points_per_
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SimulationOptions, preset, seed, width, height, horizontal_fov_deg,
                                                 approximate_images, square_area, geometry_only, jpeg, jpeg_quality,
                                                 seafloor_depth_m, origin_lat_deg, origin_lon_deg, body_from_camera,
-                                                terrain, trajectory, appearance, navigation, geometry)
+                                                housing, terrain, trajectory, appearance, navigation, geometry)
 
 nlohmann::json ToJson(const SimulationOptions& options) {
   // The thread count is left out on purpose: results do not depend on it.

@@ -28,8 +28,12 @@ Renderer::Renderer(const Terrain& terrain, const Camera& camera, const Appearanc
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
       const Eigen::Vector2d pixel(x + 0.5, y + 0.5);
-      const auto bearing = camera.CamFromImg(pixel);
-      bearings_[y * width + x] = bearing ? Eigen::Vector3f(bearing->cast<float>()) : Eigen::Vector3f::Constant(NAN);
+      const auto ray = camera.RayFromImg(pixel);
+      bearings_[y * width + x] = ray ? Eigen::Vector3f(ray->direction.cast<float>()) : Eigen::Vector3f::Constant(NAN);
+      if (camera.housing.IsRefractive()) {
+        if (origins_.empty()) origins_.resize(bearings_.size());
+        origins_[y * width + x] = ray ? Eigen::Vector3f(ray->origin.cast<float>()) : Eigen::Vector3f::Zero();
+      }
       const double r = (pixel - centre).norm() / corner;
       vignetting_[y * width + x] = static_cast<float>(1.0 - options.vignetting * r * r);
     }
@@ -82,9 +86,11 @@ cv::Mat Renderer::Render(const Rigid3d& cam_from_world, std::uint64_t noise_seed
       const Eigen::Vector3f& bearing = bearings_[index];
       Eigen::Vector3d hit;
       double camera_distance = 30.0;  // a ray that meets no floor sees only the veil of 30 m of water
+      const Eigen::Vector3d ray_origin =
+          origins_.empty() ? origin : origin + world_from_cam_rotation * origins_[index].cast<double>();
       if (std::isfinite(bearing.x()) &&
-          terrain_.Intersect(origin, world_from_cam_rotation * bearing.cast<double>(), &hit)) {
-        camera_distance = (hit - origin).norm();
+          terrain_.Intersect(ray_origin, world_from_cam_rotation * bearing.cast<double>(), &hit)) {
+        camera_distance = (hit - ray_origin).norm();
         const Eigen::Vector3d to_light = light - hit;
         const double light_distance = to_light.norm();
         const Eigen::Vector3d l = to_light / light_distance;

@@ -34,8 +34,9 @@ struct AppearanceOptions {
   double murky_backscatter_per_m = 0.3;
 };
 
-// Renders one image. Each pixel's bearing comes from the camera model, so fisheye distortion is
-// exact. Noise is a hash of (noise_seed, pixel), so an image is the same whatever the thread.
+// Renders one image. Each pixel's ray comes from the camera model and its port, so fisheye
+// distortion and refraction are exact. Noise is a hash of (noise_seed, pixel), so an image is
+// the same whatever the thread.
 class Renderer {
  public:
   Renderer(const Terrain& terrain, const Camera& camera, const AppearanceOptions& options, std::uint64_t seed);
@@ -50,6 +51,7 @@ class Renderer {
   AppearanceOptions options_;
   std::uint64_t seed_;
   std::vector<Eigen::Vector3f> bearings_;  // per pixel, camera frame; NaN where invalid
+  std::vector<Eigen::Vector3f> origins_;   // per pixel, on the port's glass; empty for a central camera
   std::vector<float> vignetting_;
   std::vector<double> gamma_;  // linear [0, 1] -> 8-bit encoded
   double gain_ = 1.0;

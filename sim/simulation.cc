@@ -3,6 +3,7 @@
 #include "sim/noise.h"
 
 #include <cstdio>
+#include <limits>
 #include <numbers>
 #include <sstream>
 
@@ -17,8 +18,10 @@
 #include "io/camera_prior.h"
 #include "io/database.h"
 #include "io/ground_truth.h"
+#include "core/error.h"
 #include "io/workspace.h"
 #include "geometry/alignment.h"
+#include "sim/inwater_calibration.h"
 #include "sim/options_json.h"
 
 namespace uwsfm::sim {
@@ -34,6 +37,7 @@ Camera SimulatedCamera(const SimulationOptions& options) {
   camera.params[4] = 0.015;
   camera.params[5] = -0.004;
   camera.params[6] = 0.001;
+  camera.housing = options.housing;
   return camera;
 }
 
@@ -77,8 +81,24 @@ std::string NavigationCsv(const std::vector<std::string>& names, const std::vect
 
 }  // namespace
 
+PortHousing SimulatedPort(PortType type) {
+  PortHousing housing;
+  housing.type = type;
+  if (type == PortType::kFlat) {
+    housing.interface_distance = 0.02;
+    housing.glass_thickness = 0.015;
+  } else if (type == PortType::kDome) {
+    housing.dome_radius = 0.05;
+    housing.glass_thickness = 0.008;
+  }
+  return housing;
+}
+
 SimulationSummary RunSimulation(const SimulationOptions& options, const std::filesystem::path& root) {
   const Workspace workspace{root};
+  if (const std::string error = options.housing.ParamsError(); !error.empty()) {
+    throw InputError("housing (--port, --set housing.*): " + error);
+  }
   const Camera camera = SimulatedCamera(options);
   const TrajectoryOptions trajectory = WithImageCount(options.trajectory, camera, options.approximate_images, options.square_area);
   const auto [min_xy, max_xy] = LawnmowerExtent(trajectory, camera);
@@ -106,6 +126,22 @@ SimulationSummary RunSimulation(const SimulationOptions& options, const std::fil
 
   std::filesystem::create_directories(root);
   WriteCameraYaml(workspace.CameraYaml().string(), camera);
+  SimulationSummary summary;
+  if (camera.housing.IsRefractive()) {
+    // Beside the true housing, the calibration a user without a refractive model would bring:
+    // the camera's own model fitted in water over the distances the survey sees its floor at.
+    double min_height = std::numeric_limits<double>::infinity(), max_height = 0;
+    for (const Rigid3d& cam_from_scene : cams_from_scene) {
+      const Eigen::Vector3d centre = cam_from_scene.InverseTranslation();
+      const double height = centre.z() - terrain.Height(centre.x(), centre.y());
+      min_height = std::min(min_height, height);
+      max_height = std::max(max_height, height);
+    }
+    const CentralCalibration central = FitCentralCalibration(camera, 0.8 * min_height, 1.25 * max_height);
+    WriteCameraYaml((root / "camera.inwater.yaml").string(), central.camera);
+    summary.inwater_rms_px = central.rms_px;
+    summary.inwater_max_px = central.max_px;
+  }
   WriteRigYaml(workspace.RigYaml().string(), options.body_from_camera);
   WriteGroundTruthPoses(workspace.GroundTruth().string(), names, cams_from_world);
   WriteFileAtomically(workspace.Navigation(), NavigationCsv(names, navigation, options));
@@ -113,7 +149,6 @@ SimulationSummary RunSimulation(const SimulationOptions& options, const std::fil
   effective.trajectory = trajectory;  // with the track length an image count asked for
   WriteFileAtomically(root / "sim.json", ToJson(effective).dump(2) + "\n");
 
-  SimulationSummary summary;
   summary.num_images = truth.size();
   summary.tracks = trajectory.tracks;
   summary.area_m = max_xy - min_xy;

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "core/port_housing.h"
 #include "core/rigid3.h"
 #include "sim/geometry_only.h"
 #include "sim/navigation_error.h"
@@ -32,12 +33,19 @@ struct SimulationOptions {
   // point, as on the paper's AUV; the navigation knows only this nominal value.
   Rigid3d body_from_camera = Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ())),
                                      Eigen::Vector3d(0.4, 0.0, 0.2));
+  // The port the camera looks through (NONE: the camera model alone, as if calibrated in water);
+  // `uwsfm simulate --port flat|dome` sets SimulatedPort's, --set housing.KEY=... the rest.
+  PortHousing housing;
   TerrainOptions terrain;
   TrajectoryOptions trajectory;
   AppearanceOptions appearance;
   NavigationErrorOptions navigation;
   GeometryOnlyOptions geometry;
 };
+
+// A typical deep-rated housing: a flat port 2 cm in front of the lens' entrance pupil with
+// 15 mm of acrylic, or a 100 mm acrylic dome (8 mm thick) centred on the pupil.
+PortHousing SimulatedPort(PortType type);
 
 // The named presets, modelled on the paper's datasets; each documented in Describe().
 std::vector<std::string> PresetNames();
@@ -54,10 +62,14 @@ struct SimulationSummary {
   double navigation_max_error_m = 0;
   double navigation_scale = 1;      // of the similarity that best maps the navigation onto the truth
   GeometryOnlySummary geometry;      // geometry-only surveys
+  // Behind a port: how far the best-fit central calibration (camera.inwater.yaml) is from the
+  // refractive camera over the survey's distances.
+  double inwater_rms_px = 0, inwater_max_px = 0;
 };
 
 // Writes a complete workspace: images/ (or, geometry-only, database.db with features and
-// matches), nav.csv, camera.yaml, rig.yaml, gt_poses.csv and sim.json. Deterministic: the same
+// matches), nav.csv, camera.yaml (with its port, if any; then also camera.inwater.yaml, the
+// best-fit central calibration), rig.yaml, gt_poses.csv and sim.json. Deterministic: the same
 // options give byte-identical files whatever the thread count.
 SimulationSummary RunSimulation(const SimulationOptions& options, const std::filesystem::path& workspace);
 

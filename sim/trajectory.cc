@@ -77,7 +77,7 @@ std::vector<PathPoint> SamplePath(const TrajectoryOptions& options, double spaci
 Eigen::Vector2d GroundFootprint(const Camera& camera, double altitude_m) {
   const Eigen::Vector2d centre = camera.PrincipalPoint();
   const auto angle = [&](const Eigen::Vector2d& pixel) {
-    const Eigen::Vector3d bearing = camera.CamFromImg(pixel).value_or(Eigen::Vector3d::UnitZ());
+    const Eigen::Vector3d bearing = camera.RayFromImg(pixel).value_or(Ray3d{{}, Eigen::Vector3d::UnitZ()}).direction;
     return std::atan2(bearing.head<2>().norm(), bearing.z());
   };
   const double half_x = 0.5 * (angle({0, centre.y()}) + angle({double(camera.width), centre.y()}));

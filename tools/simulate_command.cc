@@ -22,7 +22,7 @@ std::string SimulateHelp() {
 
 CommandRunner AddSimulateCommand(CLI::App& app, const GlobalOptions& global) {
   struct Settings {
-    std::string preset = "easy", navigation = "fused", out;
+    std::string preset = "easy", navigation = "fused", port = "none", out;
     std::uint64_t seed = 1;
     int width = 640, height = 480, images = 0, tracks = 0;
     double track_length = 0, altitude = 0;
@@ -47,6 +47,12 @@ CommandRunner AddSimulateCommand(CLI::App& app, const GlobalOptions& global) {
   app.add_flag("--geometry-only", settings->geometry_only,
                "no images: keypoints, matches and verified geometries straight into database.db");
   app.add_flag("--jpeg", settings->jpeg, "JPEG instead of PNG images");
+  app.add_option("--port", settings->port,
+                 "the camera behind a port: none, flat or dome (rendered through it; camera.yaml holds the true "
+                 "housing, camera.inwater.yaml the best-fit central calibration; --set housing.KEY=VALUE for its "
+                 "geometry, e.g. housing.dome_centre=[0,0,0.005])")
+      ->check(CLI::IsMember({"none", "flat", "dome"}))
+      ->capture_default_str();
   app.add_option("--set", settings->overrides, "override any parameter of sim.json: section.key=value (repeatable)");
 
   return [settings, &global] {
@@ -69,6 +75,9 @@ CommandRunner AddSimulateCommand(CLI::App& app, const GlobalOptions& global) {
       options.appearance.exposure_altitude_m = settings->altitude;
     }
     if (settings->cross_track) options.trajectory.cross_track = true;
+    if (settings->port != "none") {
+      options.housing = sim::SimulatedPort(settings->port == "flat" ? PortType::kFlat : PortType::kDome);
+    }
     for (const std::string& assignment : settings->overrides) sim::ApplyOverride(assignment, &options);
     const sim::SimulationSummary summary = sim::RunSimulation(options, settings->out);
     std::printf("simulate: preset %s, %zu images on %d lines (spacing %.2f m, trigger every %.2f m), area %.1f x %.1f m\n",
@@ -76,6 +85,12 @@ CommandRunner AddSimulateCommand(CLI::App& app, const GlobalOptions& global) {
                 summary.trigger_distance_m, summary.area_m.x(), summary.area_m.y());
     std::printf("navigation error against ground truth: RMSE %.2f m, max %.2f m, scale %.4f\n",
                 summary.navigation_rmse_m, summary.navigation_max_error_m, summary.navigation_scale);
+    if (options.housing.IsRefractive()) {
+      std::printf("camera behind a %s: the best-fit central calibration (camera.inwater.yaml) is off by %.2f px RMS, "
+                  "%.2f px at most over the survey's distances\n",
+                  std::string(PortTypeName(options.housing.type)).c_str(), summary.inwater_rms_px,
+                  summary.inwater_max_px);
+    }
     if (options.geometry_only) {
       std::printf("geometry only: %zu seafloor points, %.0f keypoints per image, %zu verified pairs (%.0f inliers each), "
                   "%zu weak images\n",
