@@ -41,10 +41,8 @@ std::vector<DatabaseImage> EnsureDatabaseImages(const Workspace& workspace, Came
   if (std::filesystem::exists(workspace.CameraYaml())) {
     const Camera camera = ReadCameraYaml(workspace.CameraYaml().string());
     if (camera.housing.IsRefractive()) {
-      // The housing is kept with the camera; the stages that bend rays through it land one by one
-      // (DESIGN.md's refractive cameras), and until then treat the camera as central.
-      spdlog::warn("{}: {} kept with the camera; matching and mapping still treat it as a central {}",
-                   workspace.CameraYaml().string(), PortTypeName(camera.housing.type), camera.ModelName());
+      spdlog::info("{}: a {} camera behind a {}: its rays are refracted through the port", workspace.CameraYaml().string(),
+                   camera.ModelName(), PortTypeName(camera.housing.type));
     }
     const camera_t camera_id = database->WriteCamera(camera);
     for (const std::string& name : names) database->WriteImage({0, name, camera_id});

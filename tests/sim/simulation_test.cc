@@ -5,6 +5,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/error.h"
+#include "geometry/triangulation.h"
 #include "io/calibration.h"
 #include "io/csv_table.h"
 #include "io/ground_truth.h"
@@ -77,6 +78,73 @@ TEST(Simulation, RenderedImagesAgreeWithGroundTruthPoses) {
   }
   std::nth_element(errors_px.begin(), errors_px.begin() + errors_px.size() / 2, errors_px.end());
   EXPECT_LT(errors_px[errors_px.size() / 2], 1.0);
+}
+
+// Rendered through a flat port: SIFT matches between consecutive images meet where the true
+// poses put them only along the refracted rays. Triangulated from the rays of camera.yaml's
+// housing and reprojected through it, they are within a few hundredths of a pixel; the camera
+// alone (as if there were no port) puts them most of a pixel off.
+TEST(Simulation, ImagesRenderedThroughAFlatPortFollowItsRefraction) {
+  TempDir dir;
+  sim::SimulationOptions options = SmallSurvey();
+  options.width = 640;
+  options.height = 480;
+  options.housing = sim::SimulatedPort(PortType::kFlat);
+  const sim::SimulationSummary summary = sim::RunSimulation(options, dir.path());
+  ASSERT_GE(summary.num_images, 8u);
+  const Camera camera = ReadCameraYaml((dir / "camera.yaml").string());
+  ASSERT_EQ(camera.housing.type, PortType::kFlat);
+  EXPECT_FALSE(ReadCameraYaml((dir / "camera.inwater.yaml").string()).housing.IsRefractive());
+  EXPECT_GT(summary.inwater_rms_px, 0.0);
+  Camera bare = camera;
+  bare.housing = PortHousing{};
+  const auto truth = ReadGroundTruthPoses((dir / "gt_poses.csv").string());
+  const cv::Ptr<cv::SIFT> sift = cv::SIFT::create(4000, 3, 0.02);
+  const cv::BFMatcher matcher(cv::NORM_L2);
+  std::vector<double> refracted_px, bare_px;
+  int pairs = 0;
+  for (auto it = truth.begin(); std::next(it) != truth.end() && pairs < 4; ++it, ++pairs) {
+    const auto next = std::next(it);
+    std::vector<cv::KeyPoint> keypoints[2];
+    cv::Mat descriptors[2];
+    for (int k = 0; k < 2; ++k) {
+      const cv::Mat image = cv::imread((dir / "images" / (k == 0 ? it : next)->first).string(), cv::IMREAD_GRAYSCALE);
+      ASSERT_FALSE(image.empty());
+      sift->detectAndCompute(image, cv::noArray(), keypoints[k], descriptors[k]);
+    }
+    std::vector<std::vector<cv::DMatch>> knn;
+    matcher.knnMatch(descriptors[0], descriptors[1], knn, 2);
+    const Rigid3d poses[2] = {it->second, next->second};
+    for (const auto& candidates : knn) {
+      if (candidates.size() < 2 || candidates[0].distance > 0.75 * candidates[1].distance) continue;
+      const Eigen::Vector2d pixels[2] = {
+          {keypoints[0][candidates[0].queryIdx].pt.x + 0.5, keypoints[0][candidates[0].queryIdx].pt.y + 0.5},
+          {keypoints[1][candidates[0].trainIdx].pt.x + 0.5, keypoints[1][candidates[0].trainIdx].pt.y + 0.5}};
+      for (const Camera* model : {&camera, static_cast<const Camera*>(&bare)}) {
+        std::vector<BearingObservation> rays;
+        for (int k = 0; k < 2; ++k) {
+          const std::optional<Ray3d> ray = model->RayFromImg(pixels[k]);
+          if (ray) rays.push_back({poses[k], ray->direction, ray->origin});
+        }
+        if (rays.size() < 2) continue;
+        const std::optional<Eigen::Vector3d> point = TriangulatePoint(rays);
+        if (!point) continue;
+        double error = 0;
+        for (int k = 0; k < 2; ++k) {
+          const std::optional<Eigen::Vector2d> reprojected = model->ImgFromPoint(poses[k] * *point);
+          error = std::max(error, reprojected ? (*reprojected - pixels[k]).norm() : 1e3);
+        }
+        (model == &camera ? refracted_px : bare_px).push_back(error);
+      }
+    }
+  }
+  ASSERT_GT(refracted_px.size(), 400u);
+  const auto median = [](std::vector<double> values) {
+    std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+    return values[values.size() / 2];
+  };
+  EXPECT_LT(median(refracted_px), 0.07);  // achieved 0.034 px
+  EXPECT_GT(median(bare_px), 0.45);       // 0.91 px
 }
 
 TEST(Simulation, NavigationErrorHasTheConfiguredSizeAndGrowsBetweenFixes) {
@@ -250,6 +318,16 @@ TEST(Simulation, OverridesReachEveryParameterAndAreChecked) {
   EXPECT_THROW(sim::ApplyOverride("trajectory.tracks=many", &options), InputError);
   EXPECT_THROW(sim::ApplyOverride("trajectory", &options), InputError);
   EXPECT_THROW(sim::PresetOptions("murky"), InputError);
+  // The port too: a dome decentred by --set, and one the camera is outside of refused by name.
+  options.housing = sim::SimulatedPort(PortType::kDome);
+  sim::ApplyOverride("housing.dome_centre=[0.005,0,0]", &options);
+  EXPECT_EQ(options.housing.dome_centre, Eigen::Vector3d(0.005, 0, 0));
+  EXPECT_THROW(sim::ApplyOverride("housing.type=WEDGE", &options), InputError);
+  sim::SimulationOptions outside = options;
+  sim::ApplyOverride("housing.dome_centre=[0,0,0.06]", &outside);
+  TempDir dir;
+  EXPECT_EQ(testing::InputErrorOf([&] { sim::RunSimulation(outside, dir.path()); }),
+            "housing (--port, --set housing.*): dome_centre must lie within dome_radius of the camera centre");
   // sim.json round-trips every field.
   const sim::SimulationOptions back = sim::FromJson(sim::ToJson(options));
   EXPECT_EQ(sim::ToJson(back), sim::ToJson(options));
