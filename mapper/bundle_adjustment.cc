@@ -153,6 +153,22 @@ ceres::CostFunction* MakeFixedCameraReprojectionCost(const Camera& camera, const
   });
 }
 
+ceres::CostFunction* MakePortReprojectionCost(const Camera& camera, const Eigen::Vector2d& observed) {
+  return VisitCameraModel(camera.model_id, [&](auto camera_model) -> ceres::CostFunction* {
+    return PortReprojectionCost<decltype(camera_model)>::Create(observed, camera.housing);
+  });
+}
+
+// The refined port's block: a flat port's normal on the unit sphere and its distance free, a
+// dome's centre free; the glass thickness (and a dome's radius) held.
+ceres::Manifold* PortManifold(PortType type) {
+  if (type == PortType::kFlat) {
+    return new ceres::ProductManifold<ceres::SphereManifold<3>, ceres::SubsetManifold>(ceres::SphereManifold<3>(),
+                                                                                       ceres::SubsetManifold(2, {1}));
+  }
+  return new ceres::SubsetManifold(kPortNumParams, {3, 4});
+}
+
 ceres::CostFunction* MakeFixedPoseReprojectionCost(const Camera& camera, const Rigid3d& cam_from_world,
                                                    const Eigen::Vector2d& observed) {
   return VisitCameraModel(camera.model_id, [&](auto camera_model) -> ceres::CostFunction* {
@@ -323,6 +339,16 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   const auto knot = [&](int k) { return packed.Extra(2 * k); };
   double* dead_reckoning = drift ? packed.Extra(2 * drift->size()) : nullptr;  // k, psi
   std::set<camera_t> used_cameras;
+  // The ports refined (options.refine_housing), a block per camera; std::map keeps them in place.
+  std::map<camera_t, std::array<double, kPortNumParams>> ports;
+  const auto port_block = [&](const Camera& camera) -> double* {
+    if (!options.refine_housing || !camera.housing.IsRefractive()) return nullptr;
+    const auto [it, added] = ports.try_emplace(camera.camera_id, camera.housing.Params());
+    if (added && camera.housing.type == PortType::kFlat) {
+      Eigen::Map<Eigen::Vector3d>(it->second.data()).normalize();  // the sphere manifold's ambient point
+    }
+    return it->second.data();
+  };
   int altimeter_readings = 0;
   bool any_prior = false;
   for (const image_t image_id : registered) {
@@ -331,7 +357,8 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
     double* rotation = packed.Rotation(image_id);
     double* translation = packed.Translation(image_id);
     bool has_observation = false;
-    const bool fixed_camera = ConstantIntrinsics(camera, options).size() == camera.params.size();
+    double* port = port_block(camera);
+    const bool fixed_camera = ConstantIntrinsics(camera, options).size() == camera.params.size() && !port;
     // A held image with fixed intrinsics has nothing to adjust: its residuals constrain the points
     // only (most residuals of a local adjustment), and its prior is a constant.
     const bool fixed_image = fixed_camera && held.count(image_id);
@@ -339,7 +366,10 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
     for (Point2D& point2D : image.points2D) {
       if (!adjusted_point(point2D)) continue;
       double* point = packed.Point(point2D.point3D_id);
-      if (fixed_image) {
+      if (port) {
+        add_residual(MakePortReprojectionCost(camera, point2D.xy), loss.get(), rotation, translation, point,
+                     packed.Params(image.camera_id), port);
+      } else if (fixed_image) {
         add_residual(MakeFixedPoseReprojectionCost(camera, packed_pose, point2D.xy), loss.get(), point);
       } else if (fixed_camera) {
         add_residual(MakeFixedCameraReprojectionCost(camera, point2D.xy), loss.get(), rotation, translation, point);
@@ -457,6 +487,9 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
                    &prior_loss, packed.Params(camera_id));
     }
   }
+  for (auto& [camera_id, port] : ports) {
+    problem.SetManifold(port.data(), PortManifold(reconstruction->GetCamera(camera_id).housing.type));
+  }
   // The images in the problem (one whose points were all filtered away is not), in id order.
   std::vector<image_t> adjusted;
   for (const image_t image_id : registered) {
@@ -509,6 +542,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   ceres::Solve(solver, &problem, &summary);
 
   packed.CopyBack(reconstruction, rig);
+  for (const auto& [camera_id, port] : ports) reconstruction->GetCamera(camera_id).housing.SetParams(port.data());
   report.initial_cost = summary.initial_cost;
   report.final_cost = summary.final_cost;
   report.iterations = static_cast<int>(summary.iterations.size());

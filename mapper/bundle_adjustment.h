@@ -46,6 +46,10 @@ struct BundleAdjustmentOptions {
   // The camera's mounting on the vehicle (rig.yaml, from a CAD drawing) as one block shared by
   // every image with a 6-DoF prior, refined by global bundle adjustment (see RigExtrinsic).
   bool refine_body_from_camera = false;
+  // A camera behind a port: its interface distance and normal (flat) or its decentring (dome)
+  // refined with the poses (`uwsfm map --refine-housing`: in the final, global adjustment); the
+  // glass thickness and the refractive indices are held.
+  bool refine_housing = false;
   double rig_rotation_std_deg = 2.0;   // how far the mounting may be from its nominal value,
   double rig_translation_std_m = 0.05;  // which holds the directions the survey cannot see
   // The keypoints' noise (px, per coordinate) against which the priors are weighed: the

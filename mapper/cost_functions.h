@@ -73,6 +73,41 @@ class ReprojectionCost {
   const PortHousing* housing_;
 };
 
+// The reprojection error through a port whose parameters are a block of their own (PortHousing::
+// Params()' order), refined with the poses (BundleAdjustmentOptions::refine_housing); the
+// indices are constants. Blocks: rotation, translation, point, camera parameters, port.
+template <typename Model>
+class PortReprojectionCost {
+ public:
+  PortReprojectionCost(const Eigen::Vector2d& observed_px, PortType type, const RefractiveIndices& indices)
+      : observed_px_(observed_px), type_(type), indices_(indices) {}
+
+  static ceres::CostFunction* Create(const Eigen::Vector2d& observed_px, const PortHousing& housing) {
+    return new ceres::AutoDiffCostFunction<PortReprojectionCost, 2, 4, 3, 3, Model::kNumParams, kPortNumParams>(
+        new PortReprojectionCost(observed_px, housing.type, housing.indices));
+  }
+
+  template <typename T>
+  bool operator()(const T* rotation, const T* translation, const T* point, const T* params, const T* port,
+                  T* residuals) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> cam_from_world_rotation(rotation);
+    const Eigen::Matrix<T, 3, 1> point_in_cam = cam_from_world_rotation * Eigen::Map<const Eigen::Matrix<T, 3, 1>>(point) +
+                                                Eigen::Map<const Eigen::Matrix<T, 3, 1>>(translation);
+    Eigen::Matrix<T, 3, 1> direction;
+    if (!AirDirectionThroughPort(type_, port, indices_, point_in_cam, &direction)) return false;
+    T pixel[2];
+    if (!ImgFromCam<Model>(params, direction.data(), pixel)) return false;
+    residuals[0] = pixel[0] - T(observed_px_.x());
+    residuals[1] = pixel[1] - T(observed_px_.y());
+    return true;
+  }
+
+ private:
+  const Eigen::Vector2d observed_px_;
+  const PortType type_;
+  const RefractiveIndices indices_;
+};
+
 // The pixel of a point in the camera (through its port where it has one), and where asked its
 // 2x3 derivative with respect to that point: automatic differentiation through the camera model
 // (and the port) only, 3 derivative dimensions.

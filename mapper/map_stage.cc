@@ -194,9 +194,14 @@ ClusterJobContext PrepareClusterJobs(const MapOptions& options, Database::Access
     context.incremental.bundle_adjustment.refine_focal_length = true;
     context.incremental.bundle_adjustment.refine_extra_params = true;
   }
+  // A port is refined in the final adjustments only (the global BA, the global solve), where the
+  // whole survey's spread of distances constrains it.
+  const bool refine_housing = context.incremental.bundle_adjustment.refine_housing;
+  context.incremental.bundle_adjustment.refine_housing = false;
   context.hierarchical = options.hierarchical;
   context.hierarchical.local = context.incremental;
   context.hierarchical.global_ba = context.incremental.bundle_adjustment;
+  context.hierarchical.global_ba.refine_housing = refine_housing;
   context.hierarchical.global.bundle_adjustment = context.incremental.bundle_adjustment;
   if (context.hierarchical.local_solver == LocalSolver::kGlobal && PositionFixesOnly(context.priors)) {
     // The global solver's rotations are anchored by the attitude priors (RunGlobalMapper).
@@ -206,6 +211,7 @@ ClusterJobContext PrepareClusterJobs(const MapOptions& options, Database::Access
   context.hierarchical.threads = options.threads;
   context.global = options.global;
   context.global.bundle_adjustment = context.incremental.bundle_adjustment;
+  context.global.bundle_adjustment.refine_housing = refine_housing;
   context.global.threads = options.threads;
   return context;
 }
@@ -331,6 +337,20 @@ MapSummary RunMap(const MapOptions& options, ClusterJobRunner* runner) {
                                                                 : fmt::format("camera_{}.refined.yaml", camera_id);
     WriteCameraYaml((workspace.root / name).string(), reconstruction.GetCamera(camera_id));
     json["refined_cameras"].push_back(name);
+  }
+  // A refined port: camera.refined.yaml too (the housing beside the calibration).
+  if (options.incremental.bundle_adjustment.refine_housing) {
+    for (const auto& [camera_id, camera] : reconstruction.Cameras()) {
+      if (!camera.housing.IsRefractive() || std::count(uncalibrated.begin(), uncalibrated.end(), camera_id)) continue;
+      const std::string name = camera_id == reconstruction.Cameras().begin()->first
+                                   ? "camera.refined.yaml"
+                                   : fmt::format("camera_{}.refined.yaml", camera_id);
+      WriteCameraYaml((workspace.root / name).string(), camera);
+      json["refined_cameras"].push_back(name);
+      const std::array<double, kPortNumParams> params = camera.housing.Params();
+      json["refined_housings"][std::to_string(camera_id)] = {{"type", std::string(PortTypeName(camera.housing.type))},
+                                                             {"params", params}};
+    }
   }
   WriteFileAtomically(workspace.Reports() / "map.json", json.dump(2) + "\n");
   return summary;

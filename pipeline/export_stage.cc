@@ -1,5 +1,7 @@
 #include "pipeline/export_stage.h"
 
+#include <algorithm>
+
 #include <spdlog/fmt/fmt.h>
 
 #include "core/error.h"
@@ -83,6 +85,10 @@ ExportSummary RunExport(const Workspace& workspace, const ExportOptions& options
       const std::size_t images = ExportUndistortedWorkspace(model, *image_root, options.fisheye_balance, out / "openmvs", threads);
       summary.written.push_back("export/openmvs");
       notes.push_back(fmt::format("{} undistorted images", images));
+      if (std::any_of(model.Cameras().begin(), model.Cameras().end(),
+                      [](const auto& entry) { return entry.second.housing.IsRefractive(); })) {
+        notes.push_back("undistorted for the camera inside the port: its refraction is left in them");
+      }
     } else {
       notes.push_back("no images: no undistorted workspace");
     }

@@ -108,7 +108,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(BundleAdjustmentOptions, loss, l
                                                 use_altitude_priors, altitude_cone_deg, max_altitude_deviation,
                                                 refine_focal_length, refine_principal_point, refine_extra_params,
                                                 exif_focal_length_std, guessed_focal_length_std,
-                                                refine_body_from_camera, rig_rotation_std_deg, rig_translation_std_m, reprojection_std_px,
+                                                refine_body_from_camera, rig_rotation_std_deg, rig_translation_std_m, refine_housing,
+                                                reprojection_std_px,
                                                 max_iterations, function_tolerance, dense_below_images,
                                                 iterative_from_images)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PriorAlignmentOptions, min_images, min_extent_stds, max_line_ratio)

@@ -45,6 +45,9 @@ CommandRunner AddMapCommand(CLI::App& app, const GlobalOptions& global) {
   app.add_flag("!--no-priors", options->use_priors, "ignore the navigation: a model up to a similarity");
   app.add_flag("--refine-rig", mapper.bundle_adjustment.refine_body_from_camera,
                "refine the camera's mounting (rig.yaml) in global bundle adjustment; written to map.json");
+  app.add_flag("--refine-housing", mapper.bundle_adjustment.refine_housing,
+               "refine a port's interface distance and normal (flat) or decentring (dome) in global bundle "
+               "adjustment; written to camera.refined.yaml and map.json");
   auto mpi = std::make_shared<bool>(false), emit_jobs = std::make_shared<bool>(false);
   app.add_flag("--mpi", *mpi, "under mpirun: rank 0 maps, the other ranks run the cluster jobs");
   CLI::Option* emit = app.add_flag("--emit-jobs", *emit_jobs,

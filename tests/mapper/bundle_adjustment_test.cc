@@ -1,5 +1,6 @@
 #include "mapper/bundle_adjustment.h"
 
+#include <algorithm>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -17,6 +18,40 @@ struct Scene {
   std::map<image_t, PosePrior> priors;
 };
 
+// Image `id` at `cam_from_world` seeing every point (keypoints with noise), registered, with a
+// prior 5 cm off; the draws in the order the scenes were first written with.
+void AddImageSeeingAll(image_t id, const Rigid3d& cam_from_world, const std::vector<Eigen::Vector3d>& points,
+                       double pixel_noise, std::mt19937& random, std::normal_distribution<double>& normal,
+                       Scene* scene) {
+  const Camera& camera = scene->truth.GetCamera(1);
+  Image image;
+  image.image_id = id;
+  image.name = "img" + std::to_string(id);
+  image.camera_id = 1;
+  image.cam_from_world = cam_from_world;
+  for (const Eigen::Vector3d& point : points) {
+    Point2D point2D;
+    point2D.xy = *camera.ImgFromPoint(cam_from_world * point) + pixel_noise * Eigen::Vector2d(normal(random), normal(random));
+    image.points2D.push_back(point2D);
+  }
+  scene->truth.AddImage(image);
+  scene->truth.RegisterImage(id);
+  PosePrior prior;
+  prior.cam_from_world = cam_from_world;
+  prior.cam_from_world.translation += 0.05 * Eigen::Vector3d(normal(random), normal(random), normal(random));
+  prior.covariance = Matrix6d::Identity() * 0.01;  // 0.1 m, 0.1 rad
+  scene->priors[id] = prior;
+}
+
+// Every point in a track of all the images.
+void AddTracksOfAll(const std::vector<Eigen::Vector3d>& points, image_t num_images, Scene* scene) {
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    std::vector<TrackElement> track;
+    for (image_t id = 1; id <= num_images; ++id) track.push_back({id, static_cast<point2D_t>(i)});
+    scene->truth.AddPoint3DWithId(i + 1, Point3D{points[i], {0, 0, 0}, -1, track});
+  }
+}
+
 Scene MakeScene(unsigned seed, double pixel_noise) {
   std::mt19937 random(seed);
   std::normal_distribution<double> normal;
@@ -29,32 +64,13 @@ Scene MakeScene(unsigned seed, double pixel_noise) {
   std::vector<Eigen::Vector3d> points;
   for (int i = 0; i < 300; ++i) points.emplace_back(2 * uniform(random), 1.5 * uniform(random), -50 + 0.3 * uniform(random));
   for (image_t id = 1; id <= 8; ++id) {
-    Image image;
-    image.image_id = id;
-    image.name = "img" + std::to_string(id);
-    image.camera_id = 1;
     const Eigen::Vector3d centre(-1.2 + 0.35 * id, 0.3 * std::sin(id), -47);
     const Eigen::Quaterniond world_from_cam(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()) *
                                             Eigen::AngleAxisd(0.05 * normal(random), Eigen::Vector3d::UnitY()));
-    image.cam_from_world = Rigid3d(world_from_cam.inverse(), -(world_from_cam.inverse() * centre));
-    for (const Eigen::Vector3d& point : points) {
-      Point2D point2D;
-      point2D.xy = *camera.ImgFromCam(image.cam_from_world * point) + pixel_noise * Eigen::Vector2d(normal(random), normal(random));
-      image.points2D.push_back(point2D);
-    }
-    scene.truth.AddImage(image);
-    scene.truth.RegisterImage(id);
-    PosePrior prior;
-    prior.cam_from_world = image.cam_from_world;
-    prior.cam_from_world.translation += 0.05 * Eigen::Vector3d(normal(random), normal(random), normal(random));
-    prior.covariance = Matrix6d::Identity() * 0.01;  // 0.1 m, 0.1 rad
-    scene.priors[id] = prior;
+    AddImageSeeingAll(id, Rigid3d(world_from_cam.inverse(), -(world_from_cam.inverse() * centre)), points,
+                      pixel_noise, random, normal, &scene);
   }
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    std::vector<TrackElement> track;
-    for (image_t id = 1; id <= 8; ++id) track.push_back({id, static_cast<point2D_t>(i)});
-    scene.truth.AddPoint3DWithId(i + 1, Point3D{points[i], {0, 0, 0}, -1, track});
-  }
+  AddTracksOfAll(points, 8, &scene);
   // The noisy start: poses off by a few centimetres and tenths of a degree, points by 5 cm.
   scene.noisy = scene.truth;
   for (const image_t id : scene.noisy.RegisteredImageIds()) {
@@ -186,6 +202,93 @@ TEST(BundleAdjustment, RefinesTheFocalLengthWhenAsked) {
   // and the priors (5 cm noise at 3 m) hold the depth only so well.
   EXPECT_NEAR(scene.noisy.GetCamera(1).params[0], 420, 4.2);
   EXPECT_EQ(scene.noisy.GetCamera(1).params[2], 320);  // principal point held
+}
+
+// Behind a port: eight cameras 3 m above a floor of +-1 m relief (ranges 2-4 m, which a port's
+// refraction needs to show), 300 points each seen through the port by all of them; the start
+// as MakeScene's.
+Scene MakePortScene(const PortHousing& housing, double pixel_noise) {
+  std::mt19937 random(5);
+  std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> uniform(-1, 1);
+  Scene scene;
+  Camera camera = MakeDefaultCamera(CameraModelId::kOpenCVFisheye, 1280, 960, 840);
+  camera.camera_id = 1;
+  camera.housing = housing;
+  scene.truth.AddCamera(camera);
+  std::vector<Rigid3d> poses;
+  for (int k = 0; k < 8; ++k) {
+    const Eigen::Vector3d centre(-0.6 + 0.17 * k, 0.15 * std::sin(k), 3);
+    const Eigen::Quaterniond world_from_cam(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()) *
+                                            Eigen::AngleAxisd(0.05 * normal(random), Eigen::Vector3d::UnitY()));
+    poses.emplace_back(world_from_cam.inverse(), -(world_from_cam.inverse() * centre));
+  }
+  std::vector<Eigen::Vector3d> points;
+  while (points.size() < 300) {
+    const Eigen::Vector3d point(1.2 * uniform(random), 1.0 * uniform(random), uniform(random));
+    if (std::all_of(poses.begin(), poses.end(), [&](const Rigid3d& pose) {
+          const auto pixel = camera.ImgFromPoint(pose * point);
+          return pixel && camera.IsInImage(*pixel);
+        })) {
+      points.push_back(point);
+    }
+  }
+  for (image_t id = 1; id <= 8; ++id) AddImageSeeingAll(id, poses[id - 1], points, pixel_noise, random, normal, &scene);
+  AddTracksOfAll(points, 8, &scene);
+  scene.noisy = scene.truth;
+  for (point3D_t id = 1; id <= points.size(); ++id) {
+    scene.noisy.GetPoint3D(id).xyz += 0.02 * Eigen::Vector3d(normal(random), normal(random), normal(random));
+  }
+  return scene;
+}
+
+// Started 1 cm and 1.5 degrees off (flat) or at a centred dome (the truth 4.5 mm off), the port
+// is found from the spread of ranges; held at the start, the residuals stay above the noise
+// (0.26 and 0.24 px against 0.23).
+TEST(BundleAdjustment, RefinesAFlatPortsDistanceAndTiltAndADomesDecentring) {
+  PortHousing flat;
+  flat.type = PortType::kFlat;
+  flat.interface_distance = 0.05;
+  flat.glass_thickness = 0.03;
+  flat.interface_normal = Eigen::AngleAxisd(1.5 * M_PI / 180, Eigen::Vector3d::UnitX()) * Eigen::Vector3d::UnitZ();
+  PortHousing dome;
+  dome.type = PortType::kDome;
+  dome.dome_centre = Eigen::Vector3d(0.004, -0.002, 0.001);
+  dome.dome_radius = 0.05;
+  dome.glass_thickness = 0.008;
+  for (const PortHousing& truth : {flat, dome}) {
+    Scene scene = MakePortScene(truth, 0.2);
+    PortHousing start = truth;
+    start.interface_distance = 0.04;
+    start.interface_normal = Eigen::Vector3d::UnitZ();
+    start.dome_centre.setZero();
+    scene.noisy.GetCamera(1).housing = start;
+    Reconstruction held = scene.noisy;
+    BundleAdjustmentOptions options;
+    options.refine_housing = true;
+    RunBundleAdjustment(options, scene.priors, &scene.noisy);
+    RunBundleAdjustment({}, scene.priors, &held);
+    scene.noisy.UpdatePointErrors();
+    held.UpdatePointErrors();
+    const PortHousing& refined = scene.noisy.GetCamera(1).housing;
+    std::printf("%s: distance %.5f m, normal %.4f deg off, centre %.5f m off; RE %.3f px (held at the start: %.3f px)\n",
+                std::string(PortTypeName(truth.type)).c_str(), refined.interface_distance,
+                std::acos(std::min(1.0, refined.interface_normal.dot(truth.interface_normal))) * 180 / M_PI,
+                (refined.dome_centre - truth.dome_centre).norm(), scene.noisy.MeanReprojectionError(),
+                held.MeanReprojectionError());
+    EXPECT_EQ(refined.glass_thickness, truth.glass_thickness);  // held
+    if (truth.type == PortType::kFlat) {
+      EXPECT_NEAR(refined.interface_distance, 0.05, 0.002);  // achieved 1.2 mm off, from 10
+      EXPECT_NEAR(refined.interface_normal.norm(), 1.0, 1e-12);
+      EXPECT_LT(std::acos(std::min(1.0, refined.interface_normal.dot(truth.interface_normal))),
+                0.3 * M_PI / 180);  // achieved 0.005 degrees, from 1.5
+    } else {
+      EXPECT_EQ(refined.dome_radius, truth.dome_radius);  // held
+      EXPECT_LT((refined.dome_centre - truth.dome_centre).norm(), 0.001);  // achieved 0.49 mm, from 4.5
+    }
+    EXPECT_LT(scene.noisy.MeanReprojectionError(), 0.3);  // 2-D noise of 0.2 px: 0.25 mean; achieved 0.23
+    EXPECT_GT(held.MeanReprojectionError(), scene.noisy.MeanReprojectionError());
+  }
 }
 
 // The spread of the camera centres about their mean: the model's scale.

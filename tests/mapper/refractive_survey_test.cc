@@ -61,14 +61,14 @@ Mapped Map(const std::filesystem::path& database_path, const std::filesystem::pa
   return mapped;
 }
 
-class RefractiveSurvey : public ::testing::TestWithParam<PortType> {};
+class MapperBehindAPortOnSurvey : public ::testing::TestWithParam<PortType> {};
 
 // Mapped with the true housing, and with the camera.inwater.yaml a user without a refractive
 // model would have had (the same keypoints and matches). Achieved, after a similarity (the
 // metric ATE is mostly the navigation's, 2-3 cm): flat port 0.27 mm against 1.22 mm (0.22x),
 // RE 0.21 px either way; the dome 0.3 mm against 5 cm, whose central model is bent (RE 0.54
 // px). The refractive maps take 2.2x (flat) and 1.3x (dome) the central ones' time.
-TEST_P(RefractiveSurvey, TheTrueHousingMapsAtLeastThreeTimesMoreAccuratelyThanTheBestFitCentralCalibration) {
+TEST_P(MapperBehindAPortOnSurvey, TheTrueHousingMapsAtLeastThreeTimesMoreAccuratelyThanTheBestFitCentralCalibration) {
   const std::filesystem::path survey = PortSurvey(GetParam());
   const Mapped refractive = Map(survey / "database.db", survey);
 
@@ -92,7 +92,7 @@ TEST_P(RefractiveSurvey, TheTrueHousingMapsAtLeastThreeTimesMoreAccuratelyThanTh
   EXPECT_LT(refractive.reprojection_px, 0.3);
 }
 
-INSTANTIATE_TEST_SUITE_P(Ports, RefractiveSurvey, ::testing::Values(PortType::kFlat, PortType::kDome),
+INSTANTIATE_TEST_SUITE_P(Ports, MapperBehindAPortOnSurvey, ::testing::Values(PortType::kFlat, PortType::kDome),
                          [](const auto& info) { return info.param == PortType::kFlat ? "FlatPort" : "DomePort"; });
 
 }  // namespace

@@ -31,6 +31,34 @@ sim::SimulationOptions SmallSurvey(const std::string& preset = "easy") {
   return options;
 }
 
+// SIFT matches of two rendered images that pass the ratio test, as pixel pairs in COLMAP's
+// convention (pixel centres at +0.5), with thresholds for low-contrast underwater images as the
+// extract stage uses them; `keypoints` the first image's count.
+std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> RatioTestMatches(const std::filesystem::path& image1,
+                                                                          const std::filesystem::path& image2,
+                                                                          std::size_t* keypoints = nullptr) {
+  const cv::Ptr<cv::SIFT> sift = cv::SIFT::create(4000, 3, 0.02);
+  std::vector<cv::KeyPoint> points[2];
+  cv::Mat descriptors[2];
+  for (int k = 0; k < 2; ++k) {
+    const cv::Mat image = cv::imread((k == 0 ? image1 : image2).string(), cv::IMREAD_GRAYSCALE);
+    EXPECT_FALSE(image.empty()) << (k == 0 ? image1 : image2);
+    if (image.empty()) return {};
+    sift->detectAndCompute(image, cv::noArray(), points[k], descriptors[k]);
+  }
+  if (keypoints) *keypoints = points[0].size();
+  std::vector<std::vector<cv::DMatch>> knn;
+  cv::BFMatcher(cv::NORM_L2).knnMatch(descriptors[0], descriptors[1], knn, 2);
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> matches;
+  for (const auto& candidates : knn) {
+    if (candidates.size() < 2 || candidates[0].distance > 0.75 * candidates[1].distance) continue;
+    const cv::Point2f& p1 = points[0][candidates[0].queryIdx].pt;
+    const cv::Point2f& p2 = points[1][candidates[0].trainIdx].pt;
+    matches.emplace_back(Eigen::Vector2d(p1.x + 0.5, p1.y + 0.5), Eigen::Vector2d(p2.x + 0.5, p2.y + 0.5));
+  }
+  return matches;
+}
+
 // The images and gt_poses.csv describe the same geometry: SIFT matches between consecutive
 // images obey the true epipolar geometry to under a pixel.
 TEST(Simulation, RenderedImagesAgreeWithGroundTruthPoses) {
@@ -42,33 +70,19 @@ TEST(Simulation, RenderedImagesAgreeWithGroundTruthPoses) {
   ASSERT_GE(summary.num_images, 10u);
   const Camera camera = ReadCameraYaml((dir / "camera.yaml").string());
   const auto truth = ReadGroundTruthPoses((dir / "gt_poses.csv").string());
-  // Thresholds for low-contrast underwater images, as the extract stage uses them.
-  const cv::Ptr<cv::SIFT> sift = cv::SIFT::create(4000, 3, 0.02);
-  const cv::BFMatcher matcher(cv::NORM_L2);
   std::vector<double> errors_px;
   int pairs = 0;
   for (auto it = truth.begin(); std::next(it) != truth.end() && pairs < 5; ++it, ++pairs) {
     const auto next = std::next(it);
-    std::vector<cv::KeyPoint> keypoints[2];
-    cv::Mat descriptors[2];
-    for (int k = 0; k < 2; ++k) {
-      const cv::Mat image = cv::imread((dir / "images" / (k == 0 ? it : next)->first).string(), cv::IMREAD_GRAYSCALE);
-      ASSERT_FALSE(image.empty());
-      sift->detectAndCompute(image, cv::noArray(), keypoints[k], descriptors[k]);
-    }
-    ASSERT_GT(keypoints[0].size(), 300u) << "too little texture for SIFT";
-    std::vector<std::vector<cv::DMatch>> knn;
-    matcher.knnMatch(descriptors[0], descriptors[1], knn, 2);
+    std::size_t keypoints = 0;
+    const auto matched = RatioTestMatches(dir / "images" / it->first, dir / "images" / next->first, &keypoints);
+    ASSERT_GT(keypoints, 300u) << "too little texture for SIFT";
     const Rigid3d cam2_from_cam1 = next->second * it->second.Inverse();
     const Eigen::Matrix3d essential = EssentialMatrix(cam2_from_cam1);
     int matches = 0;
-    for (const auto& candidates : knn) {
-      if (candidates.size() < 2 || candidates[0].distance > 0.75 * candidates[1].distance) continue;
-      const cv::Point2f& p1 = keypoints[0][candidates[0].queryIdx].pt;
-      const cv::Point2f& p2 = keypoints[1][candidates[0].trainIdx].pt;
-      // OpenCV's pixel centres are at integers, COLMAP's (and the camera model's) at +0.5.
-      const auto f1 = camera.CamFromImg(Eigen::Vector2d(p1.x + 0.5, p1.y + 0.5));
-      const auto f2 = camera.CamFromImg(Eigen::Vector2d(p2.x + 0.5, p2.y + 0.5));
+    for (const auto& [p1, p2] : matched) {
+      const auto f1 = camera.CamFromImg(p1);
+      const auto f2 = camera.CamFromImg(p2);
       if (!f1 || !f2) continue;
       const Eigen::Vector3d normal = essential * *f1;
       errors_px.push_back(camera.MeanFocalLength() * std::abs(f2->dot(normal)) / normal.norm());
@@ -84,7 +98,7 @@ TEST(Simulation, RenderedImagesAgreeWithGroundTruthPoses) {
 // poses put them only along the refracted rays. Triangulated from the rays of camera.yaml's
 // housing and reprojected through it, they are within a few hundredths of a pixel; the camera
 // alone (as if there were no port) puts them most of a pixel off.
-TEST(Simulation, ImagesRenderedThroughAFlatPortFollowItsRefraction) {
+TEST(Simulation, RenderedImagesThroughAFlatPortFollowItsRefraction) {
   TempDir dir;
   sim::SimulationOptions options = SmallSurvey();
   options.width = 640;
@@ -99,27 +113,13 @@ TEST(Simulation, ImagesRenderedThroughAFlatPortFollowItsRefraction) {
   Camera bare = camera;
   bare.housing = PortHousing{};
   const auto truth = ReadGroundTruthPoses((dir / "gt_poses.csv").string());
-  const cv::Ptr<cv::SIFT> sift = cv::SIFT::create(4000, 3, 0.02);
-  const cv::BFMatcher matcher(cv::NORM_L2);
   std::vector<double> refracted_px, bare_px;
   int pairs = 0;
   for (auto it = truth.begin(); std::next(it) != truth.end() && pairs < 4; ++it, ++pairs) {
     const auto next = std::next(it);
-    std::vector<cv::KeyPoint> keypoints[2];
-    cv::Mat descriptors[2];
-    for (int k = 0; k < 2; ++k) {
-      const cv::Mat image = cv::imread((dir / "images" / (k == 0 ? it : next)->first).string(), cv::IMREAD_GRAYSCALE);
-      ASSERT_FALSE(image.empty());
-      sift->detectAndCompute(image, cv::noArray(), keypoints[k], descriptors[k]);
-    }
-    std::vector<std::vector<cv::DMatch>> knn;
-    matcher.knnMatch(descriptors[0], descriptors[1], knn, 2);
     const Rigid3d poses[2] = {it->second, next->second};
-    for (const auto& candidates : knn) {
-      if (candidates.size() < 2 || candidates[0].distance > 0.75 * candidates[1].distance) continue;
-      const Eigen::Vector2d pixels[2] = {
-          {keypoints[0][candidates[0].queryIdx].pt.x + 0.5, keypoints[0][candidates[0].queryIdx].pt.y + 0.5},
-          {keypoints[1][candidates[0].trainIdx].pt.x + 0.5, keypoints[1][candidates[0].trainIdx].pt.y + 0.5}};
+    for (const auto& [first, second] : RatioTestMatches(dir / "images" / it->first, dir / "images" / next->first)) {
+      const Eigen::Vector2d pixels[2] = {first, second};
       for (const Camera* model : {&camera, static_cast<const Camera*>(&bare)}) {
         std::vector<BearingObservation> rays;
         for (int k = 0; k < 2; ++k) {
