@@ -1,4 +1,5 @@
 add_library(uwsfm_features
+  board_detection.cc
   color_normalization.cc
   descriptor_matching.cc
   extract_stage.cc
@@ -7,4 +8,4 @@ add_library(uwsfm_features
   pairing.cc
   sift.cc)
 target_link_libraries(uwsfm_features PUBLIC uwsfm_io uwsfm_geometry uwsfm_core opencv_core
-  PRIVATE OpenBLAS::OpenBLAS flann::flann_cpp opencv_imgproc opencv_imgcodecs opencv_features2d)
+  PRIVATE OpenBLAS::OpenBLAS flann::flann_cpp opencv_imgproc opencv_imgcodecs opencv_features2d opencv_calib3d)

@@ -1,5 +1,6 @@
 add_library(uwsfm_mapper
   bundle_adjustment.cc
+  camera_calibration.cc
   cluster_jobs.cc
   cluster_stage.cc
   clustering.cc
@@ -23,4 +24,4 @@ add_library(uwsfm_mapper
   track_selection.cc
   unposed_images.cc
   weak_areas.cc)
-target_link_libraries(uwsfm_mapper PUBLIC uwsfm_pgo uwsfm_geometry uwsfm_io uwsfm_core PRIVATE Ceres::ceres Spectra::Spectra OpenBLAS::OpenBLAS nlohmann_json::nlohmann_json)
+target_link_libraries(uwsfm_mapper PUBLIC uwsfm_pgo uwsfm_geometry uwsfm_io uwsfm_core PRIVATE Ceres::ceres Spectra::Spectra opencv_calib3d OpenBLAS::OpenBLAS nlohmann_json::nlohmann_json)

@@ -159,16 +159,6 @@ ceres::CostFunction* MakePortReprojectionCost(const Camera& camera, const Eigen:
   });
 }
 
-// The refined port's block: a flat port's normal on the unit sphere and its distance free, a
-// dome's centre free; the glass thickness (and a dome's radius) held.
-ceres::Manifold* PortManifold(PortType type) {
-  if (type == PortType::kFlat) {
-    return new ceres::ProductManifold<ceres::SphereManifold<3>, ceres::SubsetManifold>(ceres::SphereManifold<3>(),
-                                                                                       ceres::SubsetManifold(2, {1}));
-  }
-  return new ceres::SubsetManifold(kPortNumParams, {3, 4});
-}
-
 ceres::CostFunction* MakeFixedPoseReprojectionCost(const Camera& camera, const Rigid3d& cam_from_world,
                                                    const Eigen::Vector2d& observed) {
   return VisitCameraModel(camera.model_id, [&](auto camera_model) -> ceres::CostFunction* {

@@ -108,6 +108,16 @@ class PortReprojectionCost {
   const RefractiveIndices indices_;
 };
 
+// A refined port's block: a flat port's normal on the unit sphere and its distance free, a
+// dome's centre free; the glass thickness (and a dome's radius) held.
+inline ceres::Manifold* PortManifold(PortType type) {
+  if (type == PortType::kFlat) {
+    return new ceres::ProductManifold<ceres::SphereManifold<3>, ceres::SubsetManifold>(ceres::SphereManifold<3>(),
+                                                                                       ceres::SubsetManifold(2, {1}));
+  }
+  return new ceres::SubsetManifold(kPortNumParams, {3, 4});
+}
+
 // The pixel of a point in the camera (through its port where it has one), and where asked its
 // 2x3 derivative with respect to that point: automatic differentiation through the camera model
 // (and the port) only, 3 derivative dimensions.

@@ -1,4 +1,5 @@
 add_library(uwsfm_pipeline
+  calibrate_stage.cc
   emitted_jobs.cc
   export_stage.cc
   peak_memory.cc

@@ -87,7 +87,7 @@ ExportSummary RunExport(const Workspace& workspace, const ExportOptions& options
       notes.push_back(fmt::format("{} undistorted images", images));
       if (std::any_of(model.Cameras().begin(), model.Cameras().end(),
                       [](const auto& entry) { return entry.second.housing.IsRefractive(); })) {
-        notes.push_back("undistorted for the camera inside the port: its refraction is left in them");
+        notes.push_back("behind a port: undistorted as a central camera in water, exact at the points' median distance");
       }
     } else {
       notes.push_back("no images: no undistorted workspace");

@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "core/logging.h"
+#include "core/median.h"
 #include "core/progress.h"
 #include "core/thread_pool.h"
 #include "io/atomic_file.h"
@@ -22,24 +23,35 @@ namespace {
 
 constexpr double kMaxFisheyeTangent = 2.75;  // tan(70 deg)
 
+// The direction a pixel sees along: behind a port, its ray's in water (the virtual central
+// camera the undistorted views are of).
+std::optional<Eigen::Vector3d> Direction(const Camera& camera, const Eigen::Vector2d& pixel) {
+  if (!camera.housing.IsRefractive()) return camera.CamFromImg(pixel);
+  const std::optional<Ray3d> ray = camera.RayFromImg(pixel);
+  return ray ? std::optional<Eigen::Vector3d>(ray->direction) : std::nullopt;
+}
+
 // Normalized image-plane coordinates (x/z, y/z) of a pixel; nullopt where it sees nothing in front.
 std::optional<Eigen::Vector2d> ImagePlane(const Camera& camera, const Eigen::Vector2d& pixel) {
-  const std::optional<Eigen::Vector3d> ray = camera.CamFromImg(pixel);
+  const std::optional<Eigen::Vector3d> ray = Direction(camera, pixel);
   if (!ray || ray->z() <= 1e-6) return std::nullopt;
   Eigen::Vector2d plane = ray->head<2>() / ray->z();
   if (plane.cwiseAbs().maxCoeff() > kMaxFisheyeTangent) plane *= kMaxFisheyeTangent / plane.cwiseAbs().maxCoeff();
   return plane;
 }
 
-// The per-pixel source coordinates of the undistorted view (cv::remap's maps).
-void UndistortionMaps(const Camera& camera, const Camera& pinhole, cv::Mat* map_x, cv::Mat* map_y) {
+// The per-pixel source coordinates of the undistorted view (cv::remap's maps). Behind a port,
+// the pixel that sees the point `range_m` along the pinhole's ray: the port's refraction removed
+// exactly at that distance, nearly so about it.
+void UndistortionMaps(const Camera& camera, const Camera& pinhole, double range_m, cv::Mat* map_x, cv::Mat* map_y) {
   map_x->create(pinhole.height, pinhole.width, CV_32F);
   map_y->create(pinhole.height, pinhole.width, CV_32F);
   const double fx = pinhole.params[0], fy = pinhole.params[1], cx = pinhole.params[2], cy = pinhole.params[3];
   for (int row = 0; row < pinhole.height; ++row) {
     for (int col = 0; col < pinhole.width; ++col) {
       const Eigen::Vector3d ray((col + 0.5 - cx) / fx, (row + 0.5 - cy) / fy, 1.0);
-      const std::optional<Eigen::Vector2d> pixel = camera.ImgFromCam(ray);
+      const std::optional<Eigen::Vector2d> pixel =
+          camera.housing.IsRefractive() ? camera.ImgFromPoint(range_m * ray.normalized()) : camera.ImgFromCam(ray);
       map_x->at<float>(row, col) = pixel ? static_cast<float>(pixel->x() - 0.5) : -1.f;
       map_y->at<float>(row, col) = pixel ? static_cast<float>(pixel->y() - 0.5) : -1.f;
     }
@@ -85,6 +97,18 @@ Camera UndistortedCamera(const Camera& camera, double balance) {
   return pinhole;
 }
 
+double MedianRange(const Reconstruction& model, camera_t camera_id) {
+  std::vector<double> ranges;
+  for (const image_t image_id : model.RegisteredImageIds()) {
+    const Image& image = model.GetImage(image_id);
+    if (image.camera_id != camera_id) continue;
+    for (const Point2D& point : image.points2D) {
+      if (point.HasPoint3D()) ranges.push_back((image.cam_from_world * model.GetPoint3D(point.point3D_id).xyz).norm());
+    }
+  }
+  return ranges.empty() ? 3.0 : Median(ranges);
+}
+
 std::size_t ExportUndistortedWorkspace(const Reconstruction& model, const std::filesystem::path& image_root,
                                        double balance, const std::filesystem::path& directory, int threads) {
   // The pinhole cameras and their maps.
@@ -92,7 +116,13 @@ std::size_t ExportUndistortedWorkspace(const Reconstruction& model, const std::f
   std::map<camera_t, std::pair<cv::Mat, cv::Mat>> maps;
   for (const auto& [camera_id, camera] : model.Cameras()) {
     const Camera pinhole = UndistortedCamera(camera, balance);
-    UndistortionMaps(camera, pinhole, &maps[camera_id].first, &maps[camera_id].second);
+    const double range_m = camera.housing.IsRefractive() ? MedianRange(model, camera_id) : 0.0;
+    if (camera.housing.IsRefractive()) {
+      spdlog::info("export openmvs: camera {} behind a {}: undistorted as a central camera in water, exact at {:.2f} m "
+                   "(the points' median distance)",
+                   camera_id, PortTypeName(camera.housing.type), range_m);
+    }
+    UndistortionMaps(camera, pinhole, range_m, &maps[camera_id].first, &maps[camera_id].second);
     undistorted.AddCamera(pinhole);
   }
   // The model, its 2D points moved to where the pinhole cameras see them.
@@ -103,7 +133,7 @@ std::size_t ExportUndistortedWorkspace(const Reconstruction& model, const std::f
     const Camera& pinhole = undistorted.GetCamera(image.camera_id);
     for (Point2D& point : copy.points2D) {
       point.point3D_id = kInvalidPoint3DId;
-      const std::optional<Eigen::Vector3d> ray = camera.CamFromImg(point.xy);
+      const std::optional<Eigen::Vector3d> ray = Direction(camera, point.xy);
       const std::optional<Eigen::Vector2d> pixel = ray ? pinhole.ImgFromCam(*ray) : std::nullopt;
       point.xy = pixel.value_or(Eigen::Vector2d(-1, -1));
     }

@@ -1,4 +1,5 @@
 add_library(uwsfm_sim
+  board_images.cc
   geometry_only.cc
   inwater_calibration.cc
   options_json.cc

@@ -86,7 +86,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GeometryOnlyOptions, points_per_
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SimulationOptions, preset, seed, width, height, horizontal_fov_deg,
                                                 approximate_images, square_area, geometry_only, jpeg, jpeg_quality,
                                                 seafloor_depth_m, origin_lat_deg, origin_lon_deg, body_from_camera,
-                                                housing, terrain, trajectory, appearance, navigation, geometry)
+                                                housing, calibration_boards, terrain, trajectory, appearance,
+                                                navigation, geometry)
 
 nlohmann::json ToJson(const SimulationOptions& options) {
   // The thread count is left out on purpose: results do not depend on it.

@@ -21,6 +21,7 @@
 #include "core/error.h"
 #include "io/workspace.h"
 #include "geometry/alignment.h"
+#include "sim/board_images.h"
 #include "sim/inwater_calibration.h"
 #include "sim/options_json.h"
 
@@ -81,6 +82,34 @@ std::string NavigationCsv(const std::vector<std::string>& names, const std::vect
 
 }  // namespace
 
+namespace {
+
+// The board images of a calibration session: in air (the camera without its port) and, behind
+// a port, in water; PNG, as a user's camera would give them.
+void WriteCalibrationBoards(const Camera& camera, const SimulationOptions& options, const std::filesystem::path& root) {
+  const BoardOptions board;
+  const auto write = [&](const Camera& seen_by, const std::string& folder, double min_m, double max_m,
+                         std::uint64_t seed) {
+    const BoardRenderer renderer(seen_by, board);
+    const std::vector<Rigid3d> poses = BoardPoses(seen_by, board, options.calibration_boards, min_m, max_m, seed);
+    const std::filesystem::path directory = root / "calibration" / folder;
+    std::filesystem::create_directories(directory);
+    ParallelFor(poses.size(), options.threads, [&](std::size_t i) {
+      std::vector<unsigned char> bytes;
+      cv::imencode(".png", renderer.Render(poses[i], 1.0, Hash(seed, static_cast<std::int64_t>(i), 0)), bytes);
+      char name[32];
+      std::snprintf(name, sizeof(name), "board_%03zu.png", i + 1);
+      WriteFileAtomically(directory / name, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+    });
+  };
+  Camera in_air = camera;
+  in_air.housing = PortHousing{};
+  write(in_air, "air", 0.4, 1.0, options.seed + 6);
+  if (camera.housing.IsRefractive()) write(camera, "water", 0.35, 1.6, options.seed + 7);
+}
+
+}  // namespace
+
 PortHousing SimulatedPort(PortType type) {
   PortHousing housing;
   housing.type = type;
@@ -127,6 +156,7 @@ SimulationSummary RunSimulation(const SimulationOptions& options, const std::fil
   std::filesystem::create_directories(root);
   WriteCameraYaml(workspace.CameraYaml().string(), camera);
   SimulationSummary summary;
+  if (options.calibration_boards > 0) WriteCalibrationBoards(camera, options, root);
   if (camera.housing.IsRefractive()) {
     // Beside the true housing, the calibration a user without a refractive model would bring:
     // the camera's own model fitted in water over the distances the survey sees its floor at.

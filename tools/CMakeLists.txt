@@ -1,4 +1,5 @@
 add_executable(uwsfm
+  calibrate_command.cc
   cluster_command.cc
   extract_command.cc
   main.cc

@@ -29,5 +29,6 @@ CommandRunner AddEvalCommand(CLI::App& app, const GlobalOptions& global);
 CommandRunner AddReportCommand(CLI::App& app, const GlobalOptions& global);
 CommandRunner AddExportCommand(CLI::App& app, const GlobalOptions& global);
 CommandRunner AddRunCommand(CLI::App& app, const GlobalOptions& global);
+CommandRunner AddCalibrateCommand(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace uwsfm::tools

@@ -49,6 +49,8 @@ int main(int argc, char** argv) {
   add("export", "COLMAP model, PLY, trajectory (CSV, GeoJSON), OpenMVS workspace, DEM and orthomosaic GeoTIFF",
       tools::AddExportCommand);
   add("run", "the whole pipeline on a workspace, resumable, with one config file", tools::AddRunCommand);
+  add("calibrate", "a camera from chessboard images in air, and its flat or dome port from images in water",
+      tools::AddCalibrateCommand);
 
   try {
     app.parse(argc, argv);

@@ -24,7 +24,7 @@ CommandRunner AddSimulateCommand(CLI::App& app, const GlobalOptions& global) {
   struct Settings {
     std::string preset = "easy", navigation = "fused", port = "none", out;
     std::uint64_t seed = 1;
-    int width = 640, height = 480, images = 0, tracks = 0;
+    int width = 640, height = 480, images = 0, tracks = 0, calibration_boards = 0;
     double track_length = 0, altitude = 0;
     bool geometry_only = false, jpeg = false, cross_track = false;
     std::vector<std::string> overrides;
@@ -53,6 +53,9 @@ CommandRunner AddSimulateCommand(CLI::App& app, const GlobalOptions& global) {
                  "geometry, e.g. housing.dome_centre=[0,0,0.005])")
       ->check(CLI::IsMember({"none", "flat", "dome"}))
       ->capture_default_str();
+  app.add_option("--calibration-boards", settings->calibration_boards,
+                 "also N chessboard images (9x6 inner corners, 4 cm squares) in air and, behind a port, in water, "
+                 "into WS/calibration/air and water (for uwsfm calibrate)");
   app.add_option("--set", settings->overrides, "override any parameter of sim.json: section.key=value (repeatable)");
 
   return [settings, &global] {
@@ -75,6 +78,7 @@ CommandRunner AddSimulateCommand(CLI::App& app, const GlobalOptions& global) {
       options.appearance.exposure_altitude_m = settings->altitude;
     }
     if (settings->cross_track) options.trajectory.cross_track = true;
+    options.calibration_boards = settings->calibration_boards;
     if (settings->port != "none") {
       options.housing = sim::SimulatedPort(settings->port == "flat" ? PortType::kFlat : PortType::kDome);
     }

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "io/calibration.h"
 #include "tests/test_utils.h"
 
 namespace uwsfm {
@@ -397,6 +398,49 @@ TEST(CliEval, OurModelAndColmapsOfTheSameSurveyInOneTable) {
   const std::string json = ReadText(dir / "reports" / "eval.json");
   EXPECT_NE(json.find("\"alignment\": \"rigid\""), std::string::npos) << json;
   EXPECT_NE(json.find("\"alignment\": \"similarity\""), std::string::npos) << json;
+}
+
+// A calibration session as the simulator renders it (the survey's fisheye behind a flat port):
+// `uwsfm calibrate` finds the camera in air and the port in water against the survey's own
+// camera.yaml, lists an image without the board, and names a missing folder of water images.
+TEST(CliCalibrate, FindsTheSimulatedCameraAndItsFlatPortAndListsAnImageWithoutTheBoard) {
+  TempDir dir;
+  const std::string ws = dir.path().string();
+  const auto simulated =
+      RunCommand(kUwsfm + " simulate --geometry-only --images 20 --port flat --calibration-boards 20 --out " + ws);
+  ASSERT_EQ(simulated.exit_code, 0) << simulated.output;
+  cv::imwrite((dir / "calibration" / "air" / "lens_cap.png").string(), cv::Mat(480, 640, CV_8UC1, cv::Scalar(20)));
+  const std::string calibrate = kUwsfm + " calibrate --air " + ws + "/calibration/air --board 9x6 --square 0.04 " +
+                                "--model OPENCV_FISHEYE --out " + ws + "/fitted/camera.yaml";
+  std::filesystem::create_directories(dir / "fitted");
+  const auto result = RunCommand(calibrate + " --water " + ws + "/calibration/water --port flat --glass-thickness 0.015 " +
+                                 "--interface-distance 0.01");
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  EXPECT_NE(result.output.find("1 images without the board"), std::string::npos) << result.output;
+  const Camera truth = ReadCameraYaml(ws + "/camera.yaml");
+  const Camera fitted = ReadCameraYaml(ws + "/fitted/camera.yaml");
+  ASSERT_EQ(fitted.model_id, CameraModelId::kOpenCVFisheye);
+  ASSERT_EQ(fitted.housing.type, PortType::kFlat);
+  std::printf("calibrated: f %.2f (true %.2f), c %.2f %.2f (%.2f %.2f), interface distance %.4f m (%.4f)\n",
+              fitted.params[0], truth.params[0], fitted.params[2], fitted.params[3], truth.params[2], truth.params[3],
+              fitted.housing.interface_distance, truth.housing.interface_distance);
+  // Achieved on the survey's 640x480 fisheye: f 0.25% off, the principal point 0.9 px off, the
+  // port's distance 4.9 mm off from a start 10 mm off (CameraCalibration's 800x600 camera: 0.7 mm).
+  EXPECT_NEAR(fitted.params[0], truth.params[0], 0.005 * truth.params[0]);
+  EXPECT_NEAR(fitted.params[2], truth.params[2], 1.5);
+  EXPECT_LT(std::abs(fitted.housing.interface_distance - truth.housing.interface_distance), 0.007);
+  const nlohmann::json report = nlohmann::json::parse(ReadText(dir / "fitted" / "camera.json"));
+  EXPECT_LT(report["in_air"]["rms_px"].get<double>(), 0.15);
+  EXPECT_LT(report["in_water"]["rms_px"].get<double>(), 0.2);
+  ASSERT_EQ(report["without_board"].size(), 1u);
+  EXPECT_NE(report["without_board"][0].get<std::string>().find("lens_cap.png"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(dir / "fitted" / "camera_residuals_water.svg"));
+
+  const auto no_water = RunCommand(calibrate + " --port flat --glass-thickness 0.015");
+  EXPECT_EQ(no_water.exit_code, 2);
+  EXPECT_NE(no_water.output.find("uwsfm: error: calibrate: a FLAT_PORT is fitted from images of the board in water"),
+            std::string::npos)
+      << no_water.output;
 }
 
 }  // namespace

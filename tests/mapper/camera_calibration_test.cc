@@ -1,0 +1,101 @@
+// Calibration from simulated chessboard images: the camera in air, then its port in water,
+// against the truth the images were rendered with.
+
+#include "mapper/camera_calibration.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "features/board_detection.h"
+#include "sim/board_images.h"
+
+namespace uwsfm {
+namespace {
+
+constexpr double kDegToRad = M_PI / 180;
+
+// The board's views: rendered at `poses`, its corners detected; the count found is returned.
+std::vector<BoardView> DetectedViews(const Camera& camera, const sim::BoardOptions& board,
+                                     const std::vector<Rigid3d>& poses) {
+  const sim::BoardRenderer renderer(camera, board);
+  std::vector<BoardView> views;
+  for (std::size_t v = 0; v < poses.size(); ++v) {
+    const cv::Mat image = renderer.Render(poses[v], 1.0, v + 1);
+    const auto corners = DetectChessboard(image, board.inner_columns, board.inner_rows);
+    if (corners) views.push_back({"view" + std::to_string(v), *corners});
+  }
+  return views;
+}
+
+Camera TrueCamera() {
+  Camera camera = MakeDefaultCamera(CameraModelId::kOpenCV, 800, 600, 620);
+  camera.camera_id = 1;
+  camera.params = {620.0, 618.5, 402.3, 297.8, -0.18, 0.04, 0.0004, -0.0003};
+  return camera;
+}
+
+TEST(BoardDetection, FindsNothingWhereThereIsNoBoard) {
+  EXPECT_FALSE(DetectChessboard(cv::Mat(480, 640, CV_8UC1, cv::Scalar(128)), 9, 6));
+  EXPECT_FALSE(DetectChessboard(cv::Mat(), 9, 6));
+}
+
+// Achieved in water (20 views at 0.35-1.6 m, adjusted with the air views): the flat port's
+// distance 0.7 mm off (from 10) and its normal 0.07 degrees (from 1), 0.11 px; the dome's
+// centre 0.40 mm off (from 3.6), 0.14 px.
+TEST(CameraCalibration, FromSimulatedBoardsRecoversTheIntrinsicsInAirAndTheFlatPortAndTheDomesDecentringInWater) {
+  const sim::BoardOptions board;
+  const std::vector<Eigen::Vector3d> corners = sim::BoardCorners(board);
+  const Camera truth = TrueCamera();
+  const std::vector<BoardView> in_air = DetectedViews(truth, board, sim::BoardPoses(truth, board, 14, 0.5, 1.1, 1));
+  ASSERT_GE(in_air.size(), 12u);  // the sector detector finds nearly every rendered board
+  const CameraCalibration air = CalibrateInAir(CameraModelId::kOpenCV, truth.width, truth.height, corners, in_air);
+  std::printf("in air: %zu views, RMS %.3f px; f %.2f %.2f, c %.2f %.2f, k1 %.4f\n", in_air.size(), air.total_rms_px,
+              air.camera.params[0], air.camera.params[1], air.camera.params[2], air.camera.params[3],
+              air.camera.params[4]);
+  // Achieved: 0.114 px, f 0.08% off, the principal point 0.4 and 0.45 px off, k1 0.004 off.
+  EXPECT_LT(air.total_rms_px, 0.2);
+  EXPECT_NEAR(air.camera.params[0], truth.params[0], 0.002 * truth.params[0]);
+  EXPECT_NEAR(air.camera.params[2], truth.params[2], 1.0);
+  EXPECT_NEAR(air.camera.params[3], truth.params[3], 1.0);
+  EXPECT_NEAR(air.camera.params[4], truth.params[4], 0.01);
+
+  PortHousing flat;
+  flat.type = PortType::kFlat;
+  flat.interface_distance = 0.03;
+  flat.glass_thickness = 0.012;
+  flat.interface_normal = Eigen::AngleAxisd(1.0 * kDegToRad, Eigen::Vector3d(1, 1, 0).normalized()) * Eigen::Vector3d::UnitZ();
+  PortHousing dome;
+  dome.type = PortType::kDome;
+  dome.dome_centre = Eigen::Vector3d(0.003, -0.002, 0.002);
+  dome.dome_radius = 0.05;
+  dome.glass_thickness = 0.008;
+  for (const PortHousing& port : {flat, dome}) {
+    Camera in_water = truth;
+    in_water.housing = port;
+    const std::vector<BoardView> views =
+        DetectedViews(in_water, board, sim::BoardPoses(in_water, board, 20, 0.35, 1.6, 2));
+    ASSERT_GE(views.size(), 12u);
+    PortHousing nominal = port;  // the drawing's: a flat port 1 cm off and square, a centred dome
+    nominal.interface_distance = 0.02;
+    nominal.interface_normal = Eigen::Vector3d::UnitZ();
+    nominal.dome_centre.setZero();
+    const CameraCalibration fitted = CalibrateHousing(air, in_air, nominal, corners, views);
+    const PortHousing& found = fitted.camera.housing;
+    const double normal_error = std::acos(std::min(1.0, found.interface_normal.dot(port.interface_normal)));
+    std::printf("%s: %zu views, RMS %.3f px; distance %.4f m, normal %.3f deg off, centre %.2f mm off\n",
+                std::string(PortTypeName(port.type)).c_str(), views.size(), fitted.total_rms_px,
+                found.interface_distance, normal_error / kDegToRad, 1e3 * (found.dome_centre - port.dome_centre).norm());
+    EXPECT_LT(fitted.total_rms_px, 0.15);
+    EXPECT_EQ(fitted.rms_px.size(), views.size());
+    if (port.type == PortType::kFlat) {
+      EXPECT_NEAR(found.interface_distance, 0.03, 0.003);
+      EXPECT_LT(normal_error, 0.5 * kDegToRad);
+    } else {
+      EXPECT_LT((found.dome_centre - port.dome_centre).norm(), 0.001);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace uwsfm
