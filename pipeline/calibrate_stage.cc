@@ -33,7 +33,7 @@ DetectedFolder DetectFolder(const std::filesystem::path& folder, const Calibrate
   const std::vector<std::string> names = ListImages(folder);
   if (names.empty()) throw InputError(folder.string() + ": no images found");
   std::vector<std::optional<std::vector<Eigen::Vector2d>>> corners(names.size());
-  std::vector<cv::Size> sizes(names.size());
+  std::vector<cv::Size> sizes(names.size());  // empty: the image could not be read
   Progress progress("calibrate: " + folder.filename().string(), names.size(), "images");
   ParallelFor(names.size(), options.threads, [&](std::size_t i) {
     const cv::Mat image = cv::imread((folder / names[i]).string(), cv::IMREAD_GRAYSCALE);
@@ -47,7 +47,7 @@ DetectedFolder DetectFolder(const std::filesystem::path& folder, const Calibrate
   DetectedFolder detected;
   for (std::size_t i = 0; i < names.size(); ++i) {
     if (!corners[i]) {
-      detected.without_board.push_back((folder / names[i]).string());
+      detected.without_board.push_back((folder / names[i]).string() + (sizes[i].empty() ? " (unreadable)" : ""));
       continue;
     }
     if (detected.views.empty()) {
@@ -121,6 +121,7 @@ CalibrateSummary RunCalibrate(const CalibrateOptions& options) {
   summary.without_board = air.without_board;
   spdlog::info("calibrate: {} {}x{} from {} views in air, {:.3f} px RMS", in_air.camera.ModelName(), air.width,
                air.height, air.views.size(), in_air.total_rms_px);
+  if (options.output.has_parent_path()) std::filesystem::create_directories(options.output.parent_path());
   const std::filesystem::path stem = options.output.parent_path() / options.output.stem();
   nlohmann::json report = {{"camera", {{"model", std::string(in_air.camera.ModelName())}, {"params", in_air.camera.params}}},
                            {"in_air", {{"rms_px", in_air.total_rms_px}, {"views", ViewsJson(air.views, in_air)}}}};

@@ -412,7 +412,6 @@ TEST(CliCalibrate, FindsTheSimulatedCameraAndItsFlatPortAndListsAnImageWithoutTh
   cv::imwrite((dir / "calibration" / "air" / "lens_cap.png").string(), cv::Mat(480, 640, CV_8UC1, cv::Scalar(20)));
   const std::string calibrate = kUwsfm + " calibrate --air " + ws + "/calibration/air --board 9x6 --square 0.04 " +
                                 "--model OPENCV_FISHEYE --out " + ws + "/fitted/camera.yaml";
-  std::filesystem::create_directories(dir / "fitted");
   const auto result = RunCommand(calibrate + " --water " + ws + "/calibration/water --port flat --glass-thickness 0.015 " +
                                  "--interface-distance 0.01");
   ASSERT_EQ(result.exit_code, 0) << result.output;
