@@ -16,6 +16,14 @@ function(uwsfm_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${name})
 endfunction()
 
+# First, and the real surveys first within it: CTest starts tests in this order (a fresh build
+# has no timings to schedule by), so the longest begin at once instead of holding a core alone
+# at the end of a 2-core run.
+uwsfm_add_test(pipeline_test
+  SOURCES pipeline/real_data_test.cc pipeline/pipeline_fixture.cc pipeline/run_config_test.cc
+          pipeline/run_pipeline_test.cc pipeline/export_test.cc pipeline/report_test.cc
+  LIBS uwsfm_pipeline uwsfm_sim uwsfm_io uwsfm_core GDAL::GDAL opencv_core opencv_imgproc opencv_imgcodecs)
+
 uwsfm_add_test(core_test
   SOURCES core/camera_test.cc core/pose_prior_test.cc core/reconstruction_test.cc core/rigid3_test.cc
           core/thread_pool_test.cc core/progress_test.cc core/view_graph_test.cc
@@ -57,11 +65,6 @@ uwsfm_add_test(mapper_test
           mapper/evaluation_test.cc mapper/track_completion_test.cc mapper/navigation_drift_test.cc
           mapper/navigation_priors_test.cc mapper/refractive_survey_test.cc mapper/camera_calibration_test.cc
   LIBS uwsfm_mapper uwsfm_features uwsfm_sim uwsfm_io uwsfm_core Ceres::ceres opencv_core)
-
-uwsfm_add_test(pipeline_test
-  SOURCES pipeline/pipeline_fixture.cc pipeline/run_config_test.cc pipeline/run_pipeline_test.cc
-          pipeline/export_test.cc pipeline/report_test.cc pipeline/real_data_test.cc
-  LIBS uwsfm_pipeline uwsfm_sim uwsfm_io uwsfm_core GDAL::GDAL opencv_core opencv_imgproc opencv_imgcodecs)
 
 uwsfm_add_test(fuzz_corpus_test
   SOURCES fuzz/fuzz_corpus_test.cc
