@@ -157,22 +157,18 @@ bool SolvePortProjection(PortType type, const double* params, const RefractiveIn
   if (!PortProjectionMiss(type, params, indices, point, *solution, uv.x(), uv.y(), miss)) return false;
   double miss_norm = std::hypot(miss[0], miss[1]);
   Eigen::Matrix2d jacobian;
+  const auto accept = [&] {
+    solution->uv = uv;
+    solution->miss_jacobian_inverse = jacobian.inverse();
+    return true;
+  };
   for (int iteration = 0; iteration < kMaxNewtonIterations; ++iteration) {
     if (!MissJacobian(type, params, indices, point, *solution, uv, &jacobian)) return false;
-    if (miss_norm <= tolerance) {
-      solution->uv = uv;
-      solution->miss_jacobian_inverse = jacobian.inverse();
-      return true;
-    }
+    if (miss_norm <= tolerance) return accept();
     Eigen::Vector2d step = -jacobian.inverse() * Eigen::Vector2d(miss[0], miss[1]);
     for (int halving = 0;; ++halving) {
-      if (halving == 20) {
-        // Round-off floor above the tolerance: accept what is still far below a micrometre.
-        if (miss_norm > 1e3 * tolerance) return false;
-        solution->uv = uv;
-        solution->miss_jacobian_inverse = jacobian.inverse();
-        return true;
-      }
+      // At a round-off floor above the tolerance: accept what is still far below a micrometre.
+      if (halving == 20) return !(miss_norm > 1e3 * tolerance) && accept();
       const Eigen::Vector2d candidate = uv + step;
       double candidate_miss[2];
       if (PortProjectionMiss(type, params, indices, point, *solution, candidate.x(), candidate.y(), candidate_miss) &&

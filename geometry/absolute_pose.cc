@@ -1,5 +1,6 @@
 #include "geometry/absolute_pose.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 
@@ -90,6 +91,17 @@ std::optional<AbsolutePose> EstimateNonCentralAbsolutePose(const std::vector<Ray
   const opengv::points_t p(points.begin(), points.end());
   opengv::absolute_pose::NoncentralAbsoluteAdapter adapter(f, correspondences, p, offsets, rotations);
   return RansacAndRefine(adapter, Problem::GP3P, points.size(), options);
+}
+
+std::optional<AbsolutePose> EstimateAbsolutePoseFromRays(const std::vector<Ray3d>& rays,
+                                                         const std::vector<Eigen::Vector3d>& points,
+                                                         const AbsolutePoseOptions& options) {
+  const bool central = std::all_of(rays.begin(), rays.end(), [](const Ray3d& ray) { return ray.origin.isZero(0); });
+  if (!central) return EstimateNonCentralAbsolutePose(rays, points, options);
+  std::vector<Eigen::Vector3d> bearings;
+  bearings.reserve(rays.size());
+  for (const Ray3d& ray : rays) bearings.push_back(ray.direction);
+  return EstimateAbsolutePose(bearings, points, options);
 }
 
 }  // namespace uwsfm

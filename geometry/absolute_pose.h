@@ -38,4 +38,11 @@ std::optional<AbsolutePose> EstimateNonCentralAbsolutePose(const std::vector<Ray
                                                            const std::vector<Eigen::Vector3d>& points,
                                                            const AbsolutePoseOptions& options);
 
+// The pose from the rays a camera sees its points along (Camera::RayFromImg): the central solver
+// on their directions where every ray starts at the camera centre, the non-central one where a
+// port moves their origins.
+std::optional<AbsolutePose> EstimateAbsolutePoseFromRays(const std::vector<Ray3d>& rays,
+                                                         const std::vector<Eigen::Vector3d>& points,
+                                                         const AbsolutePoseOptions& options);
+
 }  // namespace uwsfm

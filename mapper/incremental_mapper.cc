@@ -512,21 +512,16 @@ Reconstruction RunIncrementalMapper(const Database& database, const std::map<ima
         grow(bridged->first);
         continue;
       }
-      std::vector<Eigen::Vector3d> bearings, points;
-      std::vector<Ray3d> rays;  // behind a port: the rays with their origins
-      const bool refractive = reconstruction.GetCamera(reconstruction.GetImage(best).camera_id).housing.IsRefractive();
+      std::vector<Ray3d> rays;
+      std::vector<Eigen::Vector3d> points;
       for (const auto& [idx, point3D_id] : best_matches) {
-        bearings.push_back(state.bearings[best][idx]);
-        if (refractive) rays.push_back({state.Origin(best, idx), state.bearings[best][idx]});
+        rays.push_back({state.Origin(best, idx), state.bearings[best][idx]});
         points.push_back(reconstruction.GetPoint3D(point3D_id).xyz);
       }
       AbsolutePoseOptions pose_options = options.absolute_pose;
       pose_options.min_inliers = min_inliers_for(best);
       pose_options.max_error_rad = state.AngularThreshold(best, options.registration_max_error_px);
-      auto pose = timed("register", [&] {
-        return refractive ? EstimateNonCentralAbsolutePose(rays, points, pose_options)
-                          : EstimateAbsolutePose(bearings, points, pose_options);
-      });
+      auto pose = timed("register", [&] { return EstimateAbsolutePoseFromRays(rays, points, pose_options); });
       if (pose && static_cast<int>(pose->inliers.size()) < options.absolute_pose.min_inliers &&
           !AgreesWithPrior(pose->cam_from_world, priors.at(best), options.prior_agreement_stds)) {
         pose.reset();  // too few inliers to stand alone, and the prior does not vouch for it

@@ -14,8 +14,8 @@ std::vector<image_t> RegisterImagesAgain(const CorrespondenceGraph& graph, const
     const Camera& camera = model->GetCamera(image.camera_id);
     // Each keypoint without a point, matched to a keypoint with one.
     std::vector<std::pair<point2D_t, point3D_t>> matches;
-    std::vector<Eigen::Vector3d> bearings, points;
     std::vector<Ray3d> rays;
+    std::vector<Eigen::Vector3d> points;
     for (point2D_t idx = 0; idx < image.points2D.size(); ++idx) {
       if (image.points2D[idx].HasPoint3D()) continue;
       const auto ray = camera.RayFromImg(image.points2D[idx].xy);
@@ -25,7 +25,6 @@ std::vector<image_t> RegisterImagesAgain(const CorrespondenceGraph& graph, const
         const Point2D& other_point = model->GetImage(other).points2D[other_idx];
         if (!other_point.HasPoint3D()) continue;
         matches.push_back({idx, other_point.point3D_id});
-        bearings.push_back(ray->direction);
         rays.push_back(*ray);
         points.push_back(model->GetPoint3D(other_point.point3D_id).xyz);
         break;
@@ -36,8 +35,7 @@ std::vector<image_t> RegisterImagesAgain(const CorrespondenceGraph& graph, const
     if (prior != priors.end()) pose_options.min_inliers = std::min(pose_options.min_inliers, options.min_inliers_with_prior);
     pose_options.max_error_rad = camera.AngleOfPixels(options.max_error_px);
     if (static_cast<int>(matches.size()) < pose_options.min_inliers) continue;
-    const auto pose = camera.housing.IsRefractive() ? EstimateNonCentralAbsolutePose(rays, points, pose_options)
-                                                    : EstimateAbsolutePose(bearings, points, pose_options);
+    const auto pose = EstimateAbsolutePoseFromRays(rays, points, pose_options);
     if (!pose) continue;
     if (static_cast<int>(pose->inliers.size()) < options.absolute_pose.min_inliers &&
         !AgreesWithPrior(pose->cam_from_world, prior->second, options.prior_agreement_stds)) {

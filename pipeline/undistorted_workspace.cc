@@ -23,10 +23,9 @@ namespace {
 
 constexpr double kMaxFisheyeTangent = 2.75;  // tan(70 deg)
 
-// The direction a pixel sees along: behind a port, its ray's in water (the virtual central
-// camera the undistorted views are of).
+// The direction a pixel sees along: its bearing, or behind a port its ray's in water (the
+// virtual central camera the undistorted views are of).
 std::optional<Eigen::Vector3d> Direction(const Camera& camera, const Eigen::Vector2d& pixel) {
-  if (!camera.housing.IsRefractive()) return camera.CamFromImg(pixel);
   const std::optional<Ray3d> ray = camera.RayFromImg(pixel);
   return ray ? std::optional<Eigen::Vector3d>(ray->direction) : std::nullopt;
 }
@@ -116,8 +115,9 @@ std::size_t ExportUndistortedWorkspace(const Reconstruction& model, const std::f
   std::map<camera_t, std::pair<cv::Mat, cv::Mat>> maps;
   for (const auto& [camera_id, camera] : model.Cameras()) {
     const Camera pinhole = UndistortedCamera(camera, balance);
-    const double range_m = camera.housing.IsRefractive() ? MedianRange(model, camera_id) : 0.0;
+    double range_m = 0;  // unused without a port
     if (camera.housing.IsRefractive()) {
+      range_m = MedianRange(model, camera_id);
       spdlog::info("export openmvs: camera {} behind a {}: undistorted as a central camera in water, exact at {:.2f} m "
                    "(the points' median distance)",
                    camera_id, PortTypeName(camera.housing.type), range_m);

@@ -10,6 +10,7 @@
 #include <GeographicLib/LocalCartesian.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "core/error.h"
 #include "core/logging.h"
 #include "core/progress.h"
 #include "core/thread_pool.h"
@@ -18,7 +19,6 @@
 #include "io/camera_prior.h"
 #include "io/database.h"
 #include "io/ground_truth.h"
-#include "core/error.h"
 #include "io/workspace.h"
 #include "geometry/alignment.h"
 #include "sim/board_images.h"
@@ -79,10 +79,6 @@ std::string NavigationCsv(const std::vector<std::string>& names, const std::vect
   }
   return csv.str();
 }
-
-}  // namespace
-
-namespace {
 
 // The board images of a calibration session: in air (the camera without its port) and, behind
 // a port, in water; PNG, as a user's camera would give them.
