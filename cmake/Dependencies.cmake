@@ -1,7 +1,7 @@
 # Every dependency is a Debian package (scripts/setup.sh installs them); nothing is downloaded.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)  # Ceres::ceres, static, with SuiteSparse
-find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d aruco)
 find_package(SQLite3 REQUIRED)
 find_package(opengv REQUIRED)
 find_package(flann REQUIRED)

@@ -1,5 +1,6 @@
 add_library(uwsfm_core
   camera.cc
+  calibration_board.cc
   camera_models.cc
   error.cc
   logging.cc

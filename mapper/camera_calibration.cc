@@ -1,5 +1,6 @@
 #include "mapper/camera_calibration.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -15,9 +16,15 @@ namespace {
 void CheckViews(const std::vector<Eigen::Vector3d>& board, const std::vector<BoardView>& views) {
   if (views.size() < 3) throw std::invalid_argument("calibration needs views of the board in 3 images at least");
   for (const BoardView& view : views) {
-    if (view.corners.size() != board.size()) {
-      throw std::invalid_argument(view.name + ": " + std::to_string(view.corners.size()) + " corners, the board has " +
-                                  std::to_string(board.size()));
+    if (view.corner_ids.size() != view.corners.size() || view.corners.size() < 6) {
+      throw std::invalid_argument(view.name + ": " + std::to_string(view.corners.size()) + " corners (" +
+                                  std::to_string(view.corner_ids.size()) + " ids); a view needs 6 at least");
+    }
+    for (const int id : view.corner_ids) {
+      if (id < 0 || id >= static_cast<int>(board.size())) {
+        throw std::invalid_argument(view.name + ": corner id " + std::to_string(id) + " is not on the board's " +
+                                    std::to_string(board.size()));
+      }
     }
   }
 }
@@ -28,17 +35,19 @@ void MeasureErrors(const std::vector<Eigen::Vector3d>& board, const std::vector<
   double total = 0;
   std::size_t count = 0;
   calibration->rms_px.clear();
+  calibration->used.resize(views.size(), true);
   for (std::size_t v = 0; v < views.size(); ++v) {
     double squared = 0;
-    for (std::size_t k = 0; k < board.size(); ++k) {
+    for (std::size_t k = 0; k < views[v].corners.size(); ++k) {
       const std::optional<Eigen::Vector2d> pixel =
-          calibration->camera.ImgFromPoint(calibration->cam_from_board[v] * board[k]);
+          calibration->camera.ImgFromPoint(calibration->cam_from_board[v] * board[views[v].corner_ids[k]]);
       const double error = pixel ? (*pixel - views[v].corners[k]).squaredNorm() : 1e6;
       squared += error;
     }
-    calibration->rms_px.push_back(std::sqrt(squared / board.size()));
+    calibration->rms_px.push_back(std::sqrt(squared / views[v].corners.size()));
+    if (!calibration->used[v]) continue;
     total += squared;
-    count += board.size();
+    count += views[v].corners.size();
   }
   calibration->total_rms_px = std::sqrt(total / count);
 }
@@ -53,17 +62,16 @@ Rigid3d PoseFromRodrigues(const cv::Mat& rvec, const cv::Mat& tvec) {
   return Rigid3d(Eigen::Quaterniond(r), Eigen::Vector3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)));
 }
 
-}  // namespace
-
-CameraCalibration CalibrateInAir(CameraModelId model, int width, int height, const std::vector<Eigen::Vector3d>& board,
-                                 const std::vector<BoardView>& views) {
-  CheckViews(board, views);
+// OpenCV's calibration on every view given.
+CameraCalibration FitInAir(CameraModelId model, int width, int height, const std::vector<Eigen::Vector3d>& board,
+                           const std::vector<BoardView>& views) {
   // OpenCV takes single-precision points, and puts pixel centres at integers (COLMAP at +0.5).
   std::vector<std::vector<cv::Point3f>> object_points(views.size());
   std::vector<std::vector<cv::Point2f>> image_points(views.size());
   for (std::size_t v = 0; v < views.size(); ++v) {
-    for (std::size_t k = 0; k < board.size(); ++k) {
-      object_points[v].emplace_back(board[k].x(), board[k].y(), board[k].z());
+    for (std::size_t k = 0; k < views[v].corners.size(); ++k) {
+      const Eigen::Vector3d& corner = board[views[v].corner_ids[k]];
+      object_points[v].emplace_back(corner.x(), corner.y(), corner.z());
       image_points[v].emplace_back(views[v].corners[k].x() - 0.5, views[v].corners[k].y() - 0.5);
     }
   }
@@ -112,6 +120,35 @@ CameraCalibration CalibrateInAir(CameraModelId model, int width, int height, con
   return calibration;
 }
 
+}  // namespace
+
+CameraCalibration CalibrateInAir(CameraModelId model, int width, int height, const std::vector<Eigen::Vector3d>& board,
+                                 const std::vector<BoardView>& views) {
+  CheckViews(board, views);
+  CameraCalibration first = FitInAir(model, width, height, board, views);
+  std::vector<double> sorted = first.rms_px;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const double limit = kViewRejectionRatio * sorted[sorted.size() / 2];
+  std::vector<BoardView> kept;
+  std::vector<std::size_t> kept_index;
+  for (std::size_t v = 0; v < views.size(); ++v) {
+    if (first.rms_px[v] > limit) continue;
+    kept.push_back(views[v]);
+    kept_index.push_back(v);
+  }
+  if (kept.size() == views.size() || kept.size() < 3) return first;
+  const CameraCalibration refit = FitInAir(model, width, height, board, kept);
+  CameraCalibration calibration = first;  // the poses of the views left out
+  calibration.camera = refit.camera;
+  calibration.used.assign(views.size(), false);
+  for (std::size_t k = 0; k < kept.size(); ++k) {
+    calibration.cam_from_board[kept_index[k]] = refit.cam_from_board[k];
+    calibration.used[kept_index[k]] = true;
+  }
+  MeasureErrors(board, views, &calibration);
+  return calibration;
+}
+
 CameraCalibration CalibrateHousing(const CameraCalibration& air, const std::vector<BoardView>& air_views,
                                    const PortHousing& nominal, const std::vector<Eigen::Vector3d>& board,
                                    const std::vector<BoardView>& views) {
@@ -124,17 +161,17 @@ CameraCalibration CalibrateHousing(const CameraCalibration& air, const std::vect
   calibration.camera.housing = nominal;
   // The board poses from the nominal port's rays (generalized P3P, every corner an inlier to 4 px).
   AbsolutePoseOptions pose_options;
-  pose_options.min_inliers = static_cast<int>(board.size() / 2);
   pose_options.max_error_rad = calibration.camera.AngleOfPixels(4.0);
   for (const BoardView& view : views) {
     std::vector<Ray3d> rays;
     std::vector<Eigen::Vector3d> points;
-    for (std::size_t k = 0; k < board.size(); ++k) {
+    for (std::size_t k = 0; k < view.corners.size(); ++k) {
       const std::optional<Ray3d> ray = calibration.camera.RayFromImg(view.corners[k]);
       if (!ray) continue;
       rays.push_back(*ray);
-      points.push_back(board[k]);
+      points.push_back(board[view.corner_ids[k]]);
     }
+    pose_options.min_inliers = std::max(4, static_cast<int>(view.corners.size() / 2));
     const std::optional<AbsolutePose> pose = EstimateNonCentralAbsolutePose(rays, points, pose_options);
     if (!pose) throw std::invalid_argument(view.name + ": the board's pose is not found through the nominal port");
     calibration.cam_from_board.push_back(pose->cam_from_world);
@@ -150,25 +187,26 @@ CameraCalibration CalibrateHousing(const CameraCalibration& air, const std::vect
   ceres::HuberLoss loss(2.0);
   for (std::size_t v = 0; v < views.size(); ++v) {
     Rigid3d& pose = calibration.cam_from_board[v];
-    for (std::size_t k = 0; k < board.size(); ++k) {
+    for (std::size_t k = 0; k < views[v].corners.size(); ++k) {
       ceres::CostFunction* cost = VisitCameraModel(in_air.model_id, [&](auto model) -> ceres::CostFunction* {
         return PortReprojectionCost<decltype(model)>::Create(views[v].corners[k], calibration.camera.housing);
       });
-      problem.AddResidualBlock(cost, &loss, pose.rotation.coeffs().data(), pose.translation.data(), corners[k].data(),
-                               params.data(), port.data());
+      problem.AddResidualBlock(cost, &loss, pose.rotation.coeffs().data(), pose.translation.data(),
+                               corners[views[v].corner_ids[k]].data(), params.data(), port.data());
     }
     problem.SetManifold(pose.rotation.coeffs().data(), new ceres::EigenQuaternionManifold);
   }
   // The air views, through no port, tie the intrinsics to what the camera alone does.
   std::vector<Rigid3d> air_poses = air.cam_from_board;
   for (std::size_t v = 0; v < air_views.size(); ++v) {
+    if (v < air.used.size() && !air.used[v]) continue;
     Rigid3d& pose = air_poses[v];
-    for (std::size_t k = 0; k < board.size(); ++k) {
+    for (std::size_t k = 0; k < air_views[v].corners.size(); ++k) {
       ceres::CostFunction* cost = VisitCameraModel(in_air.model_id, [&](auto model) -> ceres::CostFunction* {
         return ReprojectionCost<decltype(model)>::Create(air_views[v].corners[k]);
       });
-      problem.AddResidualBlock(cost, &loss, pose.rotation.coeffs().data(), pose.translation.data(), corners[k].data(),
-                               params.data());
+      problem.AddResidualBlock(cost, &loss, pose.rotation.coeffs().data(), pose.translation.data(),
+                               corners[air_views[v].corner_ids[k]].data(), params.data());
     }
     problem.SetManifold(pose.rotation.coeffs().data(), new ceres::EigenQuaternionManifold);
   }

@@ -1,5 +1,6 @@
 #include "pipeline/calibrate_stage.h"
 
+#include <algorithm>
 #include <mutex>
 #include <optional>
 
@@ -32,14 +33,14 @@ DetectedFolder DetectFolder(const std::filesystem::path& folder, const Calibrate
   if (!std::filesystem::is_directory(folder)) throw InputError(folder.string() + ": no such folder of board images");
   const std::vector<std::string> names = ListImages(folder);
   if (names.empty()) throw InputError(folder.string() + ": no images found");
-  std::vector<std::optional<std::vector<Eigen::Vector2d>>> corners(names.size());
+  std::vector<std::optional<BoardDetection>> corners(names.size());
   std::vector<cv::Size> sizes(names.size());  // empty: the image could not be read
   Progress progress("calibrate: " + folder.filename().string(), names.size(), "images");
   ParallelFor(names.size(), options.threads, [&](std::size_t i) {
     const cv::Mat image = cv::imread((folder / names[i]).string(), cv::IMREAD_GRAYSCALE);
     if (!image.empty()) {
       sizes[i] = image.size();
-      corners[i] = DetectChessboard(image, options.board_columns, options.board_rows);
+      corners[i] = DetectBoard(image, options.board);
     }
     progress.Advance();
   });
@@ -58,12 +59,13 @@ DetectedFolder DetectFolder(const std::filesystem::path& folder, const Calibrate
                        std::to_string(sizes[i].height) + ", the other images are " + std::to_string(detected.width) +
                        "x" + std::to_string(detected.height));
     }
-    detected.views.push_back({names[i], std::move(*corners[i])});
+    detected.views.push_back({names[i], std::move(corners[i]->corner_ids), std::move(corners[i]->pixels)});
   }
   for (const std::string& name : detected.without_board) spdlog::warn("calibrate: no board found in {}", name);
   if (detected.views.size() < 3) {
-    throw InputError(folder.string() + ": the " + std::to_string(options.board_columns) + "x" +
-                     std::to_string(options.board_rows) + " board found in " + std::to_string(detected.views.size()) +
+    throw InputError(folder.string() + ": the " + std::to_string(options.board.inner_columns) + "x" +
+                     std::to_string(options.board.inner_rows) + " " + std::string(BoardTypeName(options.board.type)) +
+                     " found in " + std::to_string(detected.views.size()) +
                      " of " + std::to_string(names.size()) + " images; calibration needs 3 at least");
   }
   return detected;
@@ -71,7 +73,12 @@ DetectedFolder DetectFolder(const std::filesystem::path& folder, const Calibrate
 
 nlohmann::json ViewsJson(const std::vector<BoardView>& views, const CameraCalibration& calibration) {
   nlohmann::json json = nlohmann::json::array();
-  for (std::size_t v = 0; v < views.size(); ++v) json.push_back({{"image", views[v].name}, {"rms_px", calibration.rms_px[v]}});
+  for (std::size_t v = 0; v < views.size(); ++v) {
+    json.push_back({{"image", views[v].name},
+                    {"corners", views[v].corners.size()},
+                    {"rms_px", calibration.rms_px[v]},
+                    {"used", static_cast<bool>(calibration.used[v])}});
+  }
   return json;
 }
 
@@ -83,8 +90,9 @@ void PlotResiduals(const std::vector<Eigen::Vector3d>& board, const std::vector<
   PlotCanvas canvas(title, "x, px", "y, px (down)", Eigen::Vector2d(0, -camera.height), Eigen::Vector2d(camera.width, 0),
                     true);
   for (std::size_t v = 0; v < views.size(); ++v) {
-    for (std::size_t k = 0; k < board.size(); ++k) {
-      const std::optional<Eigen::Vector2d> pixel = camera.ImgFromPoint(calibration.cam_from_board[v] * board[k]);
+    for (std::size_t k = 0; k < views[v].corners.size(); ++k) {
+      const std::optional<Eigen::Vector2d> pixel =
+          camera.ImgFromPoint(calibration.cam_from_board[v] * board[views[v].corner_ids[k]]);
       if (!pixel) continue;
       const Eigen::Vector2d from(views[v].corners[k].x(), -views[v].corners[k].y());
       const Eigen::Vector2d residual = *pixel - views[v].corners[k];
@@ -99,12 +107,15 @@ void PlotResiduals(const std::vector<Eigen::Vector3d>& board, const std::vector<
 }  // namespace
 
 CalibrateSummary RunCalibrate(const CalibrateOptions& options) {
-  std::vector<Eigen::Vector3d> board;
-  for (int row = 0; row < options.board_rows; ++row) {
-    for (int column = 0; column < options.board_columns; ++column) {
-      board.emplace_back(column * options.square_m, row * options.square_m, 0.0);
+  if (const std::string error = BoardError(options.board); !error.empty()) throw InputError("calibrate: --board: " + error);
+  if (options.board.type == BoardType::kCharuco) {
+    try {
+      MakeCharucoBoard(options.board);
+    } catch (const std::invalid_argument& error) {
+      throw InputError(std::string("calibrate: --dictionary: ") + error.what());
     }
   }
+  const std::vector<Eigen::Vector3d> board = BoardCorners(options.board);
   if (options.housing.IsRefractive() && options.water_images.empty()) {
     throw InputError("calibrate: a " + std::string(PortTypeName(options.housing.type)) +
                      " is fitted from images of the board in water (--water)");
@@ -116,11 +127,16 @@ CalibrateSummary RunCalibrate(const CalibrateOptions& options) {
   const DetectedFolder air = DetectFolder(options.air_images, options);
   const CameraCalibration in_air = CalibrateInAir(options.model, air.width, air.height, board, air.views);
   summary.camera = in_air.camera;
-  summary.air_views = air.views.size();
+  summary.air_views = std::count(in_air.used.begin(), in_air.used.end(), true);
+  for (std::size_t v = 0; v < air.views.size(); ++v) {
+    if (in_air.used[v]) continue;
+    spdlog::warn("calibrate: {} left out: {:.3f} px RMS, more than {}x the median view's", air.views[v].name,
+                 in_air.rms_px[v], kViewRejectionRatio);
+  }
   summary.air_rms_px = in_air.total_rms_px;
   summary.without_board = air.without_board;
   spdlog::info("calibrate: {} {}x{} from {} views in air, {:.3f} px RMS", in_air.camera.ModelName(), air.width,
-               air.height, air.views.size(), in_air.total_rms_px);
+               air.height, summary.air_views, in_air.total_rms_px);
   if (options.output.has_parent_path()) std::filesystem::create_directories(options.output.parent_path());
   const std::filesystem::path stem = options.output.parent_path() / options.output.stem();
   nlohmann::json report = {{"camera", {{"model", std::string(in_air.camera.ModelName())}, {"params", in_air.camera.params}}},

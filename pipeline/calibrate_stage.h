@@ -4,18 +4,17 @@
 #include <string>
 #include <vector>
 
+#include "core/calibration_board.h"
 #include "core/camera.h"
 
 namespace uwsfm {
 
-// `uwsfm calibrate`: a camera from images of a chessboard, and its port from images of the same
-// board in water.
+// `uwsfm calibrate`: a camera from images of a chessboard or ChArUco board, and its port from
+// images of the same board in water.
 struct CalibrateOptions {
   std::filesystem::path air_images;    // folder of the board in air (required)
   std::filesystem::path water_images;  // folder of the board in water, through the port (optional)
-  int board_columns = 9;               // inner corners
-  int board_rows = 6;
-  double square_m = 0.04;
+  CalibrationBoard board;              // a 9x6 chessboard of 4 cm squares by default
   CameraModelId model = CameraModelId::kOpenCV;
   // The port: its type, glass thickness and indices (held), and the drawing's interface distance
   // and normal (flat) or dome centre, where the fit starts. NONE: no housing is fitted.
@@ -33,7 +32,7 @@ struct CalibrateSummary {
 };
 
 // Throws InputError for a missing folder, a folder without images, too few views of the board
-// (3) or a port without the water images it needs.
+// (3), a board's size or dictionary that cannot be, or a port without the water images it needs.
 CalibrateSummary RunCalibrate(const CalibrateOptions& options);
 
 }  // namespace uwsfm

@@ -10,4 +10,4 @@ add_library(uwsfm_sim
   terrain.cc
   trajectory.cc)
 target_link_libraries(uwsfm_sim PUBLIC uwsfm_io uwsfm_geometry uwsfm_core opencv_core
-  PRIVATE Ceres::ceres GeographicLib::GeographicLib nlohmann_json::nlohmann_json opencv_imgcodecs)
+  PRIVATE uwsfm_features Ceres::ceres GeographicLib::GeographicLib nlohmann_json::nlohmann_json opencv_imgcodecs)

@@ -6,38 +6,41 @@
 
 #include <Eigen/Geometry>
 
+#include "features/board_detection.h"
 #include "sim/noise.h"
 
 namespace uwsfm::sim {
 namespace {
 
-constexpr int kSamples = 3;  // per pixel and axis
-
-// The board's reflectance at a point of its plane: the squares, a white margin, grey beyond.
-double Reflectance(const BoardOptions& board, double x, double y) {
-  const double s = board.square_m;
-  // Squares span [-s, inner_columns * s] x [-s, inner_rows * s]; the margin one square more.
-  const double left = -s, right = board.inner_columns * s, top = -s, bottom = board.inner_rows * s;
-  if (x < left - s || x > right + s || y < top - s || y > bottom + s) return 0.5;
-  if (x < left || x > right || y < top || y > bottom) return 0.9;
-  const int column = static_cast<int>(std::floor((x - left) / s)), row = static_cast<int>(std::floor((y - top) / s));
-  return (column + row) % 2 == 0 ? 0.08 : 0.9;
-}
+constexpr int kSamples = 3;                   // per pixel and axis
+constexpr int kCharucoPixelsPerSquare = 120;  // the squares' edges on the drawing's pixel edges
+constexpr double kBlack = 0.08, kWhite = 0.9;
 
 }  // namespace
 
-std::vector<Eigen::Vector3d> BoardCorners(const BoardOptions& board) {
-  std::vector<Eigen::Vector3d> corners;
-  for (int row = 0; row < board.inner_rows; ++row) {
-    for (int column = 0; column < board.inner_columns; ++column) {
-      corners.emplace_back(column * board.square_m, row * board.square_m, 0.0);
-    }
+// The board's reflectance at a point of its plane: the squares (and markers), a white margin,
+// grey beyond.
+double BoardRenderer::Reflectance(double x, double y) const {
+  const double s = board_.square_m;
+  // Squares span [-s, inner_columns * s] x [-s, inner_rows * s]; the margin one square more.
+  const double left = -s, right = board_.inner_columns * s, top = -s, bottom = board_.inner_rows * s;
+  if (x < left - s || x > right + s || y < top - s || y > bottom + s) return 0.5;
+  if (x < left || x >= right || y < top || y >= bottom) return kWhite;
+  if (!charuco_.empty()) {
+    const int u = static_cast<int>((x - left) / s * kCharucoPixelsPerSquare);
+    const int v = static_cast<int>((y - top) / s * kCharucoPixelsPerSquare);
+    return kBlack + (kWhite - kBlack) * charuco_.at<std::uint8_t>(v, u) / 255.0;
   }
-  return corners;
+  const int column = static_cast<int>(std::floor((x - left) / s)), row = static_cast<int>(std::floor((y - top) / s));
+  return (column + row) % 2 == 0 ? kBlack : kWhite;
 }
 
-BoardRenderer::BoardRenderer(const Camera& camera, const BoardOptions& board)
+BoardRenderer::BoardRenderer(const Camera& camera, const CalibrationBoard& board)
     : width_(camera.width), height_(camera.height), board_(board) {
+  if (board.type == BoardType::kCharuco) {
+    const cv::Size size((board.inner_columns + 1) * kCharucoPixelsPerSquare, (board.inner_rows + 1) * kCharucoPixelsPerSquare);
+    MakeCharucoBoard(board)->draw(size, charuco_, 0, 1);
+  }
   const std::size_t samples = static_cast<std::size_t>(width_) * height_ * kSamples * kSamples;
   origins_.resize(samples);
   directions_.resize(samples);
@@ -72,7 +75,7 @@ cv::Mat BoardRenderer::Render(const Rigid3d& cam_from_board, double noise_dn, st
           const double s = std::abs(direction.z()) > 1e-9 ? -origin.z() / direction.z() : -1;
           if (s > 0) {
             const Eigen::Vector3d hit = origin + s * direction;
-            value = Reflectance(board_, hit.x(), hit.y());
+            value = Reflectance(hit.x(), hit.y());
           }
         }
         sum += value;
@@ -85,8 +88,10 @@ cv::Mat BoardRenderer::Render(const Rigid3d& cam_from_board, double noise_dn, st
   return image;
 }
 
-std::vector<Rigid3d> BoardPoses(const Camera& camera, const BoardOptions& board, int count, double min_distance_m,
+std::vector<Rigid3d> BoardPoses(const Camera& camera, const CalibrationBoard& board, int count, double min_distance_m,
                                 double max_distance_m, std::uint64_t seed) {
+  const bool partial = board.type == BoardType::kCharuco;
+  const std::vector<Eigen::Vector3d> corners = BoardCorners(board);
   std::mt19937_64 random(seed);
   std::uniform_real_distribution<double> unit(0, 1), symmetric(-1, 1);
   const Eigen::Vector3d centre_in_board(0.5 * (board.inner_columns - 1) * board.square_m,
@@ -100,7 +105,8 @@ std::vector<Rigid3d> BoardPoses(const Camera& camera, const BoardOptions& board,
   std::vector<Rigid3d> poses;
   for (int attempt = 0; static_cast<int>(poses.size()) < count && attempt < 1000 * count; ++attempt) {
     const double distance = min_distance_m + (max_distance_m - min_distance_m) * unit(random);
-    const Eigen::Vector2d across = 0.45 * distance * Eigen::Vector2d(symmetric(random), symmetric(random));
+    const double reach = partial ? 0.7 : 0.45;
+    const Eigen::Vector2d across = reach * distance * Eigen::Vector2d(symmetric(random), symmetric(random));
     const Eigen::Quaterniond tilt(Eigen::AngleAxisd(35 * M_PI / 180 * symmetric(random), Eigen::Vector3d::UnitX()) *
                                   Eigen::AngleAxisd(35 * M_PI / 180 * symmetric(random), Eigen::Vector3d::UnitY()) *
                                   Eigen::AngleAxisd(M_PI * symmetric(random), Eigen::Vector3d::UnitZ()));
@@ -108,10 +114,13 @@ std::vector<Rigid3d> BoardPoses(const Camera& camera, const BoardOptions& board,
     const Eigen::Quaterniond rotation = tilt;
     const Eigen::Vector3d translation = Eigen::Vector3d(across.x(), across.y(), distance) - rotation * centre_in_board;
     const Rigid3d cam_from_board(rotation, translation);
-    const bool visible = std::all_of(outline.begin(), outline.end(), [&](const Eigen::Vector3d& corner) {
+    const auto in_image = [&](const Eigen::Vector3d& corner) {
       const std::optional<Eigen::Vector2d> pixel = camera.ImgFromPoint(cam_from_board * corner);
       return pixel && camera.IsInImage(*pixel);
-    });
+    };
+    const bool visible = partial ? 2 * std::count_if(corners.begin(), corners.end(), in_image) >=
+                                       static_cast<std::ptrdiff_t>(corners.size())
+                                 : std::all_of(outline.begin(), outline.end(), in_image);
     if (visible) poses.push_back(cam_from_board);
   }
   return poses;

@@ -59,6 +59,29 @@ struct adl_serializer<uwsfm::PortHousing> {
   }
 };
 
+template <>
+struct adl_serializer<uwsfm::CalibrationBoard> {
+  static void to_json(json& j, const uwsfm::CalibrationBoard& b) {
+    j = json{{"type", std::string(uwsfm::BoardTypeName(b.type))},
+             {"inner_columns", b.inner_columns},
+             {"inner_rows", b.inner_rows},
+             {"square_m", b.square_m},
+             {"marker_m", b.marker_m},
+             {"dictionary", b.dictionary}};
+  }
+  static void from_json(const json& j, uwsfm::CalibrationBoard& b) {
+    const std::string type = j.value("type", std::string(uwsfm::BoardTypeName(b.type)));
+    const std::optional<uwsfm::BoardType> parsed = uwsfm::BoardTypeFromName(type);
+    if (!parsed) throw std::invalid_argument("calibration_board.type '" + type + "' is not chessboard or charuco");
+    b.type = *parsed;
+    b.inner_columns = j.value("inner_columns", b.inner_columns);
+    b.inner_rows = j.value("inner_rows", b.inner_rows);
+    b.square_m = j.value("square_m", b.square_m);
+    b.marker_m = j.value("marker_m", b.marker_m);
+    b.dictionary = j.value("dictionary", b.dictionary);
+  }
+};
+
 }  // namespace nlohmann
 
 namespace uwsfm::sim {
@@ -86,7 +109,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GeometryOnlyOptions, points_per_
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SimulationOptions, preset, seed, width, height, horizontal_fov_deg,
                                                 approximate_images, square_area, geometry_only, jpeg, jpeg_quality,
                                                 seafloor_depth_m, origin_lat_deg, origin_lon_deg, body_from_camera,
-                                                housing, calibration_boards, terrain, trajectory, appearance,
+                                                housing, calibration_boards, calibration_board, terrain, trajectory, appearance,
                                                 navigation, geometry)
 
 nlohmann::json ToJson(const SimulationOptions& options) {

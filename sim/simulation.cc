@@ -83,7 +83,7 @@ std::string NavigationCsv(const std::vector<std::string>& names, const std::vect
 // The board images of a calibration session: in air (the camera without its port) and, behind
 // a port, in water; PNG, as a user's camera would give them.
 void WriteCalibrationBoards(const Camera& camera, const SimulationOptions& options, const std::filesystem::path& root) {
-  const BoardOptions board;
+  const CalibrationBoard& board = options.calibration_board;
   const auto write = [&](const Camera& seen_by, const std::string& folder, double min_m, double max_m,
                          std::uint64_t seed) {
     const BoardRenderer renderer(seen_by, board);
@@ -123,6 +123,11 @@ SimulationSummary RunSimulation(const SimulationOptions& options, const std::fil
   const Workspace workspace{root};
   if (const std::string error = options.housing.ParamsError(); !error.empty()) {
     throw InputError("housing (--port, --set housing.*): " + error);
+  }
+  if (options.calibration_boards > 0) {
+    if (const std::string error = BoardError(options.calibration_board); !error.empty()) {
+      throw InputError("calibration_board (--set calibration_board.*): " + error);
+    }
   }
   const Camera camera = SimulatedCamera(options);
   const TrajectoryOptions trajectory = WithImageCount(options.trajectory, camera, options.approximate_images, options.square_area);

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "core/calibration_board.h"
 #include "core/port_housing.h"
 #include "core/rigid3.h"
 #include "sim/geometry_only.h"
@@ -36,10 +37,11 @@ struct SimulationOptions {
   // The port the camera looks through (NONE: the camera model alone, as if calibrated in water);
   // `uwsfm simulate --port flat|dome` sets SimulatedPort's, --set housing.KEY=... the rest.
   PortHousing housing;
-  // > 0: that many images of a 9x6 chessboard of 4 cm squares (sim/board_images.h) into
-  // WS/calibration/air/ (the camera without its port) and, behind a port, WS/calibration/water/:
-  // what `uwsfm calibrate` reads.
+  // > 0: that many images of `calibration_board` (sim/board_images.h; by default a 9x6
+  // chessboard of 4 cm squares) into WS/calibration/air/ (the camera without its port) and,
+  // behind a port, WS/calibration/water/: what `uwsfm calibrate` reads.
   int calibration_boards = 0;
+  CalibrationBoard calibration_board;
   TerrainOptions terrain;
   TrajectoryOptions trajectory;
   AppearanceOptions appearance;

@@ -9,16 +9,25 @@ namespace uwsfm::tools {
 
 CommandRunner AddCalibrateCommand(CLI::App& app, const GlobalOptions& global) {
   struct Settings {
-    std::string air, water, board = "9x6", model = "OPENCV", port = "none", out = "camera.yaml";
-    double square = 0.04, glass = 0.0, distance = 0.0, radius = 0.0;
+    std::string air, water, board = "9x6", board_type = "chessboard", dictionary = "DICT_5X5_100", model = "OPENCV",
+                            port = "none", out = "camera.yaml";
+    double square = 0.04, marker = 0.03, glass = 0.0, distance = 0.0, radius = 0.0;
     std::vector<double> centre{0, 0, 0}, normal{0, 0, 1};
     RefractiveIndices indices;
   };
   auto settings = std::make_shared<Settings>();
-  app.add_option("--air", settings->air, "folder of chessboard images in air")->required();
+  app.add_option("--air", settings->air, "folder of images of the board in air")->required();
   app.add_option("--water", settings->water, "folder of the same board in water, through the port (with --port)");
   app.add_option("--board", settings->board, "inner corners, COLUMNSxROWS")->capture_default_str();
   app.add_option("--square", settings->square, "the board's square side, m")->capture_default_str();
+  app.add_option("--board-type", settings->board_type,
+                 "chessboard (found whole in a view, or not at all) or charuco (ArUco markers in the white squares: "
+                 "the corners of part of the board)")
+      ->check(CLI::IsMember({"chessboard", "charuco"}))
+      ->capture_default_str();
+  app.add_option("--marker", settings->marker, "charuco: the markers' side, m")->capture_default_str();
+  app.add_option("--dictionary", settings->dictionary, "charuco: OpenCV's predefined ArUco dictionary of the markers")
+      ->capture_default_str();
   app.add_option("--model", settings->model,
                  "camera model: SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV, OPENCV_FISHEYE")
       ->capture_default_str();
@@ -44,12 +53,15 @@ CommandRunner AddCalibrateCommand(CLI::App& app, const GlobalOptions& global) {
     const std::size_t x = settings->board.find('x');
     try {
       if (x == std::string::npos) throw std::invalid_argument(settings->board);
-      options.board_columns = std::stoi(settings->board.substr(0, x));
-      options.board_rows = std::stoi(settings->board.substr(x + 1));
+      options.board.inner_columns = std::stoi(settings->board.substr(0, x));
+      options.board.inner_rows = std::stoi(settings->board.substr(x + 1));
     } catch (const std::exception&) {
       throw InputError("--board " + settings->board + ": expected COLUMNSxROWS of inner corners, e.g. 9x6");
     }
-    options.square_m = settings->square;
+    options.board.type = *BoardTypeFromName(settings->board_type);
+    options.board.square_m = settings->square;
+    options.board.marker_m = settings->marker;
+    options.board.dictionary = settings->dictionary;
     const std::optional<CameraModelId> model = CameraModelIdFromName(settings->model);
     if (!model) {
       throw InputError("--model: unknown camera model '" + settings->model + "' (known: " + SupportedCameraModelNames() + ")");

@@ -22,7 +22,7 @@ std::string SimulateHelp() {
 
 CommandRunner AddSimulateCommand(CLI::App& app, const GlobalOptions& global) {
   struct Settings {
-    std::string preset = "easy", navigation = "fused", port = "none", out;
+    std::string preset = "easy", navigation = "fused", port = "none", board = "chessboard", out;
     std::uint64_t seed = 1;
     int width = 640, height = 480, images = 0, tracks = 0, calibration_boards = 0;
     double track_length = 0, altitude = 0;
@@ -54,8 +54,14 @@ CommandRunner AddSimulateCommand(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::IsMember({"none", "flat", "dome"}))
       ->capture_default_str();
   app.add_option("--calibration-boards", settings->calibration_boards,
-                 "also N chessboard images (9x6 inner corners, 4 cm squares) in air and, behind a port, in water, "
-                 "into WS/calibration/air and water (for uwsfm calibrate)");
+                 "also N images of a calibration board in air and, behind a port, in water, into "
+                 "WS/calibration/air and water (for uwsfm calibrate)");
+  app.add_option("--calibration-board", settings->board,
+                 "chessboard (9x6 inner corners, 4 cm squares, whole in every view) or charuco (the same squares "
+                 "with 3 cm DICT_5X5_100 markers, partly out of view in some); --set calibration_board.KEY=VALUE "
+                 "for its size")
+      ->check(CLI::IsMember({"chessboard", "charuco"}))
+      ->capture_default_str();
   app.add_option("--set", settings->overrides, "override any parameter of sim.json: section.key=value (repeatable)");
 
   return [settings, &global] {
@@ -79,6 +85,7 @@ CommandRunner AddSimulateCommand(CLI::App& app, const GlobalOptions& global) {
     }
     if (settings->cross_track) options.trajectory.cross_track = true;
     options.calibration_boards = settings->calibration_boards;
+    options.calibration_board.type = *BoardTypeFromName(settings->board);
     if (settings->port != "none") {
       options.housing = sim::SimulatedPort(settings->port == "flat" ? PortType::kFlat : PortType::kDome);
     }

@@ -442,5 +442,39 @@ TEST(CliCalibrate, FindsTheSimulatedCameraAndItsFlatPortAndListsAnImageWithoutTh
       << no_water.output;
 }
 
+// The same session on a ChArUco board (simulate --calibration-board charuco), whose views run
+// off the image's edges. Achieved: f 0.11% off, the principal point 0.5 px off, the port's
+// distance 0.1 mm off from a start 10 mm off: the corners near the image's edges, where the
+// chessboard (whole in every view) gives none, pin it (the chessboard session: 4.9 mm).
+TEST(CliCalibrate, FindsTheFlatPortFromAChArUcoBoardPartlyOutOfView) {
+  TempDir dir;
+  const std::string ws = dir.path().string();
+  const auto simulated = RunCommand(kUwsfm + " simulate --geometry-only --images 20 --port flat --calibration-boards 20 " +
+                                    "--calibration-board charuco --out " + ws);
+  ASSERT_EQ(simulated.exit_code, 0) << simulated.output;
+  const std::string calibrate = kUwsfm + " calibrate --air " + ws + "/calibration/air --board 9x6 --square 0.04 " +
+                                "--board-type charuco --marker 0.03 --model OPENCV_FISHEYE --out " + ws + "/fitted/camera.yaml";
+  const auto result = RunCommand(calibrate + " --water " + ws + "/calibration/water --port flat --glass-thickness 0.015 " +
+                                 "--interface-distance 0.01");
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  const Camera truth = ReadCameraYaml(ws + "/camera.yaml");
+  const Camera fitted = ReadCameraYaml(ws + "/fitted/camera.yaml");
+  ASSERT_EQ(fitted.housing.type, PortType::kFlat);
+  std::printf("calibrated: f %.2f (true %.2f), c %.2f %.2f (%.2f %.2f), interface distance %.4f m (%.4f)\n",
+              fitted.params[0], truth.params[0], fitted.params[2], fitted.params[3], truth.params[2], truth.params[3],
+              fitted.housing.interface_distance, truth.housing.interface_distance);
+  EXPECT_NEAR(fitted.params[0], truth.params[0], 0.0025 * truth.params[0]);
+  EXPECT_NEAR(fitted.params[2], truth.params[2], 1.0);
+  EXPECT_LT(std::abs(fitted.housing.interface_distance - truth.housing.interface_distance), 0.001);  // the target
+  const nlohmann::json report = nlohmann::json::parse(ReadText(dir / "fitted" / "camera.json"));
+  EXPECT_LT(report["in_water"]["rms_px"].get<double>(), 0.2);
+
+  const auto unknown = RunCommand(calibrate + " --dictionary DICT_9X9_1");
+  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_NE(unknown.output.find("uwsfm: error: calibrate: --dictionary: unknown ArUco dictionary 'DICT_9X9_1'"),
+            std::string::npos)
+      << unknown.output;
+}
+
 }  // namespace
 }  // namespace uwsfm
