@@ -20,6 +20,7 @@
 #include "features/descriptor_matching.h"
 #include "features/sift.h"
 #include "geometry/absolute_pose.h"
+#include "geometry/noncentral_relative_pose.h"
 #include "geometry/two_view.h"
 #include "io/calibration.h"
 #include "mapper/bundle_adjustment.h"
@@ -158,6 +159,55 @@ void BM_P3pRansacPerProblem(benchmark::State& state) {
 }
 BENCHMARK(BM_P3pRansacPerProblem)->Arg(10)->Arg(50)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// One pair's relative pose behind the simulator's flat port: 400 matches of a floor 1.5-4.5 m
+// away seen from 0.6 m apart, 0.2 px of noise, 20% wrong. Solver 0: the verification's virtual
+// camera (the rays' directions as central bearings, EstimateTwoViewGeometry with its homography
+// test); 1: the generalized 17-point relative pose on the rays (EstimateNonCentralRelativePose).
+void BM_RelativePoseBehindAFlatPort(benchmark::State& state) {
+  Camera camera = MakeDefaultCamera(CameraModelId::kPinhole, 1280, 960, 833.4);
+  camera.camera_id = 1;
+  camera.housing = sim::SimulatedPort(PortType::kFlat);
+  const Rigid3d cam1(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX())), Eigen::Vector3d::Zero());
+  const Rigid3d cam2(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX())) *
+                         Eigen::Quaterniond(Eigen::AngleAxisd(0.03, Eigen::Vector3d::UnitZ())),
+                     Eigen::Vector3d(-0.6, 0.05, 0.02));
+  std::mt19937 random(5);
+  std::uniform_real_distribution<double> x(0, 1280), y(0, 960), depth(1.5, 4.5), unit(0, 1);
+  std::normal_distribution<double> noise(0, 0.2);
+  FeatureKeypoints keypoints1, keypoints2;
+  FeatureMatches matches;
+  std::vector<Ray3d> rays1, rays2;
+  while (matches.size() < 400) {
+    const std::optional<Ray3d> ray = camera.RayFromImg(Eigen::Vector2d(x(random), y(random)));
+    if (!ray) continue;
+    const Eigen::Vector3d point = cam1.Inverse() * (ray->origin + depth(random) * ray->direction);
+    const std::optional<Eigen::Vector2d> seen1 = camera.ImgFromPoint(cam1 * point);
+    std::optional<Eigen::Vector2d> seen2 = camera.ImgFromPoint(cam2 * point);
+    if (!seen1 || !seen2 || !camera.IsInImage(*seen2)) continue;
+    if (unit(random) < 0.2) seen2 = Eigen::Vector2d(x(random), y(random));
+    const Eigen::Vector2d pixel1 = *seen1 + Eigen::Vector2d(noise(random), noise(random));
+    const Eigen::Vector2d pixel2 = *seen2 + Eigen::Vector2d(noise(random), noise(random));
+    keypoints1.push_back({static_cast<float>(pixel1.x()), static_cast<float>(pixel1.y())});
+    keypoints2.push_back({static_cast<float>(pixel2.x()), static_cast<float>(pixel2.y())});
+    rays1.push_back(*camera.RayFromImg(pixel1));
+    rays2.push_back(*camera.RayFromImg(pixel2));
+    matches.push_back({static_cast<point2D_t>(matches.size()), static_cast<point2D_t>(matches.size())});
+  }
+  NonCentralRelativePoseOptions options;
+  options.max_error_rad = camera.AngleOfPixels(TwoViewOptions{}.max_error_px);
+  std::size_t inliers = 0;
+  for (auto _ : state) {
+    if (state.range(0) == 0) {
+      inliers = EstimateTwoViewGeometry(camera, keypoints1, camera, keypoints2, matches, {}).inlier_matches.size();
+    } else {
+      const std::optional<NonCentralRelativePose> pose = EstimateNonCentralRelativePose(rays1, rays2, options);
+      inliers = pose ? pose->inliers.size() : 0;
+    }
+  }
+  state.counters["inliers"] = static_cast<double>(inliers);
+}
+BENCHMARK(BM_RelativePoseBehindAFlatPort)->ArgName("solver")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 // A lawnmower survey: `lines` lines of `per_line` downward images 1 m apart, 2.5 m between
 // lines, 3 m above a seafloor of points every 0.15 m (about 700 per image, tracks of about 6:
 // the simulator's medium preset), with noisy poses and points and 6-DoF priors.
@@ -166,7 +216,7 @@ struct SyntheticSurvey {
   std::map<image_t, PosePrior> priors;
 };
 
-SyntheticSurvey MakeSurvey(int num_images, bool with_points = true) {
+SyntheticSurvey MakeSurvey(int num_images, bool with_points = true, PortType port = PortType::kNone) {
   const int lines = std::max(2, static_cast<int>(std::sqrt(num_images * 1.0 / 2.5)));
   const int per_line = (num_images + lines - 1) / lines;
   std::mt19937 random(11);
@@ -174,6 +224,7 @@ SyntheticSurvey MakeSurvey(int num_images, bool with_points = true) {
   SyntheticSurvey survey;
   Camera camera = MakeDefaultCamera(CameraModelId::kPinhole, 640, 480, 420);
   camera.camera_id = 1;
+  if (port != PortType::kNone) camera.housing = sim::SimulatedPort(port);
   survey.truth.AddCamera(camera);
   const Eigen::Quaterniond cam_from_world_rotation(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
   std::map<std::pair<int, int>, std::vector<TrackElement>> tracks;  // by grid cell
@@ -191,7 +242,7 @@ SyntheticSurvey MakeSurvey(int num_images, bool with_points = true) {
            ++gx) {
         for (int gy = static_cast<int>((centre.y() - 2) / kSpacing); gy * kSpacing < centre.y() + 2; ++gy) {
           const Eigen::Vector3d point(gx * kSpacing, gy * kSpacing, 0.05 * std::sin(gx * 0.7 + gy * 1.3));
-          const auto pixel = camera.ImgFromCam(image.cam_from_world * point);
+          const auto pixel = camera.ImgFromPoint(image.cam_from_world * point);
           if (!pixel || pixel->x() < 0 || pixel->y() < 0 || pixel->x() > 640 || pixel->y() > 480) continue;
           Point2D point2D;
           point2D.xy = *pixel + 0.5 * Eigen::Vector2d(normal(random), normal(random));
@@ -221,7 +272,7 @@ SyntheticSurvey MakeSurvey(int num_images, bool with_points = true) {
 }
 
 void BM_BundleAdjustmentIteration(benchmark::State& state) {
-  const SyntheticSurvey survey = MakeSurvey(static_cast<int>(state.range(0)));
+  const SyntheticSurvey survey = MakeSurvey(static_cast<int>(state.range(0)), true, static_cast<PortType>(state.range(2)));
   BundleAdjustmentOptions options;
   options.max_iterations = 1;
   options.threads = static_cast<int>(state.range(1));
@@ -236,11 +287,15 @@ void BM_BundleAdjustmentIteration(benchmark::State& state) {
   state.counters["points"] = static_cast<double>(survey.truth.Points3D().size());
   state.counters["residuals"] = static_cast<double>(residuals);
 }
-// One Levenberg-Marquardt iteration, with the problem's set-up (which every adjustment pays).
+// One Levenberg-Marquardt iteration, with the problem's set-up (which every adjustment pays);
+// port 1 and 2: the camera behind the simulator's flat or dome port, every residual projected
+// through it.
 BENCHMARK(BM_BundleAdjustmentIteration)
-    ->ArgNames({"images", "threads"})
-    ->Args({1000, 1})
-    ->Args({1000, 2})
+    ->ArgNames({"images", "threads", "port"})
+    ->Args({1000, 1, 0})
+    ->Args({1000, 2, 0})
+    ->Args({1000, 1, 1})
+    ->Args({1000, 1, 2})
     ->Unit(benchmark::kSecond)
     ->UseRealTime()
     ->Iterations(2);

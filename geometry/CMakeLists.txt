@@ -1,6 +1,7 @@
 add_library(uwsfm_geometry
   absolute_pose.cc
   alignment.cc
+  noncentral_relative_pose.cc
   plane.cc
   triangulation.cc
   two_view.cc)

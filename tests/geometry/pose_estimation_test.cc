@@ -1,9 +1,13 @@
+#include <chrono>
+#include <cstdio>
 #include <random>
 
 #include <gtest/gtest.h>
 
 #include "geometry/absolute_pose.h"
+#include "geometry/noncentral_relative_pose.h"
 #include "geometry/triangulation.h"
+#include "geometry/two_view.h"
 #include "tests/geometry/looking_down.h"
 
 namespace uwsfm {
@@ -151,6 +155,105 @@ TEST(AbsolutePose, NonCentralRecoversThePoseBehindAFlatPortWithOutliers) {
   AbsolutePoseOptions strict;
   strict.min_inliers = 500;
   EXPECT_FALSE(EstimateNonCentralAbsolutePose(rays, points, strict).has_value());
+}
+
+// Two views 0.6 m apart over a floor 1.5-4.5 m away, through the survey's deep-rated flat port
+// (the lens 5 cm behind 3 cm of glass), keypoints with 0.2 px noise, a fifth of the matches
+// wrong. The verification's virtual camera (the rays' directions in water as a central
+// camera's bearings, EstimateTwoViewGeometry) against the generalized 17-point relative pose on
+// the rays themselves. Achieved: 317 inliers both ways, every correct match and 3 wrong ones
+// that lie near their epipolar curves; the relative rotation 0.46 degrees off and
+// the translation's direction 1.7 degrees by the virtual camera, in 40 ms; 0.18 and 0.43 degrees
+// by the generalized solver, whose scale (from the rays' centimetre offsets) is 15x off, in
+// 350 ms (kernels_benchmark times both). Without the port the same scene gives 0.011 and 0.020
+// degrees. Verification keeps the virtual camera: its inliers are as good, 9x sooner, and the
+// bundle adjustment, through the port, takes the poses from there.
+TEST(RelativePose, GeneralizedOnRaysAgainstTheVirtualCameraBehindAFlatPort) {
+  Camera camera = MakeDefaultCamera(CameraModelId::kPinhole, 1280, 960, 833.4);
+  camera.camera_id = 1;
+  camera.housing.type = PortType::kFlat;
+  camera.housing.interface_distance = 0.05;
+  camera.housing.glass_thickness = 0.03;
+  const Rigid3d cam1 = LookingDownFrom(Eigen::Vector3d(0, 0, 0), 0.0);
+  const Rigid3d cam2 = LookingDownFrom(Eigen::Vector3d(0.6, 0.05, 0.02), 0.03);
+  const Rigid3d truth = cam2 * cam1.Inverse();  // cam2_from_cam1
+  std::mt19937 random(4);
+  std::uniform_real_distribution<double> x(0, 1280), y(0, 960), depth(1.5, 4.5), unit(0, 1);
+  std::normal_distribution<double> noise(0, 0.2);
+  FeatureKeypoints keypoints1, keypoints2;
+  FeatureMatches matches;
+  std::vector<bool> correct;
+  while (matches.size() < 400) {
+    const std::optional<Ray3d> ray = camera.RayFromImg(Eigen::Vector2d(x(random), y(random)));
+    if (!ray) continue;
+    const Eigen::Vector3d point = cam1.Inverse() * (ray->origin + depth(random) * ray->direction);
+    const std::optional<Eigen::Vector2d> seen1 = camera.ImgFromPoint(cam1 * point);
+    const std::optional<Eigen::Vector2d> seen2 = camera.ImgFromPoint(cam2 * point);
+    if (!seen1 || !seen2 || !camera.IsInImage(*seen2)) continue;
+    Eigen::Vector2d pixel2 = *seen2 + Eigen::Vector2d(noise(random), noise(random));
+    const bool wrong = unit(random) < 0.2;
+    if (wrong) pixel2 = Eigen::Vector2d(x(random), y(random));
+    const Eigen::Vector2d pixel1 = *seen1 + Eigen::Vector2d(noise(random), noise(random));
+    keypoints1.push_back({static_cast<float>(pixel1.x()), static_cast<float>(pixel1.y())});
+    keypoints2.push_back({static_cast<float>(pixel2.x()), static_cast<float>(pixel2.y())});
+    matches.push_back({static_cast<point2D_t>(matches.size()), static_cast<point2D_t>(matches.size())});
+    correct.push_back(!wrong);
+  }
+  const auto angle_between = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0));
+  };
+  // Wrong matches among the inliers, and correct ones left out.
+  const auto inlier_errors = [&](const std::vector<int>& inliers) {
+    std::vector<bool> in(matches.size(), false);
+    for (const int i : inliers) in[i] = true;
+    int wrong_in = 0, correct_out = 0;
+    for (std::size_t i = 0; i < matches.size(); ++i) {
+      wrong_in += in[i] && !correct[i];
+      correct_out += !in[i] && correct[i];
+    }
+    return std::make_pair(wrong_in, correct_out);
+  };
+
+  auto start = std::chrono::steady_clock::now();
+  const TwoViewGeometry virtual_camera = EstimateTwoViewGeometry(camera, keypoints1, camera, keypoints2, matches, {});
+  const double virtual_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_NE(virtual_camera.config, TwoViewGeometry::kDegenerate);
+  std::vector<int> virtual_inliers;
+  for (const FeatureMatch& match : virtual_camera.inlier_matches) virtual_inliers.push_back(match.point2D_idx1);
+  const double virtual_rotation = virtual_camera.cam2_from_cam1.rotation.angularDistance(truth.rotation);
+  const double virtual_direction = angle_between(virtual_camera.cam2_from_cam1.translation, truth.translation);
+  const auto [virtual_wrong, virtual_missed] = inlier_errors(virtual_inliers);
+
+  std::vector<Ray3d> rays1, rays2;
+  for (std::size_t i = 0; i < matches.size(); ++i) {
+    rays1.push_back(*camera.RayFromImg(Eigen::Vector2d(keypoints1[i].x, keypoints1[i].y)));
+    rays2.push_back(*camera.RayFromImg(Eigen::Vector2d(keypoints2[i].x, keypoints2[i].y)));
+  }
+  NonCentralRelativePoseOptions options;
+  options.max_error_rad = camera.AngleOfPixels(TwoViewOptions{}.max_error_px);
+  start = std::chrono::steady_clock::now();
+  const std::optional<NonCentralRelativePose> generalized = EstimateNonCentralRelativePose(rays1, rays2, options);
+  const double generalized_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_TRUE(generalized);
+  const double generalized_rotation = generalized->cam2_from_cam1.rotation.angularDistance(truth.rotation);
+  const double generalized_direction = angle_between(generalized->cam2_from_cam1.translation, truth.translation);
+  const double scale = generalized->cam2_from_cam1.translation.norm() / truth.translation.norm();
+  const auto [generalized_wrong, generalized_missed] = inlier_errors(generalized->inliers);
+
+  std::printf("virtual camera: rotation %.4f deg, translation direction %.3f deg, %zu inliers (%d wrong, %d correct "
+              "missed), %.1f ms; generalized 17-point: rotation %.4f deg, direction %.3f deg, scale %.3f, %zu inliers "
+              "(%d wrong, %d missed), %.1f ms\n",
+              virtual_rotation * 180 / M_PI, virtual_direction * 180 / M_PI, virtual_inliers.size(), virtual_wrong,
+              virtual_missed, 1e3 * virtual_seconds, generalized_rotation * 180 / M_PI,
+              generalized_direction * 180 / M_PI, scale, generalized->inliers.size(), generalized_wrong,
+              generalized_missed, 1e3 * generalized_seconds);
+  EXPECT_LE(virtual_wrong, 6);
+  EXPECT_LE(virtual_missed, 3);
+  EXPECT_LE(generalized_wrong, 6);
+  EXPECT_LE(generalized_missed, 3);
+  EXPECT_LT(virtual_rotation, 1.0 * M_PI / 180);
+  EXPECT_LT(generalized_rotation, 0.4 * M_PI / 180);
+  EXPECT_LT(generalized_rotation, virtual_rotation);  // the rays' origins carry information
 }
 
 }  // namespace
