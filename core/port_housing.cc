@@ -98,6 +98,22 @@ void PortHousing::SetParams(const double* params) {
   glass_thickness = params[4];
 }
 
+std::optional<PortHousing> PortHousingFromStored(std::string_view type_name, const double* params,
+                                                 const RefractiveIndices& indices, std::string* error) {
+  const std::optional<PortType> type = PortTypeFromName(type_name);
+  if (!type) {
+    *error = "unknown port '" + std::string(type_name) + "' (known: FLAT_PORT, DOME_PORT)";
+    return std::nullopt;
+  }
+  PortHousing housing;
+  housing.type = *type;
+  housing.SetParams(params);
+  housing.indices = indices;
+  *error = housing.ParamsError();
+  if (!error->empty()) return std::nullopt;
+  return housing;
+}
+
 std::string PortHousing::ParamsError() const {
   if (type == PortType::kNone) return "";
   for (const auto& [name, index] : {std::pair{"n_air", indices.air}, std::pair{"n_glass", indices.glass},

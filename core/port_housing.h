@@ -55,6 +55,12 @@ struct PortHousing {
   std::string ParamsError() const;
 };
 
+// A housing from its stored form (database row, model file): the type's name, the parameters in
+// Params()' order, the indices. nullopt, and the reason in `error`, for an unknown name or
+// parameters ParamsError refuses.
+std::optional<PortHousing> PortHousingFromStored(std::string_view type_name, const double* params,
+                                                 const RefractiveIndices& indices, std::string* error);
+
 struct Ray3d {
   Eigen::Vector3d origin;     // on the outer glass surface (the camera centre without a housing)
   Eigen::Vector3d direction;  // unit, in water

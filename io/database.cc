@@ -324,17 +324,16 @@ void Database::ReadPortHousing(Camera* camera) const {
   statement.Bind(1, static_cast<std::int64_t>(camera->camera_id));
   if (!statement.Step()) return;
   const std::string where = path_ + ": port_housings: camera " + std::to_string(camera->camera_id);
-  const std::optional<PortType> type = PortTypeFromName(statement.Text(0));
-  if (!type) throw InputError(where + " has unknown port '" + statement.Text(0) + "'");
   if (statement.BlobBytes(1) != kPortNumParams * sizeof(double)) {
     throw InputError(where + ": params must be " + std::to_string(kPortNumParams) + " numbers");
   }
   std::array<double, kPortNumParams> params{};
   statement.Blob(1, params.data(), params.size());
-  camera->housing.type = *type;
-  camera->housing.SetParams(params.data());
-  camera->housing.indices = {statement.Double(2), statement.Double(3), statement.Double(4)};
-  if (const std::string error = camera->housing.ParamsError(); !error.empty()) throw InputError(where + ": " + error);
+  std::string error;
+  const std::optional<PortHousing> housing = PortHousingFromStored(
+      statement.Text(0), params.data(), {statement.Double(2), statement.Double(3), statement.Double(4)}, &error);
+  if (!housing) throw InputError(where + ": " + error);
+  camera->housing = *housing;
 }
 
 void Database::UpdateCamera(const Camera& camera) {

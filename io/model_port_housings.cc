@@ -54,16 +54,13 @@ void ReadModelPortHousings(const std::filesystem::path& directory, Reconstructio
     for (double& param : params) line >> param;
     line >> indices.air >> indices.glass >> indices.water;
     if (!line) throw InputError(where + ": expected CAMERA_ID TYPE P1..P5 N_AIR N_GLASS N_WATER");
-    const std::optional<PortType> type = PortTypeFromName(type_name);
-    if (!type) throw InputError(where + ": unknown port '" + type_name + "' (known: FLAT_PORT, DOME_PORT)");
+    std::string error;
+    const std::optional<PortHousing> housing = PortHousingFromStored(type_name, params, indices, &error);
+    if (!housing) throw InputError(where + ": " + error);
     if (!reconstruction->HasCamera(camera_id)) {
       throw InputError(where + ": camera " + std::to_string(camera_id) + " is not in the model's cameras");
     }
-    PortHousing& housing = reconstruction->GetCamera(camera_id).housing;
-    housing.type = *type;
-    housing.SetParams(params);
-    housing.indices = indices;
-    if (const std::string error = housing.ParamsError(); !error.empty()) throw InputError(where + ": " + error);
+    reconstruction->GetCamera(camera_id).housing = *housing;
   }
 }
 
