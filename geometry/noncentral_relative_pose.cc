@@ -1,9 +1,8 @@
 #include "geometry/noncentral_relative_pose.h"
 
 #include <cmath>
-#include <numeric>
 
-#include "geometry/local_optimization.h"
+#include "geometry/relative_pose_refinement.h"
 
 #include <opengv/relative_pose/NoncentralRelativeAdapter.hpp>
 #include <opengv/relative_pose/methods.hpp>
@@ -41,22 +40,9 @@ std::optional<NonCentralRelativePose> EstimateNonCentralRelativePose(const std::
   ransac.probability_ = options.confidence;
   if (!ransac.computeModel() || static_cast<int>(ransac.inliers_.size()) < options.min_inliers) return std::nullopt;
 
-  std::vector<int> all(n);
-  std::iota(all.begin(), all.end(), 0);
-  opengv::transformation_t cam1_from_cam2 = ransac.model_coefficients_;
-  std::vector<int> inliers = ransac.inliers_;
-  LocallyOptimize(
-      &cam1_from_cam2, &inliers, 4,
-      [&](const opengv::transformation_t& model, const std::vector<int>& indices) {
-        adapter.sett12(model.col(3));
-        adapter.setR12(model.leftCols<3>());
-        return opengv::relative_pose::optimize_nonlinear(adapter, indices);
-      },
-      [&](const opengv::transformation_t& model) {
-        std::vector<double> distances;
-        ransac.sac_model_->getSelectedDistancesToModel(model, all, distances);
-        return IndicesBelow(distances, ransac.threshold_);
-      });
+  opengv::transformation_t cam1_from_cam2;
+  std::vector<int> inliers;
+  RefineRelativePose(adapter, ransac, n, &cam1_from_cam2, &inliers);
   if (static_cast<int>(inliers.size()) < options.min_inliers) return std::nullopt;
   const Eigen::Matrix3d R12 = cam1_from_cam2.leftCols<3>();
   const Eigen::Vector3d t12 = cam1_from_cam2.col(3);

@@ -2,11 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 
 #include "core/median.h"
-#include "geometry/local_optimization.h"
 #include "geometry/normalized_plane.h"
+#include "geometry/relative_pose_refinement.h"
 
 #include <opencv2/calib3d.hpp>
 #include <opengv/relative_pose/CentralRelativeAdapter.hpp>
@@ -83,22 +82,9 @@ TwoViewGeometry EstimateTwoViewGeometry(const Camera& camera1, const FeatureKeyp
   ransac.probability_ = options.confidence;
   if (!ransac.computeModel() || static_cast<int>(ransac.inliers_.size()) < options.min_inliers) return geometry;
 
-  std::vector<int> all(usable.size());
-  std::iota(all.begin(), all.end(), 0);
-  opengv::transformation_t cam1_from_cam2 = ransac.model_coefficients_;
-  std::vector<int> inliers = ransac.inliers_;
-  LocallyOptimize(
-      &cam1_from_cam2, &inliers, 4,
-      [&](const opengv::transformation_t& model, const std::vector<int>& indices) {
-        adapter.sett12(model.col(3));
-        adapter.setR12(model.leftCols<3>());
-        return opengv::relative_pose::optimize_nonlinear(adapter, indices);
-      },
-      [&](const opengv::transformation_t& model) {
-        std::vector<double> distances;
-        ransac.sac_model_->getSelectedDistancesToModel(model, all, distances);
-        return IndicesBelow(distances, ransac.threshold_);
-      });
+  opengv::transformation_t cam1_from_cam2;
+  std::vector<int> inliers;
+  RefineRelativePose(adapter, ransac, usable.size(), &cam1_from_cam2, &inliers);
   if (static_cast<int>(inliers.size()) < options.min_inliers ||
       inliers.size() < options.min_inlier_ratio * usable.size()) {
     return geometry;
