@@ -27,14 +27,6 @@ constexpr std::array<std::pair<const char*, cv::aruco::PREDEFINED_DICTIONARY_NAM
 // OpenCV puts pixel centres at integers.
 Eigen::Vector2d FromOpenCV(const cv::Point2f& pixel) { return Eigen::Vector2d(pixel.x + 0.5, pixel.y + 0.5); }
 
-// From 4.5.4 until 4.13, OpenCV's ChArUco corners come out of their sub-pixel refinement half a
-// pixel right of and below the saddle points (opencv/opencv#25539): COLMAP's convention already.
-#if CV_VERSION_MAJOR == 4 && (CV_VERSION_MINOR < 13 && (CV_VERSION_MINOR > 5 || CV_VERSION_REVISION >= 4))
-constexpr double kCharucoShift = 0.0;
-#else
-constexpr double kCharucoShift = 0.5;
-#endif
-
 std::optional<BoardDetection> DetectChessboard(const cv::Mat& gray, const CalibrationBoard& board) {
   std::vector<cv::Point2f> corners;
   const int flags = cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_EXHAUSTIVE | cv::CALIB_CB_ACCURACY;
@@ -62,9 +54,10 @@ std::optional<BoardDetection> DetectCharuco(const cv::Mat& gray, const Calibrati
   if (static_cast<int>(ids.size()) < kMinCharucoCorners || cv::aruco::testCharucoCornersCollinear(charuco, ids)) {
     return std::nullopt;
   }
-  // Refined again in a window a tenth of the square's side in the image (the distance to the
+  // Refined again, in a window a tenth of the square's side in the image (the distance to the
   // nearest other corner found): OpenCV's own window reaches, on small or slanted squares, the
-  // markers' edges and pulls a corner by pixels.
+  // markers' edges and pulls a corner by pixels, and from 4.5.4 until 4.13 it returns the
+  // corners half a pixel right of and below the saddle points (opencv/opencv#25539).
   for (std::size_t k = 0; k < corners.size(); ++k) {
     double nearest = std::numeric_limits<double>::infinity();
     for (std::size_t other = 0; other < corners.size(); ++other) {

@@ -146,6 +146,9 @@ CameraCalibration CalibrateInAir(CameraModelId model, int width, int height, con
     calibration.used[kept_index[k]] = true;
   }
   MeasureErrors(board, views, &calibration);
+  for (std::size_t v = 0; v < views.size(); ++v) {
+    if (!calibration.used[v]) calibration.rms_px[v] = first.rms_px[v];  // why it was left out
+  }
   return calibration;
 }
 
