@@ -143,20 +143,25 @@ std::string EvaluationTable(const std::vector<ModelEvaluation>& rows) {
     return value && std::isfinite(*value) ? fmt::format(fmt::runtime(format), *value) : std::string("-");
   };
   std::ostringstream table;
-  table << "| model | N | N_c | points | L | RE (px) | ATE nav (m) | T (min) | ATE gt (m) | rot gt (deg) | "
-           "RPE gt (m) | scale gt |\n";
-  table << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  // Against the truth: after the alignment, with none (metric models), and after a similarity (the shape).
+  table << "| model | N | N_c | points | L | RE (px) | ATE nav (m) | T (min) | ATE gt (m) | unaligned gt (m) | "
+           "shape gt (mm) | rot gt (deg) | RPE gt (m) | scale gt |\n";
+  table << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const ModelEvaluation& row : rows) {
     const auto nav = row.vs_navigation;
     const auto gt = row.vs_truth;
+    const auto of_truth = [&](double TrajectoryError::*field, double unit = 1.0) {
+      return gt ? std::optional(gt.value().*field * unit) : std::nullopt;
+    };
     table << "| " << row.label << " | " << row.num_images << " | " << row.registered << " | " << row.points << " | "
           << number(row.mean_track_length, "{:.2f}") << " | " << number(row.mean_reprojection_error_px, "{:.3f}")
           << " | " << number(nav ? std::optional(nav->ate_m) : std::nullopt, "{:.3f}") << " | "
-          << number(row.sfm_minutes, "{:.2f}") << " | " << number(gt ? std::optional(gt->ate_m) : std::nullopt, "{:.3f}")
-          << " | " << number(gt ? std::optional(gt->unaligned_ate_m) : std::nullopt, "{:.3f}")
-          << " | " << number(gt ? std::optional(gt->rotation_deg) : std::nullopt, "{:.3f}") << " | "
-          << number(gt ? std::optional(gt->rpe_m) : std::nullopt, "{:.4f}") << " | "
-          << number(gt ? std::optional(gt->scale) : std::nullopt, "{:.4f}") << " |\n";
+          << number(row.sfm_minutes, "{:.2f}") << " | " << number(of_truth(&TrajectoryError::ate_m), "{:.3f}") << " | "
+          << number(of_truth(&TrajectoryError::unaligned_ate_m), "{:.3f}") << " | "
+          << number(of_truth(&TrajectoryError::similarity_ate_m, 1000.0), "{:.2f}") << " | "
+          << number(of_truth(&TrajectoryError::rotation_deg), "{:.3f}") << " | "
+          << number(of_truth(&TrajectoryError::rpe_m), "{:.4f}") << " | "
+          << number(of_truth(&TrajectoryError::scale), "{:.4f}") << " |\n";
   }
   return table.str();
 }

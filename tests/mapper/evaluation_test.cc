@@ -4,6 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
 #include "mapper/evaluation.h"
 
 namespace uwsfm {
@@ -83,6 +88,42 @@ TEST(Evaluation, AMetricModelsErrorWithNoAlignmentIsTheUsers) {
   const auto free = EvaluateTrajectory(grid.model, grid.truth, false, true);
   ASSERT_TRUE(free);
   EXPECT_TRUE(std::isnan(free->unaligned_ate_m));  // a model without scale has no world frame
+}
+
+// The table a user reads: every row has its header's columns, each value under its own name (the
+// unaligned error once sat under "rot gt (deg)", with no header of its own).
+TEST(Evaluation, TheTablesValuesSitUnderTheirOwnHeaders) {
+  Grid grid = MakeGrid(1.0, 0.0);
+  for (const image_t image_id : grid.model.RegisteredImageIds()) {
+    Rigid3d& pose = grid.model.GetImage(image_id).cam_from_world;
+    pose.translation -= pose.rotation * Eigen::Vector3d(0.5, 0, 0);
+  }
+  ModelEvaluation row;
+  row.label = "sparse";
+  row.vs_truth = EvaluateTrajectory(grid.model, grid.truth, true, true);
+  ASSERT_TRUE(row.vs_truth);
+  const auto cells = [](const std::string& line) {
+    std::vector<std::string> cells;
+    std::stringstream stream(line);
+    std::string cell;
+    std::getline(stream, cell, '|');  // before the first bar
+    while (std::getline(stream, cell, '|')) cells.push_back(cell.substr(1, cell.size() - 2));
+    return cells;
+  };
+  std::stringstream table(EvaluationTable({row}));
+  std::string header, rule, values;
+  std::getline(table, header);
+  std::getline(table, rule);
+  std::getline(table, values);
+  const std::vector<std::string> names = cells(header), numbers = cells(values);
+  ASSERT_EQ(names.size(), numbers.size()) << header << "\n" << values;
+  ASSERT_EQ(cells(rule).size(), names.size());
+  std::map<std::string, std::string> by_name;
+  for (std::size_t i = 0; i < names.size(); ++i) by_name[names[i]] = numbers[i];
+  EXPECT_EQ(by_name.at("unaligned gt (m)"), "0.500");
+  EXPECT_EQ(by_name.at("rot gt (deg)"), "0.000");
+  EXPECT_EQ(by_name.at("shape gt (mm)"), "0.00");
+  EXPECT_EQ(by_name.at("scale gt"), "1.0000");
 }
 
 }  // namespace
