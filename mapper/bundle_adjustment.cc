@@ -13,8 +13,15 @@
 #include "core/thread_pool.h"
 #include "mapper/cost_functions.h"
 #include "mapper/packed_parameters.h"
+#include "mapper/prior_alignment.h"
 
 namespace uwsfm {
+
+bool InAltimeterFootprint(const Eigen::Vector3d& ray, double altitude_m, double cone_deg) {
+  const double radius = altitude_m * std::tan(cone_deg * M_PI / 180.0);
+  return ray.z() < 0 && ray.head<2>().squaredNorm() <= radius * radius;
+}
+
 namespace {
 
 ceres::LossFunction* MakeLoss(const BundleAdjustmentOptions& options) {
@@ -49,10 +56,11 @@ DriftParameters DriftFor(const BundleAdjustmentOptions& options, const std::map<
   return parameters;
 }
 
-// The points an image sees within the cone about its nadir, where the altimeter's beams hit,
-// and their mean depth below the camera.
+// The points an image sees in its altimeter's footprint (InAltimeterFootprint), where the
+// beams hit, and their depths below the camera.
 struct NadirView {
   std::vector<point3D_t> points;
+  std::vector<double> heights;  // the camera's above each
   double mean_height = 0;
 
   // Whether a reading agrees with them, the model's heights taken at `scale` times the
@@ -64,16 +72,16 @@ struct NadirView {
 };
 
 template <typename AdjustedPoint>
-NadirView NadirOf(const Reconstruction& reconstruction, const Image& image, double cone_deg,
+NadirView NadirOf(const Reconstruction& reconstruction, const Image& image, double altitude_m, double cone_deg,
                   const AdjustedPoint& adjusted_point) {
-  const double cos_cone = std::cos(cone_deg * M_PI / 180.0);
   const Eigen::Vector3d centre = image.CentreInWorld();
   NadirView nadir;
   for (const Point2D& point2D : image.points2D) {
     if (!adjusted_point(point2D)) continue;
     const Eigen::Vector3d ray = reconstruction.GetPoint3D(point2D.point3D_id).xyz - centre;
-    if (-ray.z() >= cos_cone * ray.norm()) {
+    if (InAltimeterFootprint(ray, altitude_m, cone_deg)) {
       nadir.points.push_back(point2D.point3D_id);
+      nadir.heights.push_back(-ray.z());
       nadir.mean_height -= ray.z();
     }
   }
@@ -97,8 +105,28 @@ double AltimeterScale(const std::map<image_t, NadirView>& nadirs, const std::map
   return std::abs(scale - 1.0) <= kMaxAltimeterScaleError ? scale : 1.0;
 }
 
+// The model's scale is the adjustment's slowest mode: every camera and point moving together,
+// against the altimeter and the port's weak view of it, while Levenberg-Marquardt damps each by
+// its own large curvature. An adjustment that starts a percent or two off stops there (a model
+// behind a flat port stopped at 2.0% in one run of three and lost half its accuracy, the scale
+// mattering to the refraction: issue #26); so the whole model starts at the altimeter's scale,
+// scaled about its cameras' mean centre, and the adjustment refines it from there.
+constexpr double kAltimeterRescaleAbove = 1e-3;
+void RescaleToAltimeter(const std::vector<image_t>& registered, double altimeter_scale, Reconstruction* reconstruction,
+                        std::map<image_t, NadirView>* nadirs) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const image_t image_id : registered) mean += reconstruction->GetImage(image_id).CentreInWorld();
+  mean /= static_cast<double>(registered.size());
+  const double scale = 1.0 / altimeter_scale;
+  TransformReconstruction(Sim3d(scale, Eigen::Quaterniond::Identity(), (1.0 - scale) * mean), reconstruction);
+  for (auto& [image_id, nadir] : *nadirs) {
+    for (double& height : nadir.heights) height *= scale;
+    nadir.mean_height *= scale;
+  }
+}
+
 // The altimeter's std from the model: the robust spread of each image's mean height above the
-// points within the nadir cone against its reading, as the altimeter term sees them (the
+// points in its footprint against its reading, as the altimeter term sees them (the
 // reading's noise and the relief under its beams); none with too few readings.
 std::optional<double> AltimeterStd(const std::map<image_t, NadirView>& nadirs, const std::map<image_t, PosePrior>& priors,
                                    const BundleAdjustmentOptions& options, double scale) {
@@ -277,8 +305,8 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
     for (const image_t image_id : registered) {
       const auto prior = priors.find(image_id);
       if (prior != priors.end() && prior->second.altitude_m && !held.count(image_id)) {
-        nadirs.emplace(image_id, NadirOf(*reconstruction, reconstruction->GetImage(image_id), options.altitude_cone_deg,
-                                         adjusted_point));
+        nadirs.emplace(image_id, NadirOf(*reconstruction, reconstruction->GetImage(image_id), *prior->second.altitude_m,
+                                         options.altitude_cone_deg, adjusted_point));
       }
     }
   }
@@ -290,6 +318,18 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
     }
     if (options.navigation_error.kind == NavigationErrorModel::Kind::kDrift &&
         static_cast<int>(with_priors.size()) >= options.navigation_error.min_images) {
+      if (options.use_altitude_priors) {
+        altimeter_scale = AltimeterScale(nadirs, priors);
+        const auto readings = std::count_if(nadirs.begin(), nadirs.end(), [](const auto& nadir) {
+          return nadir.second.points.size() >= 3;
+        });
+        if (held.empty() && readings >= options.navigation_error.min_images &&
+            std::abs(altimeter_scale - 1.0) > kAltimeterRescaleAbove) {
+          RescaleToAltimeter(registered, altimeter_scale, reconstruction, &nadirs);
+          report.rescaled_by = 1.0 / altimeter_scale;
+          altimeter_scale = 1.0;
+        }
+      }
       // Along the track through this problem's images only: a cluster job run in another
       // process, with only its own priors, then takes the same drift as one run in a thread.
       std::map<image_t, PosePrior> own_priors;
@@ -299,10 +339,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
       const std::set<image_t> jumps = NavigationJumps(*reconstruction, priors, with_priors, along_track);
       drift.emplace(with_priors, priors, along_track, options.navigation_error.knot_spacing_m, jumps);
       report.navigation_jumps = jumps.size();
-      if (options.use_altitude_priors) {
-        altimeter_scale = AltimeterScale(nadirs, priors);
-        altimeter_std = AltimeterStd(nadirs, priors, options, altimeter_scale);
-      }
+      if (options.use_altitude_priors) altimeter_std = AltimeterStd(nadirs, priors, options, altimeter_scale);
     }
   }
   // The priors weighed against the reprojection residuals at the keypoints' noise: the
@@ -406,9 +443,9 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
           // The std the data show where the drift model estimated one, else the stated.
           const double std_per_point =
               altimeter_std.value_or(prior->second.altitude_std_m) * std::sqrt(static_cast<double>(nadir.points.size()));
-          for (const point3D_t point3D_id : nadir.points) {
-            add_residual(AltitudeCost::Create(altitude, std_per_point), &prior_loss, rotation, translation,
-                         packed.Point(point3D_id));
+          for (std::size_t j = 0; j < nadir.points.size(); ++j) {
+            add_residual(AltitudeCost::Create(altitude, nadir.heights[j] - nadir.mean_height, std_per_point),
+                         &prior_loss, rotation, translation, packed.Point(nadir.points[j]));
           }
           ++altimeter_readings;
         }
@@ -550,6 +587,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
         report.navigation_jumps, 100 * report.dvl_scale_error, report.dvl_heading_bias_deg);
   }
   if (report.altimeter_std_m) report.message += fmt::format("; altimeter std {:.3f} m", *report.altimeter_std_m);
+  if (report.rescaled_by != 1.0) report.message += fmt::format(" (started at its scale: x{:.4f})", report.rescaled_by);
   if (report.reprojection_std_px > 0) {
     report.message += fmt::format("; priors weighed against keypoints of {:.2f} px", report.reprojection_std_px);
   }

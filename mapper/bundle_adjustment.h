@@ -28,8 +28,9 @@ struct BundleAdjustmentOptions {
   // local adjustment, whose held images fix the frame): as a drift along the track by default.
   NavigationErrorModel navigation_error;
   // The altimeter term (PosePrior::altitude_m): each camera's height above the points it sees
-  // within `altitude_cone_deg` of its nadir, against the DVL's altitude (AltitudeCost). It is
-  // what holds a model's scale to a fraction of a percent (with priors only).
+  // in its altimeter's footprint (InAltimeterFootprint, `altitude_cone_deg` wide), against the
+  // DVL's altitude (AltitudeCost). It is what holds a model's scale to a fraction of a percent
+  // (with priors only).
   bool use_altitude_priors = true;
   double altitude_cone_deg = 30.0;
   double max_altitude_deviation = 0.1;  // a reading this far (relative) from the model's height is a dropout
@@ -88,8 +89,16 @@ struct BundleAdjustmentReport {
   std::size_t navigation_jumps = 0;  // where the position drift started again (NavigationJumps)
   double dvl_scale_error = 0, dvl_heading_bias_deg = 0;  // dead reckoning's, as adjusted
   double reprojection_std_px = 0;  // the keypoints' noise the priors were weighed against (0: no priors)
+  double rescaled_by = 1.0;  // the whole model scaled to the altimeter's scale before the solve
   std::string message;
 };
+
+// Whether a point at `ray` from a camera (world frame) is in its altimeter's footprint: below
+// it, within altitude * tan(cone) of its nadir horizontally. A cylinder, not the cone itself:
+// a cone's rim takes in the valleys and leaves out the hills, and the mean height of what it
+// takes in, held to the reading, would keep the model too small (0.7% over the flat-port
+// survey's relief of +-1.5 m at 3 m).
+bool InAltimeterFootprint(const Eigen::Vector3d& ray, double altitude_m, double cone_deg);
 
 // Refines the registered images' poses, the 3D points and (by option) the intrinsics. With
 // priors, no gauge is fixed: the priors hold the frame and the scale. Without (a survey without

@@ -447,16 +447,20 @@ class DriftStartCost {
 };
 
 // The height of a camera above a point it sees near its nadir, against the altimeter:
-// (c_z - X_z - a) / std with c = -R^T t. Each of an image's n nadir points measures the altitude
-// with the seafloor's relief as its noise; the caller gives std = altitude std * sqrt(n), so that
-// together they weigh like one altimeter reading. (The relief's spread v biases the scale by
-// -v / a^2: a tenth of a percent for 0.1 m of relief at 3 m.)
+// (c_z - X_z - a - d) / std with c = -R^T t. An image's n nadir points together measure its
+// altitude: the caller gives std = altitude std * sqrt(n), so that they weigh like one reading,
+// and each point's d = its height above their mean when the problem was built. The n terms then
+// sum to n (mean height - a)^2 plus the change of the relief under the cone since then; without
+// d they would also penalize the relief itself and shrink the model by its spread v over a^2
+// (0.75% for the rough floor of the flat-port survey at 3 m, where the refraction turns a scale
+// error into a shape error).
 class AltitudeCost {
  public:
-  AltitudeCost(double altitude_m, double std_m) : altitude_m_(altitude_m), std_m_(std_m) {}
+  AltitudeCost(double altitude_m, double relief_m, double std_m)
+      : altitude_m_(altitude_m), relief_m_(relief_m), std_m_(std_m) {}
 
-  static ceres::CostFunction* Create(double altitude_m, double std_m) {
-    return new ceres::AutoDiffCostFunction<AltitudeCost, 1, 4, 3, 3>(new AltitudeCost(altitude_m, std_m));
+  static ceres::CostFunction* Create(double altitude_m, double relief_m, double std_m) {
+    return new ceres::AutoDiffCostFunction<AltitudeCost, 1, 4, 3, 3>(new AltitudeCost(altitude_m, relief_m, std_m));
   }
 
   template <typename T>
@@ -464,12 +468,12 @@ class AltitudeCost {
     const Eigen::Map<const Eigen::Quaternion<T>> q(rotation);
     const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t(translation);
     const Eigen::Matrix<T, 3, 1> centre = -(q.conjugate() * t);
-    residual[0] = (centre.z() - point[2] - T(altitude_m_)) / T(std_m_);
+    residual[0] = (centre.z() - point[2] - T(altitude_m_ + relief_m_)) / T(std_m_);
     return true;
   }
 
  private:
-  const double altitude_m_, std_m_;
+  const double altitude_m_, relief_m_, std_m_;
 };
 
 // A camera's focal length(s) against what EXIF said (or a guess): (f - f0) / std per focal

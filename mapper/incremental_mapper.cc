@@ -243,7 +243,7 @@ bool Initialize(MapperState* state, const std::map<image_t, PosePrior>& priors, 
     cam2_from_cam1.translation = cam2_from_cam1.translation.normalized() * baseline;
     Rigid3d cam2_from_world = cam2_from_cam1 * cam1_from_world;
     // Enough parallax? And the height of the first camera above the points about its nadir.
-    const double cos_cone = std::cos(options.bundle_adjustment.altitude_cone_deg * kDegToRad);
+    const std::optional<double> altitude1 = with_priors ? prior1->second.altitude_m : std::nullopt;
     const Eigen::Vector3d centre1 = cam1_from_world.InverseTranslation();
     std::vector<double> angles, heights;
     for (const FeatureMatch& match : pair.geometry.inlier_matches) {
@@ -254,17 +254,18 @@ bool Initialize(MapperState* state, const std::map<image_t, PosePrior>& priors, 
       if (!xyz) continue;
       angles.push_back(MaxTriangulationAngle({centre1, cam2_from_world.InverseTranslation()}, *xyz));
       const Eigen::Vector3d ray = *xyz - centre1;
-      if (-ray.z() >= cos_cone * ray.norm()) heights.push_back(-ray.z());
+      if (altitude1 && InAltimeterFootprint(ray, *altitude1, options.bundle_adjustment.altitude_cone_deg)) {
+        heights.push_back(-ray.z());
+      }
     }
     if (angles.size() < 2) continue;
     if (Median(angles) < min_angle_deg * kDegToRad) continue;
     // The altimeter knows the scale far better than two position fixes' difference does.
     constexpr std::size_t kMinHeights = 10;
-    if (with_priors && prior1->second.altitude_m && options.bundle_adjustment.use_altitude_priors &&
-        heights.size() >= kMinHeights) {
+    if (altitude1 && options.bundle_adjustment.use_altitude_priors && heights.size() >= kMinHeights) {
       const double height = Median(heights);
       if (height > 0) {
-        cam2_from_cam1.translation *= *prior1->second.altitude_m / height;
+        cam2_from_cam1.translation *= *altitude1 / height;
         cam2_from_world = cam2_from_cam1 * cam1_from_world;
       }
     }

@@ -1,12 +1,14 @@
 #include "mapper/bundle_adjustment.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <random>
 
 #include <gtest/gtest.h>
 
 #include "mapper/cost_functions.h"
 #include "mapper/global_adjustment.h"
+#include "mapper/prior_alignment.h"
 #include "mapper/track_selection.h"
 
 namespace uwsfm {
@@ -332,6 +334,76 @@ TEST(BundleAdjustment, TheAltimeterHoldsTheScaleWherePositionFixesAreOff) {
   const double true_spread = CentreSpread(scene.truth);
   EXPECT_NEAR(CentreSpread(scene.noisy) / true_spread, 1.0, 0.01);
   EXPECT_LT(CentreSpread(without.noisy) / true_spread, 0.97);  // the fixes' scale, without it
+}
+
+// A 60-image lawnmower 3 m over a rolling seafloor, each camera seeing the points in its view,
+// with priors 5 cm off and an exact altimeter. The model starts 3% too large, as incremental
+// growth can leave it: every camera and point moving together is the adjustment's slowest mode
+// (Levenberg-Marquardt damps it by each parameter's own curvature), and started there a flat-port
+// survey's final adjustment stopped 2% off in one of three runs (MapperBehindAPortOnSurvey). So
+// the whole model starts at the altimeter's scale. This small scene converges from 3% off either
+// way (0.9993 without the start); what is checked here is that start: achieved 1/1.03 to 0.11%
+// (bound 0.3%: the floor's curvature under the footprint), the true scale to 0.09% after (0.2%).
+TEST(BundleAdjustment, AWholeModelOffInScaleStartsAtTheAltimetersScale) {
+  std::mt19937 random(7);
+  std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> uniform(0, 1);
+  const auto floor = [](double x, double y) { return 0.3 * std::sin(0.7 * x) * std::cos(0.5 * y); };
+  Scene scene;
+  Camera camera = MakeDefaultCamera(CameraModelId::kPinhole, 640, 480, 400);
+  camera.camera_id = 1;
+  scene.truth.AddCamera(camera);
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < 4000; ++i) {
+    const double x = -2 + 14 * uniform(random), y = -2 + 12.5 * uniform(random);
+    points.emplace_back(x, y, floor(x, y));
+  }
+  const Eigen::Quaterniond looking_down(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
+  std::vector<std::vector<TrackElement>> tracks(points.size());
+  image_t id = 1;
+  for (int line = 0; line < 6; ++line) {
+    for (int step = 0; step < 10; ++step, ++id) {
+      const double x = line % 2 == 0 ? step : 9 - step, y = 1.5 * line;
+      const Eigen::Vector3d centre(x, y, floor(x, y) + 3.0);
+      const Rigid3d cam_from_world(looking_down.inverse(), -(looking_down.inverse() * centre));
+      Image image;
+      image.image_id = id;
+      image.name = "img" + std::to_string(id);
+      image.camera_id = 1;
+      image.cam_from_world = cam_from_world;
+      for (std::size_t i = 0; i < points.size(); ++i) {
+        const auto pixel = camera.ImgFromPoint(cam_from_world * points[i]);
+        if (!pixel || pixel->x() < 0 || pixel->y() < 0 || pixel->x() > 640 || pixel->y() > 480) continue;
+        tracks[i].push_back({id, static_cast<point2D_t>(image.points2D.size())});
+        Point2D point2D;
+        point2D.xy = *pixel + 0.3 * Eigen::Vector2d(normal(random), normal(random));
+        image.points2D.push_back(point2D);
+      }
+      scene.truth.AddImage(image);
+      scene.truth.RegisterImage(id);
+      PosePrior prior;
+      prior.cam_from_world = cam_from_world;
+      prior.cam_from_world.translation += 0.05 * Eigen::Vector3d(normal(random), normal(random), normal(random));
+      prior.covariance = Matrix6d::Identity() * 0.01;
+      prior.altitude_m = 3.0;
+      prior.altitude_std_m = 0.03;
+      scene.priors[id] = prior;
+    }
+  }
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (tracks[i].size() >= 2) scene.truth.AddPoint3DWithId(i + 1, Point3D{points[i], {0, 0, 0}, -1, tracks[i]});
+  }
+  scene.noisy = scene.truth;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const image_t image_id : scene.noisy.RegisteredImageIds()) mean += scene.noisy.GetImage(image_id).CentreInWorld();
+  mean /= scene.noisy.NumRegisteredImages();
+  TransformReconstruction(Sim3d(1.03, Eigen::Quaterniond::Identity(), (1 - 1.03) * mean), &scene.noisy);
+
+  const BundleAdjustmentReport report = RunBundleAdjustment(BundleAdjustmentOptions(), scene.priors, &scene.noisy);
+  std::printf("rescaled by %.5f; scale after %.5f\n", report.rescaled_by,
+              CentreSpread(scene.noisy) / CentreSpread(scene.truth));
+  EXPECT_NEAR(report.rescaled_by, 1 / 1.03, 3e-3);
+  EXPECT_NEAR(CentreSpread(scene.noisy) / CentreSpread(scene.truth), 1.0, 2e-3);
 }
 
 TEST(BundleAdjustment, RefinesTheCameraMountingFromTheNavigationAttitude) {

@@ -64,10 +64,13 @@ Mapped Map(const std::filesystem::path& database_path, const std::filesystem::pa
 class MapperBehindAPortOnSurvey : public ::testing::TestWithParam<PortType> {};
 
 // Mapped with the true housing, and with the camera.inwater.yaml a user without a refractive
-// model would have had (the same keypoints and matches). Achieved, after a similarity (the
-// metric ATE is mostly the navigation's, 2-3 cm): flat port 0.27 mm against 1.22 mm (0.22x),
-// RE 0.21 px either way; the dome 0.3 mm against 5 cm, whose central model is bent (RE 0.54
-// px). The refractive maps take 2.2x (flat) and 1.3x (dome) the central ones' time.
+// model would have had (the same keypoints and matches). Achieved, after a similarity: flat port
+// 0.26 mm against 1.22 mm (0.21x), RE 0.21 px either way; the dome 0.3 mm against 5 cm, whose
+// central model is bent (RE 0.53 px). Behind a port the scale matters to the shape (the rays'
+// origins are where they are), so the metric ATE is checked too: 5.8 mm flat, 10.4 mm dome
+// (bound 12 and 20 mm); a final adjustment that stopped 2% off in scale gave 60-73 mm and
+// 0.5-0.6 mm of shape (one run in twelve, before it started at the altimeter's scale). The
+// refractive maps take 2.2x (flat) and 1.4x (dome) the central ones' time.
 TEST_P(MapperBehindAPortOnSurvey, TheTrueHousingMapsAtLeastThreeTimesMoreAccuratelyThanTheBestFitCentralCalibration) {
   const std::filesystem::path survey = PortSurvey(GetParam());
   const Mapped refractive = Map(survey / "database.db", survey);
@@ -90,6 +93,7 @@ TEST_P(MapperBehindAPortOnSurvey, TheTrueHousingMapsAtLeastThreeTimesMoreAccurat
   EXPECT_GE(refractive.registered, pinhole.registered);
   EXPECT_LT(refractive.error.similarity_ate_m, pinhole.error.similarity_ate_m / 3);  // the target
   EXPECT_LT(refractive.reprojection_px, 0.3);
+  EXPECT_LT(refractive.error.ate_m, GetParam() == PortType::kFlat ? 0.012 : 0.020);
 }
 
 INSTANTIATE_TEST_SUITE_P(Ports, MapperBehindAPortOnSurvey, ::testing::Values(PortType::kFlat, PortType::kDome),
