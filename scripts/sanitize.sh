@@ -7,7 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 build_dir=${UWSFM_SANITIZE_BUILD_DIR:-build-sanitize}
 jobs=${UWSFM_JOBS:-$(nproc)}
-unit_tests=(core_test geometry_test io_test pgo_test features_test mapper_test sim_test pipeline_test fuzz_corpus_test)
+unit_tests=(core_test geometry_test io_test pgo_test features_test mapper_test dense_test sim_test pipeline_test fuzz_corpus_test)
 # Tests of those executables that run the mappers, the matcher or the whole pipeline on surveys,
 # or render many images (calibration boards).
 surveys='OnSurvey|OnSimulatedSurvey|OnSimulatedPreset|OnRealImages|RunPipeline\.|Export\.|Report\.|RenderedImages|GiveAModel|GiveAGeoreferenced|GiveOneModel|FromSimulatedBoards|FromSimulatedChArUcoBoards'

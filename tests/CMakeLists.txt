@@ -34,6 +34,10 @@ uwsfm_add_test(geometry_test
   SOURCES geometry/alignment_test.cc geometry/plane_test.cc geometry/pose_estimation_test.cc
   LIBS uwsfm_geometry)
 
+uwsfm_add_test(dense_test
+  SOURCES dense/patch_match_test.cc dense/source_views_test.cc
+  LIBS uwsfm_dense uwsfm_core opencv_core)
+
 uwsfm_add_test(io_test
   SOURCES io/atomic_file_test.cc io/calibration_test.cc io/camera_prior_test.cc io/colmap_model_test.cc
           io/csv_table_test.cc io/database_test.cc io/navigation_test.cc io/ply_test.cc io/priors_stage_test.cc

@@ -1,0 +1,307 @@
+#include "dense/patch_match.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "core/thread_pool.h"
+
+namespace uwsfm {
+
+std::size_t DepthMap::ValidPixels() const {
+  return static_cast<std::size_t>(std::count_if(depth.begin(), depth.end(), [](float d) { return d > 0; }));
+}
+
+namespace {
+
+constexpr float kNoCost = 2.0f;  // 1 - NCC of a source that cannot see the patch
+
+// Deterministic draws for one pixel in one half-sweep (SplitMix64), whatever thread runs it.
+class PixelRandom {
+ public:
+  PixelRandom(std::uint64_t seed, std::size_t pixel, int half_sweep)
+      : state_(seed ^ (0x9E3779B97F4A7C15ull * (pixel + 1)) ^ (static_cast<std::uint64_t>(half_sweep) << 56)) {}
+  double Uniform() {  // [0, 1)
+    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return static_cast<double>(z >> 11) * 0x1.0p-53;
+  }
+  double Symmetric() { return 2.0 * Uniform() - 1.0; }  // [-1, 1)
+
+ private:
+  std::uint64_t state_;
+};
+
+struct Hypothesis {
+  float depth = 0;
+  Eigen::Vector3f normal = Eigen::Vector3f(0, 0, -1);
+  float cost = kNoCost;
+};
+
+// A source as the reference sees it: the homography a plane n^T X = delta (reference frame)
+// induces is K_s (R + t n^T / delta) K_r^-1.
+struct SourceGeometry {
+  const cv::Mat* image = nullptr;
+  Eigen::Matrix3d K;
+  Eigen::Matrix3d R;
+  Eigen::Vector3d t;
+};
+
+float Bilinear(const cv::Mat& image, double x, double y) {
+  const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+  const double ax = x - x0, ay = y - y0;
+  const float* row0 = image.ptr<float>(y0);
+  const float* row1 = image.ptr<float>(y0 + 1);
+  return static_cast<float>((1 - ay) * ((1 - ax) * row0[x0] + ax * row0[x0 + 1]) +
+                            ay * ((1 - ax) * row1[x0] + ax * row1[x0 + 1]));
+}
+
+class PatchMatcher {
+ public:
+  PatchMatcher(const StereoView& reference, const std::vector<StereoView>& sources,
+               const DepthInitialization& initialization, const PatchMatchOptions& options)
+      : reference_(reference), options_(options), width_(reference.image.cols), height_(reference.image.rows),
+        K_inv_(reference.K.inverse()), min_depth_(initialization.min_depth), max_depth_(initialization.max_depth) {
+    for (const StereoView& source : sources) {
+      const Rigid3d source_from_reference = source.cam_from_world * reference.cam_from_world.Inverse();
+      sources_.push_back({&source.image, source.K, source_from_reference.rotation.toRotationMatrix(),
+                          source_from_reference.translation});
+    }
+    for (int dy = -options.window_radius; dy <= options.window_radius; dy += options.window_step) {
+      for (int dx = -options.window_radius; dx <= options.window_radius; dx += options.window_step) {
+        window_.emplace_back(dx, dy);
+      }
+    }
+    border_ = options.window_radius;
+  }
+
+  DepthMap Run(const DepthInitialization& initialization) {
+    const std::size_t pixels = static_cast<std::size_t>(width_) * height_;
+    hypotheses_.assign(pixels, Hypothesis());
+    textured_.assign(pixels, 0);
+    ParallelFor(height_, options_.threads, [&](std::size_t y) { InitializeRow(static_cast<int>(y), initialization); });
+    for (int iteration = 0; iteration < options_.iterations; ++iteration) {
+      for (int colour = 0; colour < 2; ++colour) {
+        ParallelFor(height_, options_.threads,
+                    [&](std::size_t y) { SweepRow(static_cast<int>(y), colour, 2 * iteration + colour, iteration); });
+      }
+    }
+    DepthMap map;
+    map.width = width_;
+    map.height = height_;
+    map.depth.assign(pixels, 0.0f);
+    map.normal.assign(pixels, Eigen::Vector3f::Zero());
+    map.cost.assign(pixels, kNoCost);
+    for (std::size_t i = 0; i < pixels; ++i) {
+      const Hypothesis& h = hypotheses_[i];
+      map.cost[i] = h.cost;
+      if (textured_[i] && h.cost <= options_.max_cost) {
+        map.depth[i] = h.depth;
+        map.normal[i] = h.normal;
+      }
+    }
+    return map;
+  }
+
+ private:
+  Eigen::Vector3d Ray(int x, int y) const { return K_inv_ * Eigen::Vector3d(x + 0.5, y + 0.5, 1.0); }  // z = 1
+
+  bool Inside(int x, int y) const { return x >= border_ && y >= border_ && x < width_ - border_ && y < height_ - border_; }
+
+  // The depth at (x, y) of the plane through `point` (reference frame) with `normal`; 0 where
+  // the ray misses it or the depth is out of range.
+  float DepthOnPlane(int x, int y, const Eigen::Vector3f& normal, const Eigen::Vector3d& point) const {
+    const Eigen::Vector3d n = normal.cast<double>();
+    const double along = n.dot(Ray(x, y));
+    if (std::abs(along) < 1e-9) return 0;
+    const double depth = n.dot(point) / along;
+    return depth >= min_depth_ && depth <= max_depth_ ? static_cast<float>(depth) : 0.0f;
+  }
+
+  // A unit normal facing the camera along the ray, within about 80 degrees of it.
+  Eigen::Vector3f RandomNormal(const Eigen::Vector3d& ray, PixelRandom& random) const {
+    const Eigen::Vector3d view = ray.normalized();
+    for (;;) {
+      Eigen::Vector3d n(random.Symmetric(), random.Symmetric(), random.Symmetric());
+      if (n.squaredNorm() > 1.0 || n.squaredNorm() < 1e-6) continue;
+      n.normalize();
+      if (n.dot(view) > 0) n = -n;
+      if (-n.dot(view) > 0.17) return n.cast<float>();
+    }
+  }
+
+  Eigen::Vector3f PerturbNormal(const Eigen::Vector3f& normal, double size, const Eigen::Vector3d& ray,
+                                PixelRandom& random) const {
+    Eigen::Vector3d n = normal.cast<double>() +
+                        size * Eigen::Vector3d(random.Symmetric(), random.Symmetric(), random.Symmetric());
+    n.normalize();
+    const Eigen::Vector3d view = ray.normalized();
+    if (n.dot(view) > 0) n = -n;
+    return -n.dot(view) > 0.17 ? n.cast<float>() : normal;
+  }
+
+  float RandomDepth(PixelRandom& random) const {
+    return static_cast<float>(min_depth_ + random.Uniform() * (max_depth_ - min_depth_));
+  }
+
+  void InitializeRow(int y, const DepthInitialization& initialization) {
+    for (int x = 0; x < width_; ++x) {
+      const std::size_t index = static_cast<std::size_t>(y) * width_ + x;
+      if (!Inside(x, y) || !Textured(x, y)) continue;
+      textured_[index] = 1;
+      PixelRandom random(options_.seed, index, -1);
+      Hypothesis& h = hypotheses_[index];
+      const Eigen::Vector3d ray = Ray(x, y);
+      h.depth = 0;
+      if (initialization.plane_in_camera) {
+        const Eigen::Hyperplane<double, 3>& plane = *initialization.plane_in_camera;
+        const double along = plane.normal().dot(ray);
+        if (std::abs(along) > 1e-9) {
+          const double depth = -plane.offset() / along;
+          if (depth >= min_depth_ && depth <= max_depth_) {
+            h.depth = static_cast<float>(depth);
+            const Eigen::Vector3d normal = plane.normal();
+            h.normal = (along > 0 ? Eigen::Vector3d(-normal) : normal).cast<float>();
+          }
+        }
+      }
+      if (h.depth == 0) {
+        h.depth = RandomDepth(random);
+        h.normal = RandomNormal(ray, random);
+      }
+      h.cost = Cost(x, y, h.depth, h.normal);
+    }
+  }
+
+  bool Textured(int x, int y) const {
+    double sum = 0, squares = 0;
+    for (const auto& [dx, dy] : window_) {
+      const double value = reference_.image.at<float>(y + dy, x + dx);
+      sum += value;
+      squares += value * value;
+    }
+    const double n = static_cast<double>(window_.size());
+    const double variance = squares / n - (sum / n) * (sum / n);
+    return variance > options_.min_patch_std * options_.min_patch_std;
+  }
+
+  // The photo-consistency of the plane (depth, normal) at (x, y): the mean of the best sources'
+  // 1 - NCC over the window.
+  float Cost(int x, int y, float depth, const Eigen::Vector3f& normal) const {
+    const Eigen::Vector3d n = normal.cast<double>();
+    const Eigen::Vector3d point = depth * Ray(x, y);
+    const double delta = n.dot(point);
+    if (!(depth > 0) || std::abs(delta) < 1e-12) return kNoCost;
+    std::array<float, 16> costs;
+    const std::size_t count = std::min<std::size_t>(sources_.size(), costs.size());
+    const double count_in_window = static_cast<double>(window_.size());
+    for (std::size_t s = 0; s < count; ++s) {
+      const SourceGeometry& source = sources_[s];
+      const Eigen::Matrix3d H = source.K * (source.R + source.t * n.transpose() / delta) * K_inv_;
+      const cv::Mat& image = *source.image;
+      double sum_r = 0, sum_s = 0, sum_rr = 0, sum_ss = 0, sum_rs = 0;
+      bool visible = true;
+      for (const auto& [dx, dy] : window_) {
+        const Eigen::Vector3d q = H * Eigen::Vector3d(x + dx + 0.5, y + dy + 0.5, 1.0);
+        if (q.z() <= 0) {
+          visible = false;
+          break;
+        }
+        const double u = q.x() / q.z() - 0.5, v = q.y() / q.z() - 0.5;
+        if (!(u >= 0 && v >= 0 && u < image.cols - 1 && v < image.rows - 1)) {
+          visible = false;
+          break;
+        }
+        const double r = reference_.image.at<float>(y + dy, x + dx);
+        const double s_value = Bilinear(image, u, v);
+        sum_r += r;
+        sum_s += s_value;
+        sum_rr += r * r;
+        sum_ss += s_value * s_value;
+        sum_rs += r * s_value;
+      }
+      costs[s] = kNoCost;
+      if (!visible) continue;
+      const double var_r = sum_rr - sum_r * sum_r / count_in_window;
+      const double var_s = sum_ss - sum_s * sum_s / count_in_window;
+      if (var_s <= 1e-12 || var_r <= 1e-12) continue;
+      const double ncc = (sum_rs - sum_r * sum_s / count_in_window) / std::sqrt(var_r * var_s);
+      costs[s] = static_cast<float>(1.0 - std::clamp(ncc, -1.0, 1.0));
+    }
+    const std::size_t best = std::min<std::size_t>(std::max(options_.best_sources, 1), count);
+    if (best == 0) return kNoCost;
+    std::partial_sort(costs.begin(), costs.begin() + best, costs.begin() + count);
+    float sum = 0;
+    for (std::size_t i = 0; i < best; ++i) sum += costs[i];
+    return sum / static_cast<float>(best);
+  }
+
+  void Try(int x, int y, float depth, const Eigen::Vector3f& normal, Hypothesis* best) const {
+    if (!(depth >= min_depth_ && depth <= max_depth_)) return;
+    const float cost = Cost(x, y, depth, normal);
+    if (cost < best->cost) *best = {depth, normal, cost};
+  }
+
+  // Every pixel of `colour` in row y: its own plane, its neighbours' of the other colour, and
+  // perturbations that shrink with the iterations.
+  void SweepRow(int y, int colour, int half_sweep, int iteration) {
+    static constexpr std::array<std::array<int, 2>, 8> kNeighbours = {
+        {{-1, 0}, {1, 0}, {0, -1}, {0, 1}, {-3, 0}, {3, 0}, {0, -3}, {0, 3}}};
+    for (int x = (y + colour) % 2; x < width_; x += 2) {
+      const std::size_t index = static_cast<std::size_t>(y) * width_ + x;
+      if (!textured_[index]) continue;
+      Hypothesis best = hypotheses_[index];
+      for (const auto& [dx, dy] : kNeighbours) {
+        const int nx = x + dx, ny = y + dy;
+        if (!Inside(nx, ny)) continue;
+        const std::size_t neighbour_index = static_cast<std::size_t>(ny) * width_ + nx;
+        if (!textured_[neighbour_index]) continue;
+        const Hypothesis& neighbour = hypotheses_[neighbour_index];
+        const Eigen::Vector3d point = neighbour.depth * Ray(nx, ny);
+        Try(x, y, DepthOnPlane(x, y, neighbour.normal, point), neighbour.normal, &best);
+      }
+      PixelRandom random(options_.seed, index, half_sweep);
+      const Eigen::Vector3d ray = Ray(x, y);
+      const double size = std::pow(0.5, iteration);
+      Try(x, y, RandomDepth(random), RandomNormal(ray, random), &best);
+      const float depth = best.depth * static_cast<float>(1.0 + 0.05 * size * random.Symmetric());
+      const Eigen::Vector3f normal = PerturbNormal(best.normal, 0.25 * size, ray, random);
+      Try(x, y, depth, best.normal, &best);
+      Try(x, y, best.depth, normal, &best);
+      Try(x, y, depth, normal, &best);
+      hypotheses_[index] = best;
+    }
+  }
+
+  const StereoView& reference_;
+  const PatchMatchOptions& options_;
+  const int width_, height_;
+  const Eigen::Matrix3d K_inv_;
+  const double min_depth_, max_depth_;
+  std::vector<SourceGeometry> sources_;
+  std::vector<std::pair<int, int>> window_;
+  int border_ = 0;
+  std::vector<Hypothesis> hypotheses_;
+  std::vector<std::uint8_t> textured_;
+};
+
+}  // namespace
+
+DepthMap ComputeDepthMap(const StereoView& reference, const std::vector<StereoView>& sources,
+                         const DepthInitialization& initialization, const PatchMatchOptions& options) {
+  if (!(initialization.min_depth > 0 && initialization.max_depth > initialization.min_depth)) {
+    throw std::invalid_argument("patch match: the depth range must be 0 < min < max");
+  }
+  if (reference.image.type() != CV_32F) throw std::invalid_argument("patch match: images must be CV_32F");
+  for (const StereoView& source : sources) {
+    if (source.image.type() != CV_32F) throw std::invalid_argument("patch match: images must be CV_32F");
+  }
+  PatchMatcher matcher(reference, sources, initialization, options);
+  return matcher.Run(initialization);
+}
+
+}  // namespace uwsfm

@@ -1,0 +1,68 @@
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include "core/rigid3.h"
+
+namespace uwsfm {
+
+// One view as PatchMatch stereo sees it: an undistorted grey image (CV_32F, 0..1) of a pinhole
+// camera with intrinsics K (pixel centres at +0.5, as everywhere in uwsfm) at its pose.
+struct StereoView {
+  cv::Mat image;
+  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
+  Rigid3d cam_from_world;
+};
+
+struct PatchMatchOptions {
+  // The patch compared between views: (2 r + 1)^2 pixels about each, sampled every `window_step`.
+  int window_radius = 5;
+  int window_step = 2;
+  int iterations = 4;  // red-black sweeps (each updates every pixel once)
+  // A pixel's cost is the mean of its best `best_sources` sources' 1 - NCC: a point hidden
+  // from some sources (behind a boulder, outside their frame) is still matched in the others.
+  int best_sources = 2;
+  double max_cost = 0.4;  // 1 - NCC above which a pixel keeps no depth
+  // Reference patches whose grey levels spread less than this (of 0..1) carry no depth: NCC on
+  // featureless mud is noise.
+  double min_patch_std = 0.005;
+  std::uint64_t seed = 1;
+  int threads = 0;  // 0: all hardware threads
+};
+
+// A depth (along the optical axis, m) and a normal (camera frame, facing the camera) per
+// pixel, and the photo-consistency cost they were chosen by; depth 0 where none was kept.
+struct DepthMap {
+  int width = 0, height = 0;
+  std::vector<float> depth;
+  std::vector<Eigen::Vector3f> normal;
+  std::vector<float> cost;
+
+  float DepthAt(int x, int y) const { return depth[static_cast<std::size_t>(y) * width + x]; }
+  std::size_t ValidPixels() const;
+};
+
+// What the sparse model knows of the reference view's scene, to start from: the search range and
+// the seafloor's plane in its camera frame (each pixel starts on it; without one, at random).
+struct DepthInitialization {
+  double min_depth = 0, max_depth = 0;
+  std::optional<Eigen::Hyperplane<double, 3>> plane_in_camera;
+};
+
+// PatchMatch stereo with a slanted plane per pixel (Bleyer et al. 2011) against the source
+// views, by photo-consistency (normalized cross-correlation, which a change of lighting between
+// views leaves alone), each plane mapped into a source by the homography it induces. The sweeps
+// are red-black (Galliani et al. 2015): a pixel takes the best of its own plane, its
+// neighbours' at 1 and 3 pixels of the other colour, and random perturbations of decreasing
+// size, so every pixel of a colour updates in parallel from the other colour's planes, and the
+// result is the same on any number of threads (random draws hashed from the seed and pixel).
+DepthMap ComputeDepthMap(const StereoView& reference, const std::vector<StereoView>& sources,
+                         const DepthInitialization& initialization, const PatchMatchOptions& options = {});
+
+}  // namespace uwsfm
