@@ -35,7 +35,7 @@ uwsfm_add_test(geometry_test
   LIBS uwsfm_geometry)
 
 uwsfm_add_test(dense_test
-  SOURCES dense/patch_match_test.cc dense/source_views_test.cc
+  SOURCES dense/fusion_test.cc dense/patch_match_test.cc dense/source_views_test.cc
   LIBS uwsfm_dense uwsfm_core opencv_core)
 
 uwsfm_add_test(io_test
