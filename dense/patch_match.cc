@@ -83,6 +83,8 @@ class PatchMatcher {
     const std::size_t pixels = static_cast<std::size_t>(width_) * height_;
     hypotheses_.assign(pixels, Hypothesis());
     textured_.assign(pixels, 0);
+    window_sum_.assign(pixels, 0.0);
+    window_variance_.assign(pixels, 0.0);
     ParallelFor(height_, options_.threads, [&](std::size_t y) { InitializeRow(static_cast<int>(y), initialization); });
     for (int iteration = 0; iteration < options_.iterations; ++iteration) {
       for (int colour = 0; colour < 2; ++colour) {
@@ -177,7 +179,9 @@ class PatchMatcher {
     }
   }
 
-  bool Textured(int x, int y) const {
+  // Whether the reference window at (x, y) has texture; its grey levels' sum and spread (times
+  // the sample count) kept for every cost at the pixel.
+  bool Textured(int x, int y) {
     double sum = 0, squares = 0;
     for (const auto& [dx, dy] : window_) {
       const double value = reference_.image.at<float>(y + dy, x + dx);
@@ -185,8 +189,10 @@ class PatchMatcher {
       squares += value * value;
     }
     const double n = static_cast<double>(window_.size());
-    const double variance = squares / n - (sum / n) * (sum / n);
-    return variance > options_.min_patch_std * options_.min_patch_std;
+    const std::size_t pixel = static_cast<std::size_t>(y) * width_ + x;
+    window_sum_[pixel] = sum;
+    window_variance_[pixel] = squares - sum * sum / n;
+    return window_variance_[pixel] / n > options_.min_patch_std * options_.min_patch_std;
   }
 
   // The photo-consistency of the plane (depth, normal) at (x, y): the mean of the best sources'
@@ -199,14 +205,19 @@ class PatchMatcher {
     std::array<float, 16> costs;
     const std::size_t count = std::min<std::size_t>(sources_.size(), costs.size());
     const double count_in_window = static_cast<double>(window_.size());
+    const std::size_t pixel = static_cast<std::size_t>(y) * width_ + x;
+    const double sum_r = window_sum_[pixel], var_r = window_variance_[pixel];
     for (std::size_t s = 0; s < count; ++s) {
       const SourceGeometry& source = sources_[s];
       const Eigen::Matrix3d H = source.K * (source.R + source.t * n.transpose() / delta) * K_inv_;
+      // H (x + dx + 0.5, y + dy + 0.5, 1): the window's centre mapped once, each sample a step from it.
+      const Eigen::Vector3d centre = H * Eigen::Vector3d(x + 0.5, y + 0.5, 1.0);
+      const Eigen::Vector3d step_x = H.col(0), step_y = H.col(1);
       const cv::Mat& image = *source.image;
-      double sum_r = 0, sum_s = 0, sum_rr = 0, sum_ss = 0, sum_rs = 0;
+      double sum_s = 0, sum_ss = 0, sum_rs = 0;
       bool visible = true;
       for (const auto& [dx, dy] : window_) {
-        const Eigen::Vector3d q = H * Eigen::Vector3d(x + dx + 0.5, y + dy + 0.5, 1.0);
+        const Eigen::Vector3d q = centre + dx * step_x + dy * step_y;
         if (q.z() <= 0) {
           visible = false;
           break;
@@ -218,15 +229,12 @@ class PatchMatcher {
         }
         const double r = reference_.image.at<float>(y + dy, x + dx);
         const double s_value = Bilinear(image, u, v);
-        sum_r += r;
         sum_s += s_value;
-        sum_rr += r * r;
         sum_ss += s_value * s_value;
         sum_rs += r * s_value;
       }
       costs[s] = kNoCost;
       if (!visible) continue;
-      const double var_r = sum_rr - sum_r * sum_r / count_in_window;
       const double var_s = sum_ss - sum_s * sum_s / count_in_window;
       if (var_s <= 1e-12 || var_r <= 1e-12) continue;
       const double ncc = (sum_rs - sum_r * sum_s / count_in_window) / std::sqrt(var_r * var_s);
@@ -287,6 +295,7 @@ class PatchMatcher {
   int border_ = 0;
   std::vector<Hypothesis> hypotheses_;
   std::vector<std::uint8_t> textured_;
+  std::vector<double> window_sum_, window_variance_;  // the reference windows' (Textured)
 };
 
 }  // namespace
