@@ -1,7 +1,7 @@
 // The kernels every SfM pipeline runs, each on its natural unit: SIFT and DSP-SIFT per
 // megapixel, descriptor matching and 5-point RANSAC per image pair, P3P RANSAC per problem, one
 // bundle-adjustment iteration per 1,000 images, pose-graph optimization per 10,000 vertices and
-// spectral clustering per 10,000 images. Images come from the simulator (rendered once into the
+// spectral clustering per 10,000 images, PatchMatch stereo per image. Images come from the simulator (rendered once into the
 // temp folder), the rest from seeded synthetic lawnmower surveys. Single-threaded unless the
 // argument says otherwise, so figures compare across machines by core.
 // Run: build/bin/kernels_benchmark (benchmarks/run.sh runs it and records its figures).
@@ -17,6 +17,7 @@
 
 #include "core/camera.h"
 #include "core/view_graph.h"
+#include "dense/patch_match.h"
 #include "features/descriptor_matching.h"
 #include "features/sift.h"
 #include "geometry/absolute_pose.h"
@@ -27,7 +28,9 @@
 #include "mapper/clustering.h"
 #include "mapper/global_adjustment.h"
 #include "pgo/pose_graph.h"
+#include "sim/renderer.h"
 #include "sim/simulation.h"
+#include "sim/terrain.h"
 
 namespace uwsfm {
 namespace {
@@ -416,6 +419,43 @@ void BM_SpectralClustering(benchmark::State& state) {
   state.counters["clusters"] = static_cast<double>(clusters);
 }
 BENCHMARK(BM_SpectralClustering)->Arg(10000)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+
+// PatchMatch stereo per image: a depth map of a rendered seafloor view (the `easy` preset's
+// terrain and appearance, a pinhole camera of the given size looking down from 3 m) against the
+// four views 0.4 m along and across the line, on two threads; the search range that of the
+// terrain below. Figures: s per image and per megapixel.
+void BM_PatchMatchPerImage(benchmark::State& state) {
+  const int width = static_cast<int>(state.range(0)), height = static_cast<int>(state.range(1));
+  const sim::SimulationOptions options = sim::PresetOptions("easy");
+  const sim::Terrain terrain(options.terrain, Eigen::Vector2d(-4, -4), Eigen::Vector2d(4, 4), 0.0, 1);
+  const Camera camera = MakeDefaultCamera(CameraModelId::kPinhole, width, height, 0.8 * width);
+  const sim::Renderer renderer(terrain, camera, options.appearance, 1);
+  const Eigen::Quaterniond looking_down(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
+  const auto view = [&](double x, double y) {
+    StereoView stereo;
+    const Eigen::Vector3d centre(x, y, terrain.Height(x, y) + 3.0);
+    stereo.cam_from_world = Rigid3d(looking_down, -(looking_down * centre));
+    stereo.K << camera.params[0], 0, camera.params[2], 0, camera.params[1], camera.params[3], 0, 0, 1;
+    cv::Mat grey;
+    cv::cvtColor(renderer.Render(stereo.cam_from_world, 1), grey, cv::COLOR_BGR2GRAY);
+    grey.convertTo(stereo.image, CV_32F, 1.0 / 255);
+    return stereo;
+  };
+  const StereoView reference = view(0, 0);
+  const std::vector<StereoView> sources = {view(0.4, 0), view(-0.4, 0), view(0, 0.4), view(0, -0.4)};
+  DepthInitialization initialization;
+  initialization.min_depth = 1.5;
+  initialization.max_depth = 4.5;
+  initialization.plane_in_camera = Eigen::Hyperplane<double, 3>(Eigen::Vector3d(0, 0, -1), 3.0);
+  PatchMatchOptions patch_match;
+  patch_match.threads = 2;
+  std::size_t valid = 0;
+  for (auto _ : state) valid = ComputeDepthMap(reference, sources, initialization, patch_match).ValidPixels();
+  state.counters["valid_fraction"] = static_cast<double>(valid) / (width * height);
+  state.counters["s_per_Mpx"] = benchmark::Counter(width * height / 1e6 * state.iterations(),
+                                                   benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_PatchMatchPerImage)->Args({640, 480})->Args({1600, 1200})->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
 
 }  // namespace
 }  // namespace uwsfm

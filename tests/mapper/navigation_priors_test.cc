@@ -88,11 +88,12 @@ TEST(NavigationPriorsOnSurvey, ARandomWalkNavigationGivesTheFrameAndScaleWithout
               1e3 * free_error->similarity_ate_m, drift.error.unaligned_ate_m, independent.error.unaligned_ate_m,
               drift.error.scale, independent.error.scale, without_altimeter.error.scale, estimated.random_walk_m_per_sqrt_m,
               estimated.correlation_length_m);
-  // Achieved: navigation 0.235 m; shape 2.38 mm with the drift model, 2.41 independent, 2.12
-  // without priors (1.12x; 3.49 and 1.65x before the priors were weighed against the keypoints'
-  // noise); metric 0.042 m against 0.113 independent (0.18x the navigation's); scale 1.0038
-  // (the altimeter holds it, dead reckoning's scale being estimated), 1.0011 without the
-  // altimeter (dead reckoning's scale then held: 1.039 when it was not).
+  // Achieved: navigation 0.235 m; shape 2.39 mm with the drift model, 2.42 independent, 2.12
+  // without priors (1.13x; 3.49 and 1.65x before the priors were weighed against the keypoints'
+  // noise); metric 0.032 m against 0.111 independent (0.14x the navigation's; 0.042 before the
+  // altimeter's footprint was a cylinder); scale 1.0031 (the altimeter holds it, dead
+  // reckoning's scale being estimated), 1.0011 without the altimeter (dead reckoning's scale
+  // then held: 1.039 when it was not).
   EXPECT_LT(drift.error.similarity_ate_m, 1.2 * free_error->similarity_ate_m);
   EXPECT_LT(drift.error.similarity_ate_m, 1.1 * independent.error.similarity_ate_m);
   EXPECT_LT(drift.error.unaligned_ate_m, 0.25 * navigation);
