@@ -64,8 +64,8 @@ class PatchMatcher {
  public:
   PatchMatcher(const StereoView& reference, const std::vector<StereoView>& sources,
                const DepthInitialization& initialization, const PatchMatchOptions& options)
-      : reference_(reference), options_(options), width_(reference.image.cols), height_(reference.image.rows),
-        K_inv_(reference.K.inverse()), min_depth_(initialization.min_depth), max_depth_(initialization.max_depth) {
+      : reference_(reference), initialization_(initialization), options_(options), width_(reference.image.cols),
+        height_(reference.image.rows), K_inv_(reference.K.inverse()) {
     for (const StereoView& source : sources) {
       const Rigid3d source_from_reference = source.cam_from_world * reference.cam_from_world.Inverse();
       sources_.push_back({&source.image, source.K, source_from_reference.rotation.toRotationMatrix(),
@@ -79,13 +79,13 @@ class PatchMatcher {
     border_ = options.window_radius;
   }
 
-  DepthMap Run(const DepthInitialization& initialization) {
+  DepthMap Run() {
     const std::size_t pixels = static_cast<std::size_t>(width_) * height_;
     hypotheses_.assign(pixels, Hypothesis());
     textured_.assign(pixels, 0);
     window_sum_.assign(pixels, 0.0);
     window_variance_.assign(pixels, 0.0);
-    ParallelFor(height_, options_.threads, [&](std::size_t y) { InitializeRow(static_cast<int>(y), initialization); });
+    ParallelFor(height_, options_.threads, [&](std::size_t y) { InitializeRow(static_cast<int>(y)); });
     for (int iteration = 0; iteration < options_.iterations; ++iteration) {
       for (int colour = 0; colour < 2; ++colour) {
         ParallelFor(height_, options_.threads,
@@ -121,7 +121,7 @@ class PatchMatcher {
     const double along = n.dot(Ray(x, y));
     if (std::abs(along) < 1e-9) return 0;
     const double depth = n.dot(point) / along;
-    return depth >= min_depth_ && depth <= max_depth_ ? static_cast<float>(depth) : 0.0f;
+    return depth >= initialization_.min_depth && depth <= initialization_.max_depth ? static_cast<float>(depth) : 0.0f;
   }
 
   // A unit normal facing the camera along the ray, within about 80 degrees of it.
@@ -147,24 +147,24 @@ class PatchMatcher {
   }
 
   float RandomDepth(PixelRandom& random) const {
-    return static_cast<float>(min_depth_ + random.Uniform() * (max_depth_ - min_depth_));
+    return static_cast<float>(initialization_.min_depth + random.Uniform() * (initialization_.max_depth - initialization_.min_depth));
   }
 
-  void InitializeRow(int y, const DepthInitialization& initialization) {
+  void InitializeRow(int y) {
     for (int x = 0; x < width_; ++x) {
       const std::size_t index = static_cast<std::size_t>(y) * width_ + x;
-      if (!Inside(x, y) || !Textured(x, y)) continue;
+      if (!Inside(x, y) || !MeasureWindow(x, y)) continue;
       textured_[index] = 1;
       PixelRandom random(options_.seed, index, -1);
       Hypothesis& h = hypotheses_[index];
       const Eigen::Vector3d ray = Ray(x, y);
       h.depth = 0;
-      if (initialization.plane_in_camera) {
-        const Eigen::Hyperplane<double, 3>& plane = *initialization.plane_in_camera;
+      if (initialization_.plane_in_camera) {
+        const Eigen::Hyperplane<double, 3>& plane = *initialization_.plane_in_camera;
         const double along = plane.normal().dot(ray);
         if (std::abs(along) > 1e-9) {
           const double depth = -plane.offset() / along;
-          if (depth >= min_depth_ && depth <= max_depth_) {
+          if (depth >= initialization_.min_depth && depth <= initialization_.max_depth) {
             h.depth = static_cast<float>(depth);
             const Eigen::Vector3d normal = plane.normal();
             h.normal = (along > 0 ? Eigen::Vector3d(-normal) : normal).cast<float>();
@@ -179,9 +179,9 @@ class PatchMatcher {
     }
   }
 
-  // Whether the reference window at (x, y) has texture; its grey levels' sum and spread (times
-  // the sample count) kept for every cost at the pixel.
-  bool Textured(int x, int y) {
+  // Keeps the reference window's grey-level sum and spread (times the sample count) at (x, y)
+  // for every cost there, and says whether it has texture.
+  bool MeasureWindow(int x, int y) {
     double sum = 0, squares = 0;
     for (const auto& [dx, dy] : window_) {
       const double value = reference_.image.at<float>(y + dy, x + dx);
@@ -249,7 +249,7 @@ class PatchMatcher {
   }
 
   void Try(int x, int y, float depth, const Eigen::Vector3f& normal, Hypothesis* best) const {
-    if (!(depth >= min_depth_ && depth <= max_depth_)) return;
+    if (!(depth >= initialization_.min_depth && depth <= initialization_.max_depth)) return;
     const float cost = Cost(x, y, depth, normal);
     if (cost < best->cost) *best = {depth, normal, cost};
   }
@@ -286,16 +286,16 @@ class PatchMatcher {
   }
 
   const StereoView& reference_;
+  const DepthInitialization& initialization_;
   const PatchMatchOptions& options_;
   const int width_, height_;
   const Eigen::Matrix3d K_inv_;
-  const double min_depth_, max_depth_;
   std::vector<SourceGeometry> sources_;
   std::vector<std::pair<int, int>> window_;
   int border_ = 0;
   std::vector<Hypothesis> hypotheses_;
   std::vector<std::uint8_t> textured_;
-  std::vector<double> window_sum_, window_variance_;  // the reference windows' (Textured)
+  std::vector<double> window_sum_, window_variance_;  // the reference windows' (MeasureWindow)
 };
 
 }  // namespace
@@ -310,7 +310,7 @@ DepthMap ComputeDepthMap(const StereoView& reference, const std::vector<StereoVi
     if (source.image.type() != CV_32F) throw std::invalid_argument("patch match: images must be CV_32F");
   }
   PatchMatcher matcher(reference, sources, initialization, options);
-  return matcher.Run(initialization);
+  return matcher.Run();
 }
 
 }  // namespace uwsfm

@@ -94,15 +94,19 @@ NadirView NadirOf(const Reconstruction& reconstruction, const Image& image, doub
 // fixes may be off by more than the dropout test allows (10%); one off by more than 30% is taken
 // to be at its scale, with readings that are wrong (feet for metres), which then drop out.
 constexpr double kMaxAltimeterScaleError = 0.3;
-double AltimeterScale(const std::map<image_t, NadirView>& nadirs, const std::map<image_t, PosePrior>& priors) {
+struct AltimeterRatio {
+  double scale = 1.0;
+  std::size_t readings = 0;  // the images it is the median over
+};
+AltimeterRatio AltimeterScale(const std::map<image_t, NadirView>& nadirs, const std::map<image_t, PosePrior>& priors) {
   std::vector<double> ratios;
   for (const auto& [image_id, nadir] : nadirs) {
     const double altitude = *priors.at(image_id).altitude_m;
     if (altitude > 0 && nadir.points.size() >= 3) ratios.push_back(nadir.mean_height / altitude);
   }
-  if (ratios.empty()) return 1.0;
+  if (ratios.empty()) return {};
   const double scale = Median(ratios);
-  return std::abs(scale - 1.0) <= kMaxAltimeterScaleError ? scale : 1.0;
+  return {std::abs(scale - 1.0) <= kMaxAltimeterScaleError ? scale : 1.0, ratios.size()};
 }
 
 // The model's scale is the adjustment's slowest mode: every camera and point moving together,
@@ -319,11 +323,9 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
     if (options.navigation_error.kind == NavigationErrorModel::Kind::kDrift &&
         static_cast<int>(with_priors.size()) >= options.navigation_error.min_images) {
       if (options.use_altitude_priors) {
-        altimeter_scale = AltimeterScale(nadirs, priors);
-        const auto readings = std::count_if(nadirs.begin(), nadirs.end(), [](const auto& nadir) {
-          return nadir.second.points.size() >= 3;
-        });
-        if (held.empty() && readings >= options.navigation_error.min_images &&
+        const AltimeterRatio ratio = AltimeterScale(nadirs, priors);
+        altimeter_scale = ratio.scale;
+        if (held.empty() && static_cast<int>(ratio.readings) >= options.navigation_error.min_images &&
             std::abs(altimeter_scale - 1.0) > kAltimeterRescaleAbove) {
           RescaleToAltimeter(registered, altimeter_scale, reconstruction, &nadirs);
           report.rescaled_by = 1.0 / altimeter_scale;

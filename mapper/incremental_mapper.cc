@@ -242,7 +242,7 @@ bool Initialize(MapperState* state, const std::map<image_t, PosePrior>& priors, 
     Rigid3d cam2_from_cam1 = pair.geometry.cam2_from_cam1;
     cam2_from_cam1.translation = cam2_from_cam1.translation.normalized() * baseline;
     Rigid3d cam2_from_world = cam2_from_cam1 * cam1_from_world;
-    // Enough parallax? And the height of the first camera above the points about its nadir.
+    // Enough parallax? And the height of the first camera above the points in its altimeter's footprint.
     const std::optional<double> altitude1 = with_priors ? prior1->second.altitude_m : std::nullopt;
     const Eigen::Vector3d centre1 = cam1_from_world.InverseTranslation();
     std::vector<double> angles, heights;

@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "tests/geometry/looking_down.h"
+
 namespace uwsfm {
 namespace {
 
@@ -17,8 +19,7 @@ constexpr int kWidth = 80, kHeight = 60;
 DepthView ViewOfTheFloor(const Eigen::Vector3d& centre) {
   DepthView view;
   view.K << 70, 0, 40, 0, 70, 30, 0, 0, 1;
-  const Eigen::Quaterniond cam_from_world(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
-  view.cam_from_world = Rigid3d(cam_from_world, -(cam_from_world * centre));
+  view.cam_from_world = testing::LookingDownFrom(centre, 0.0);
   view.depth.width = kWidth;
   view.depth.height = kHeight;
   view.depth.depth.assign(kWidth * kHeight, static_cast<float>(centre.z()));  // a flat floor: depth = height

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/median.h"
+#include "tests/geometry/looking_down.h"
 
 namespace uwsfm {
 namespace {
@@ -33,10 +34,9 @@ struct Plane {
 
 // A camera 3 m above the origin's plane at `centre`, looking straight down (image x east, y south).
 StereoView LookingDown(const Eigen::Vector3d& centre, const Eigen::Matrix3d& K) {
-  const Eigen::Quaterniond cam_from_world(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
   StereoView view;
   view.K = K;
-  view.cam_from_world = Rigid3d(cam_from_world, -(cam_from_world * centre));
+  view.cam_from_world = testing::LookingDownFrom(centre, 0.0);
   return view;
 }
 

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/geometry/looking_down.h"
+
 namespace uwsfm {
 namespace {
 
@@ -14,13 +16,12 @@ Reconstruction LineOfViews(const std::vector<double>& positions, const std::vect
   Camera camera = MakeDefaultCamera(CameraModelId::kPinhole, 640, 480, 500);
   camera.camera_id = 1;
   model.AddCamera(camera);
-  const Eigen::Quaterniond looking_down(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
   for (std::size_t i = 0; i < positions.size(); ++i) {
     Image image;
     image.image_id = static_cast<image_t>(i + 1);
     image.name = "img" + std::to_string(i + 1);
     image.camera_id = 1;
-    image.cam_from_world = Rigid3d(looking_down, -(looking_down * Eigen::Vector3d(positions[i], 0, 3)));
+    image.cam_from_world = testing::LookingDownFrom(Eigen::Vector3d(positions[i], 0, 3), 0.0);
     image.points2D.resize(200);
     model.AddImage(image);
     model.RegisterImage(image.image_id);

@@ -10,6 +10,7 @@
 #include "mapper/global_adjustment.h"
 #include "mapper/prior_alignment.h"
 #include "mapper/track_selection.h"
+#include "tests/geometry/looking_down.h"
 
 namespace uwsfm {
 namespace {
@@ -358,14 +359,13 @@ TEST(BundleAdjustment, AWholeModelOffInScaleStartsAtTheAltimetersScale) {
     const double x = -2 + 14 * uniform(random), y = -2 + 12.5 * uniform(random);
     points.emplace_back(x, y, floor(x, y));
   }
-  const Eigen::Quaterniond looking_down(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
   std::vector<std::vector<TrackElement>> tracks(points.size());
   image_t id = 1;
   for (int line = 0; line < 6; ++line) {
     for (int step = 0; step < 10; ++step, ++id) {
       const double x = line % 2 == 0 ? step : 9 - step, y = 1.5 * line;
       const Eigen::Vector3d centre(x, y, floor(x, y) + 3.0);
-      const Rigid3d cam_from_world(looking_down.inverse(), -(looking_down.inverse() * centre));
+      const Rigid3d cam_from_world = testing::LookingDownFrom(centre, 0.0);
       Image image;
       image.image_id = id;
       image.name = "img" + std::to_string(id);
