@@ -3,7 +3,8 @@ include(GoogleTest)
 add_library(uwsfm_test_utils STATIC test_utils.cc)
 target_include_directories(uwsfm_test_utils PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(uwsfm_test_utils PUBLIC uwsfm_core)
-target_compile_definitions(uwsfm_test_utils PRIVATE UWSFM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(uwsfm_test_utils PRIVATE UWSFM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                     UWSFM_BINARY="$<TARGET_FILE:uwsfm>")
 
 # One test executable per library keeps link time down on a 2-core machine.
 function(uwsfm_add_test name)

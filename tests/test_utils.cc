@@ -1,19 +1,20 @@
-#include <cstdlib>
 #include "tests/test_utils.h"
-
-#include "core/error.h"
 
 #include <fcntl.h>
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <random>
 #include <sstream>
 #include <stdexcept>
+
+#include "core/error.h"
 
 namespace uwsfm::testing {
 
@@ -66,7 +67,11 @@ std::string InputErrorOf(const std::function<void()>& call) {
 }
 
 std::filesystem::path BuildOnce(const std::string& name, const std::function<void(const std::filesystem::path&)>& build) {
-  const auto built = std::filesystem::last_write_time("/proc/self/exe").time_since_epoch().count();
+  // Fixtures are built in-process or by the uwsfm binary: either one rebuilt makes them stale.
+  auto built = std::filesystem::last_write_time("/proc/self/exe").time_since_epoch().count();
+  std::error_code no_binary;
+  const auto binary = std::filesystem::last_write_time(UWSFM_BINARY, no_binary);
+  if (!no_binary) built = std::max(built, binary.time_since_epoch().count());
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("uwsfm-" + name + "-" + std::to_string(built));
   const std::string lock_path = dir.string() + ".lock";
   const int lock = open(lock_path.c_str(), O_CREAT | O_RDWR, 0644);

@@ -32,8 +32,8 @@ CommandResult RunCommand(const std::string& command);
 // The message of the InputError a call throws, or "no error".
 std::string InputErrorOf(const std::function<void()>& call);
 
-// A folder under the temp dir that `build` fills once per build of the test binary (the name
-// carries the binary's build time, so a rebuilt test never reads an older build's folder). Built
+// A folder under the temp dir that `build` fills once per build of the test binary and of uwsfm
+// (the name carries the later build time, so a rebuild never reads an older build's folder). Built
 // under a file lock: tests in parallel processes wait for one build instead of racing. Tests
 // only read it; a test that changes it copies it first.
 std::filesystem::path BuildOnce(const std::string& name, const std::function<void(const std::filesystem::path&)>& build);

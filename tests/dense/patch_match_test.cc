@@ -77,10 +77,12 @@ struct Outcome {
   double median_normal_error_deg = 0;
 };
 
-Outcome MatchPlane(const Plane& plane, const DepthInitialization& initialization, int threads = 2) {
-  const int width = 200, height = 150;
+// The reference view 3 m above the plane and four sources 0.35-0.45 m beside it, of
+// `width` x 0.75 `width` pixels (a 58-degree field of view).
+Outcome MatchPlane(const Plane& plane, const DepthInitialization& initialization, int threads = 2, int width = 200) {
+  const int height = width * 3 / 4;
   Eigen::Matrix3d K;
-  K << 180, 0, 100, 0, 180, 75, 0, 0, 1;
+  K << 0.9 * width, 0, width / 2.0, 0, 0.9 * width, height / 2.0, 0, 0, 1;
   StereoView reference = LookingDown({0, 0, 3}, K);
   const std::vector<double> truth = Render(plane, width, height, &reference);
   std::vector<StereoView> sources;
@@ -120,7 +122,7 @@ Outcome MatchPlane(const Plane& plane, const DepthInitialization& initialization
 
 // Started at random in a range of 2-4.5 m (no plane known): the depths found by propagation.
 // Achieved: 98.8% of the pixels, depth error median 0.013% and 90th percentile 0.039% of the
-// depth, normals 0.59 degrees off (bounds about 2x); the same map on one thread as on two.
+// depth, normals 0.59 degrees off (bounds about 2x).
 TEST(PatchMatch, FindsTheDepthsAndNormalOfAFlatSeafloorFromRandomStarts) {
   DepthInitialization initialization;
   initialization.min_depth = 2.0;
@@ -130,8 +132,18 @@ TEST(PatchMatch, FindsTheDepthsAndNormalOfAFlatSeafloorFromRandomStarts) {
   EXPECT_LT(outcome.median_depth_error, 0.0003);
   EXPECT_LT(outcome.p90_depth_error, 0.0008);
   EXPECT_LT(outcome.median_normal_error_deg, 1.2);
-  const Outcome one_thread = MatchPlane({Eigen::Vector3d::UnitZ(), 0.0}, initialization, 1);
-  EXPECT_EQ(one_thread.map.depth, outcome.map.depth);
+}
+
+// On smaller views (the sanitizers' builds run this too), the same map on one thread as on two.
+TEST(PatchMatch, GivesTheSameMapOnAnyNumberOfThreads) {
+  DepthInitialization initialization;
+  initialization.min_depth = 2.0;
+  initialization.max_depth = 4.5;
+  const Outcome two_threads = MatchPlane({Eigen::Vector3d::UnitZ(), 0.0}, initialization, 2, 80);
+  const Outcome one_thread = MatchPlane({Eigen::Vector3d::UnitZ(), 0.0}, initialization, 1, 80);
+  EXPECT_GT(two_threads.valid_fraction, 0.9);
+  EXPECT_EQ(one_thread.map.depth, two_threads.map.depth);
+  EXPECT_EQ(one_thread.map.cost, two_threads.map.cost);
 }
 
 // A slope of 20 degrees, started on the flat plane the sparse model would fit a seafloor with:
