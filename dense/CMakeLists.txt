@@ -1,5 +1,10 @@
 add_library(uwsfm_dense
+  dense_stage.cc
+  depth_map_file.cc
   fusion.cc
+  orthomosaic.cc
   patch_match.cc
-  source_views.cc)
-target_link_libraries(uwsfm_dense PUBLIC uwsfm_core opencv_core)
+  source_views.cc
+  undistortion.cc)
+target_link_libraries(uwsfm_dense PUBLIC uwsfm_geometry uwsfm_io uwsfm_core opencv_core
+  PRIVATE flann::flann_cpp opencv_imgproc opencv_imgcodecs spdlog::spdlog)

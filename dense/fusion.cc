@@ -21,53 +21,65 @@ Surfel SurfelOf(const DepthView& view, const Eigen::Matrix3d& K_inv, const Rigid
 
 }  // namespace
 
-std::vector<FusedPoint> FuseDepthMaps(const std::vector<DepthView>& views, const FusionOptions& options) {
-  std::vector<Eigen::Matrix3d> K_inv;
-  std::vector<Rigid3d> world_from_cam;
-  for (const DepthView& view : views) {
-    K_inv.push_back(view.K.inverse());
-    world_from_cam.push_back(view.cam_from_world.Inverse());
+std::vector<FusedPoint> FuseView(const DepthView& view, std::size_t index,
+                                 const std::vector<std::pair<std::size_t, const DepthView*>>& neighbours,
+                                 const FusionOptions& options) {
+  const Eigen::Matrix3d K_inv = view.K.inverse();
+  const Rigid3d world_from_cam = view.cam_from_world.Inverse();
+  std::vector<Eigen::Matrix3d> neighbour_K_inv;
+  std::vector<Rigid3d> neighbour_world_from_cam;
+  for (const auto& [j, other] : neighbours) {
+    neighbour_K_inv.push_back(other->K.inverse());
+    neighbour_world_from_cam.push_back(other->cam_from_world.Inverse());
   }
   const double cos_normal = std::cos(options.max_normal_angle_deg * M_PI / 180.0);
+  const DepthMap& map = view.depth;
+  const bool coloured = view.colour.type() == CV_8UC3 && view.colour.cols == map.width && view.colour.rows == map.height;
+  std::vector<FusedPoint> points;
+  for (int y = 0; y < map.height; ++y) {
+    for (int x = 0; x < map.width; ++x) {
+      if (!(map.DepthAt(x, y) > 0)) continue;
+      const Surfel surfel = SurfelOf(view, K_inv, world_from_cam, x, y);
+      Eigen::Vector3d sum_xyz = surfel.xyz, sum_normal = surfel.normal;
+      int agreeing = 1;
+      bool owned = true;  // no lower-numbered view agrees
+      for (std::size_t k = 0; k < neighbours.size(); ++k) {
+        const DepthView& other = *neighbours[k].second;
+        const Eigen::Vector3d in_other = other.cam_from_world * surfel.xyz;
+        if (!(in_other.z() > 0)) continue;
+        const Eigen::Vector3d pixel = other.K * (in_other / in_other.z());
+        const int u = static_cast<int>(std::floor(pixel.x())), v = static_cast<int>(std::floor(pixel.y()));
+        if (u < 0 || v < 0 || u >= other.depth.width || v >= other.depth.height) continue;
+        const float depth = other.depth.DepthAt(u, v);
+        if (!(depth > 0) || std::abs(depth - in_other.z()) > options.max_depth_difference * in_other.z()) continue;
+        const Surfel seen = SurfelOf(other, neighbour_K_inv[k], neighbour_world_from_cam[k], u, v);
+        if (seen.normal.dot(surfel.normal) < cos_normal) continue;
+        sum_xyz += seen.xyz;
+        sum_normal += seen.normal;
+        ++agreeing;
+        if (neighbours[k].first < index) owned = false;
+      }
+      if (agreeing < options.min_consistent_views || !owned) continue;
+      FusedPoint point;
+      point.xyz = (sum_xyz / agreeing).cast<float>();
+      point.normal = sum_normal.normalized().cast<float>();
+      point.views = agreeing;
+      if (coloured) {
+        const cv::Vec3b bgr = view.colour.at<cv::Vec3b>(y, x);
+        point.colour = {bgr[2], bgr[1], bgr[0]};
+      }
+      points.push_back(point);
+    }
+  }
+  return points;
+}
+
+std::vector<FusedPoint> FuseDepthMaps(const std::vector<DepthView>& views, const FusionOptions& options) {
   std::vector<std::vector<FusedPoint>> by_view(views.size());
   ParallelFor(views.size(), options.threads, [&](std::size_t i) {
-    const DepthView& view = views[i];
-    const DepthMap& map = view.depth;
-    for (int y = 0; y < map.height; ++y) {
-      for (int x = 0; x < map.width; ++x) {
-        if (!(map.DepthAt(x, y) > 0)) continue;
-        const Surfel surfel = SurfelOf(view, K_inv[i], world_from_cam[i], x, y);
-        Eigen::Vector3d sum_xyz = surfel.xyz, sum_normal = surfel.normal;
-        int agreeing = 1;
-        bool owned = true;  // no lower-numbered view agrees
-        for (const int j : view.neighbours) {
-          const DepthView& other = views[j];
-          const Eigen::Vector3d in_other = other.cam_from_world * surfel.xyz;
-          if (!(in_other.z() > 0)) continue;
-          const Eigen::Vector3d pixel = other.K * (in_other / in_other.z());
-          const int u = static_cast<int>(std::floor(pixel.x())), v = static_cast<int>(std::floor(pixel.y()));
-          if (u < 0 || v < 0 || u >= other.depth.width || v >= other.depth.height) continue;
-          const float depth = other.depth.DepthAt(u, v);
-          if (!(depth > 0) || std::abs(depth - in_other.z()) > options.max_depth_difference * in_other.z()) continue;
-          const Surfel seen = SurfelOf(other, K_inv[j], world_from_cam[j], u, v);
-          if (seen.normal.dot(surfel.normal) < cos_normal) continue;
-          sum_xyz += seen.xyz;
-          sum_normal += seen.normal;
-          ++agreeing;
-          if (static_cast<std::size_t>(j) < i) owned = false;
-        }
-        if (agreeing < options.min_consistent_views || !owned) continue;
-        FusedPoint point;
-        point.xyz = (sum_xyz / agreeing).cast<float>();
-        point.normal = sum_normal.normalized().cast<float>();
-        point.views = agreeing;
-        if (!view.colour.empty()) {
-          const cv::Vec3b bgr = view.colour.at<cv::Vec3b>(y, x);
-          point.colour = {bgr[2], bgr[1], bgr[0]};
-        }
-        by_view[i].push_back(point);
-      }
-    }
+    std::vector<std::pair<std::size_t, const DepthView*>> neighbours;
+    for (const int j : views[i].neighbours) neighbours.emplace_back(static_cast<std::size_t>(j), &views[j]);
+    by_view[i] = FuseView(views[i], i, neighbours, options);
   });
   std::vector<FusedPoint> points;
   for (auto& view_points : by_view) points.insert(points.end(), view_points.begin(), view_points.end());

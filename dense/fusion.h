@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -10,7 +11,8 @@
 namespace uwsfm {
 
 // A view's depth map with what fusion needs of it: the camera it was computed in (K, pose),
-// and optionally its colour image (CV_8UC3, BGR, the depth map's size) for the points' colours.
+// and optionally its colour image (CV_8UC3, BGR, the depth map's size; another is not used) for
+// the points' colours.
 struct DepthView {
   Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
   Rigid3d cam_from_world;
@@ -41,5 +43,13 @@ struct FusedPoint {
 // agree, so that a surface seen by five views is not written five times. Views in parallel;
 // the points in view order and, within a view, in pixel order whatever the thread count.
 std::vector<FusedPoint> FuseDepthMaps(const std::vector<DepthView>& views, const FusionOptions& options = {});
+
+// One view's part of it, for views streamed from disk: the points of `view` (number `index` in
+// the views' order) that its `neighbours` (each with its number) agree on and that no
+// lower-numbered one among them keeps. A view should be among the neighbours of its neighbours,
+// or a point the lower one cannot confirm is kept by neither.
+std::vector<FusedPoint> FuseView(const DepthView& view, std::size_t index,
+                                 const std::vector<std::pair<std::size_t, const DepthView*>>& neighbours,
+                                 const FusionOptions& options = {});
 
 }  // namespace uwsfm

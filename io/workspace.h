@@ -19,6 +19,7 @@ struct Workspace {
   std::filesystem::path PriorsCsv() const { return root / "priors.csv"; }
   std::filesystem::path Clusters() const { return root / "clusters"; }
   std::filesystem::path Sparse() const { return root / "sparse"; }
+  std::filesystem::path Dense() const { return root / "dense"; }
   std::filesystem::path Reports() const { return root / "reports"; }
 };
 

@@ -12,5 +12,5 @@ add_library(uwsfm_pipeline
   survey_plots.cc
   trajectory_export.cc
   undistorted_workspace.cc)
-target_link_libraries(uwsfm_pipeline PUBLIC uwsfm_mapper uwsfm_features uwsfm_io uwsfm_core nlohmann_json::nlohmann_json
+target_link_libraries(uwsfm_pipeline PUBLIC uwsfm_mapper uwsfm_dense uwsfm_features uwsfm_io uwsfm_core nlohmann_json::nlohmann_json
   PRIVATE GDAL::GDAL flann::flann_cpp opencv_imgproc opencv_imgcodecs spdlog::spdlog)

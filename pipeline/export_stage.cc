@@ -95,7 +95,10 @@ ExportSummary RunExport(const Workspace& workspace, const ExportOptions& options
   }
   if (wants("geotiff")) {
     if (origin) {
-      const RasterOptions raster{options.dem_cell_m, options.orthomosaic_cell_m, options.max_raster_side};
+      RasterOptions raster;
+      raster.dem_cell_m = options.dem_cell_m;
+      raster.orthomosaic_cell_m = options.orthomosaic_cell_m;
+      raster.max_raster_side = options.max_raster_side;
       const RasterReport report = ExportRasters(model, *origin, image_root, raster, out, threads);
       summary.written.push_back("export/dem.tif");
       notes.push_back(fmt::format("DEM {}x{} cells of {:.3f} m (EPSG:{})", report.dem.cols, report.dem.rows,

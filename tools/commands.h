@@ -25,6 +25,7 @@ CommandRunner AddMatchCommand(CLI::App& app, const GlobalOptions& global);
 CommandRunner AddClusterCommand(CLI::App& app, const GlobalOptions& global);
 CommandRunner AddMapCommand(CLI::App& app, const GlobalOptions& global);
 CommandRunner AddLocalSfmCommand(CLI::App& app, const GlobalOptions& global);
+CommandRunner AddDenseCommand(CLI::App& app, const GlobalOptions& global);
 CommandRunner AddEvalCommand(CLI::App& app, const GlobalOptions& global);
 CommandRunner AddReportCommand(CLI::App& app, const GlobalOptions& global);
 CommandRunner AddExportCommand(CLI::App& app, const GlobalOptions& global);

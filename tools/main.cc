@@ -44,6 +44,7 @@ int main(int argc, char** argv) {
   add("map", "navigation-aided hierarchical (or incremental) SfM into WS/sparse/", tools::AddMapCommand);
   add("local-sfm", "one cluster job of a run split for a batch scheduler (map --emit-jobs, then --collect)",
       tools::AddLocalSfmCommand);
+  add("dense", "depth maps, a fused dense cloud, DEM and true orthomosaic into WS/dense/", tools::AddDenseCommand);
   add("eval", "the paper's evaluation table (N, N_c, L, RE, ATE, T) of one or more models", tools::AddEvalCommand);
   add("report", "top-view plots (SVG, PNG) and WS/reports/report.html (alias: plot)", tools::AddReportCommand);
   add("export", "COLMAP model, PLY, trajectory (CSV, GeoJSON), OpenMVS workspace, DEM and orthomosaic GeoTIFF",

@@ -1,0 +1,44 @@
+#include <cstdio>
+#include <memory>
+
+#include "dense/dense_stage.h"
+#include "tools/commands.h"
+
+namespace uwsfm::tools {
+
+CommandRunner AddDenseCommand(CLI::App& app, const GlobalOptions& global) {
+  auto options = std::make_shared<DenseOptions>();
+  auto workspace = std::make_shared<std::string>();
+  app.add_option("--workspace", *workspace, "survey workspace with a model in WS/sparse/; writes WS/dense/")->required();
+  app.add_option("--max-image-size", options->max_image_size,
+                 "longer side of the depth maps, px (0: the images' own size)")->capture_default_str();
+  app.add_option("--sources", options->sources.max_sources, "source views per depth map")->capture_default_str();
+  app.add_option("--iterations", options->patch_match.iterations, "PatchMatch sweeps")->capture_default_str();
+  app.add_option("--min-views", options->fusion.min_consistent_views,
+                 "depth maps that must agree on a fused point")->capture_default_str();
+  app.add_option("--dem-cell", options->dem_cell_m, "DEM cell, m (0: 4x the depth maps' ground sampling distance)")
+      ->capture_default_str();
+  app.add_option("--ortho-cell", options->orthomosaic_options.cell_m,
+                 "orthomosaic cell, m (0: the images' ground sampling distance)")->capture_default_str();
+  app.add_flag("!--no-orthomosaic", options->orthomosaic, "the cloud and the DEM only");
+  app.add_flag("--overwrite", options->overwrite, "recompute the depth maps an earlier run kept");
+  return [options, workspace, &global] {
+    options->workspace.root = *workspace;
+    options->threads = global.threads;
+    const DenseSummary summary = RunDense(*options);
+    std::printf("dense: %zu images, %zu depth maps computed (%.1f s each), %zu kept from an earlier run, %zu without; "
+                "%.0f%% of their pixels with a depth, GSD %.4f m\n",
+                summary.images, summary.computed, summary.seconds_per_image, summary.already_done,
+                summary.failed.size(), 100 * summary.valid_fraction, summary.gsd_m);
+    std::printf("dense: %zu fused points in %s/dense/points.ply\n", summary.points, workspace->c_str());
+    if (summary.dem_cells > 0) {
+      std::printf("dense: DEM %dx%d cells of %.3f m (%zu with a height), orthomosaic %dx%d cells of %.4f m (EPSG:%d)\n",
+                  summary.dem.cols, summary.dem.rows, summary.dem.cell, summary.dem_cells, summary.orthomosaic.cols,
+                  summary.orthomosaic.rows, summary.orthomosaic.cell, summary.dem.epsg);
+    }
+    for (const std::string& failure : summary.failed) std::printf("  no depth map: %s\n", failure.c_str());
+    return 0;
+  };
+}
+
+}  // namespace uwsfm::tools
