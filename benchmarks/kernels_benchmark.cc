@@ -8,6 +8,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <limits>
 #include <random>
@@ -423,7 +424,8 @@ BENCHMARK(BM_SpectralClustering)->Arg(10000)->Unit(benchmark::kSecond)->UseRealT
 // PatchMatch stereo per image: a depth map of a rendered seafloor view (the `easy` preset's
 // terrain and appearance, a pinhole camera of the given size looking down from 3 m) against the
 // four views 0.4 m along and across the line, on two threads; the search range that of the
-// terrain below. Figures: s per image and per megapixel.
+// terrain below. Figures: s per image and per megapixel, the pixels with a depth and their
+// relative depth error (median, 90th percentile) against the terrain.
 void BM_PatchMatchPerImage(benchmark::State& state) {
   const int width = static_cast<int>(state.range(0)), height = static_cast<int>(state.range(1));
   const sim::SimulationOptions options = sim::PresetOptions("easy");
@@ -449,9 +451,26 @@ void BM_PatchMatchPerImage(benchmark::State& state) {
   initialization.plane_in_camera = Eigen::Hyperplane<double, 3>(Eigen::Vector3d(0, 0, -1), 3.0);
   PatchMatchOptions patch_match;
   patch_match.threads = 2;
-  std::size_t valid = 0;
-  for (auto _ : state) valid = ComputeDepthMap(reference, sources, initialization, patch_match).ValidPixels();
-  state.counters["valid_fraction"] = static_cast<double>(valid) / (width * height);
+  DepthMap map;
+  for (auto _ : state) map = ComputeDepthMap(reference, sources, initialization, patch_match);
+  // Against the terrain's depth along each pixel's ray.
+  const Rigid3d world_from_cam = reference.cam_from_world.Inverse();
+  const Eigen::Matrix3d K_inv = reference.K.inverse();
+  std::vector<double> errors;
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      const float depth = map.DepthAt(x, y);
+      Eigen::Vector3d hit;
+      const Eigen::Vector3d ray = world_from_cam.rotation * (K_inv * Eigen::Vector3d(x + 0.5, y + 0.5, 1));
+      if (!(depth > 0) || !terrain.Intersect(world_from_cam.translation, ray, &hit)) continue;
+      const double truth = (reference.cam_from_world * hit).z();
+      errors.push_back(std::abs(depth - truth) / truth);
+    }
+  }
+  std::sort(errors.begin(), errors.end());
+  state.counters["valid_fraction"] = static_cast<double>(map.ValidPixels()) / (width * height);
+  state.counters["depth_error_median"] = errors.empty() ? 0.0 : errors[errors.size() / 2];
+  state.counters["depth_error_p90"] = errors.empty() ? 0.0 : errors[errors.size() * 9 / 10];
   state.counters["s_per_Mpx"] = benchmark::Counter(width * height / 1e6 * state.iterations(),
                                                    benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }

@@ -51,14 +51,17 @@ struct SourceGeometry {
   Eigen::Vector3d t;
 };
 
-float Bilinear(const cv::Mat& image, double x, double y) {
-  const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
-  const double ax = x - x0, ay = y - y0;
-  const float* row0 = image.ptr<float>(y0);
-  const float* row1 = image.ptr<float>(y0 + 1);
-  return static_cast<float>((1 - ay) * ((1 - ax) * row0[x0] + ax * row0[x0 + 1]) +
-                            ay * ((1 - ax) * row1[x0] + ax * row1[x0 + 1]));
+// At (x, y) >= 0, inside the image by a pixel.
+float Bilinear(const cv::Mat& image, float x, float y) {
+  const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+  const float ax = x - static_cast<float>(x0), ay = y - static_cast<float>(y0);
+  const float* row0 = image.ptr<float>(y0) + x0;
+  const float* row1 = image.ptr<float>(y0 + 1) + x0;
+  const float top = row0[0] + ax * (row0[1] - row0[0]), bottom = row1[0] + ax * (row1[1] - row1[0]);
+  return top + ay * (bottom - top);
 }
+
+constexpr std::size_t kMaxWindowSamples = 1024;
 
 class PatchMatcher {
  public:
@@ -74,17 +77,22 @@ class PatchMatcher {
     for (int dy = -options.window_radius; dy <= options.window_radius; dy += options.window_step) {
       for (int dx = -options.window_radius; dx <= options.window_radius; dx += options.window_step) {
         window_.emplace_back(dx, dy);
+        window_offsets_.emplace_back(static_cast<float>(dx), static_cast<float>(dy));
       }
     }
+    if (window_.size() > kMaxWindowSamples) throw std::invalid_argument("patch match: window of more than 1024 samples");
     border_ = options.window_radius;
+    window_low_ = static_cast<float>(-options.window_radius);
+    window_high_ = static_cast<float>(window_.back().first);
   }
 
   DepthMap Run() {
     const std::size_t pixels = static_cast<std::size_t>(width_) * height_;
     hypotheses_.assign(pixels, Hypothesis());
+    changed_in_.assign(pixels, -1);  // the initialization's
     textured_.assign(pixels, 0);
-    window_sum_.assign(pixels, 0.0);
-    window_variance_.assign(pixels, 0.0);
+    window_sum_.assign(pixels, 0.0f);
+    window_variance_.assign(pixels, 0.0f);
     ParallelFor(height_, options_.threads, [&](std::size_t y) { InitializeRow(static_cast<int>(y)); });
     for (int iteration = 0; iteration < options_.iterations; ++iteration) {
       for (int colour = 0; colour < 2; ++colour) {
@@ -190,13 +198,14 @@ class PatchMatcher {
     }
     const double n = static_cast<double>(window_.size());
     const std::size_t pixel = static_cast<std::size_t>(y) * width_ + x;
-    window_sum_[pixel] = sum;
-    window_variance_[pixel] = squares - sum * sum / n;
+    window_sum_[pixel] = static_cast<float>(sum);
+    window_variance_[pixel] = static_cast<float>(squares - sum * sum / n);
     return window_variance_[pixel] / n > options_.min_patch_std * options_.min_patch_std;
   }
 
   // The photo-consistency of the plane (depth, normal) at (x, y): the mean of the best sources'
-  // 1 - NCC over the window.
+  // 1 - NCC over the window. The window's samples in float: a pixel coordinate of a few
+  // thousand keeps 1e-3 px there.
   float Cost(int x, int y, float depth, const Eigen::Vector3f& normal) const {
     const Eigen::Vector3d n = normal.cast<double>();
     const Eigen::Vector3d point = depth * Ray(x, y);
@@ -204,41 +213,54 @@ class PatchMatcher {
     if (!(depth > 0) || std::abs(delta) < 1e-12) return kNoCost;
     std::array<float, 16> costs;
     const std::size_t count = std::min<std::size_t>(sources_.size(), costs.size());
-    const double count_in_window = static_cast<double>(window_.size());
+    const std::size_t samples = window_.size();
+    const float count_in_window = static_cast<float>(samples);
     const std::size_t pixel = static_cast<std::size_t>(y) * width_ + x;
-    const double sum_r = window_sum_[pixel], var_r = window_variance_[pixel];
+    const float sum_r = window_sum_[pixel], var_r = window_variance_[pixel];
+    // The reference's window once for every source.
+    float reference[kMaxWindowSamples];
+    for (std::size_t k = 0; k < samples; ++k) reference[k] = reference_.image.at<float>(y + window_[k].second, x + window_[k].first);
     for (std::size_t s = 0; s < count; ++s) {
       const SourceGeometry& source = sources_[s];
       const Eigen::Matrix3d H = source.K * (source.R + source.t * n.transpose() / delta) * K_inv_;
-      // H (x + dx + 0.5, y + dy + 0.5, 1): the window's centre mapped once, each sample a step from it.
+      // H (x + dx + 0.5, y + dy + 0.5, 1), to first order in (dx, dy) about the window's centre:
+      // the homography's second-order term is (dz/z)^2 of a pixel's coordinate across a window,
+      // under 0.01 px for planes within 80 degrees of the view, and it saves a division a sample.
       const Eigen::Vector3d centre = H * Eigen::Vector3d(x + 0.5, y + 0.5, 1.0);
-      const Eigen::Vector3d step_x = H.col(0), step_y = H.col(1);
+      if (!(centre.z() > 0)) {
+        costs[s] = kNoCost;
+        continue;
+      }
+      const Eigen::Vector2d projected = centre.head<2>() / centre.z();
+      const Eigen::Vector2f along_x = ((H.col(0).head<2>() - projected * H(2, 0)) / centre.z()).cast<float>();
+      const Eigen::Vector2f along_y = ((H.col(1).head<2>() - projected * H(2, 1)) / centre.z()).cast<float>();
+      const Eigen::Vector2f origin = (projected - Eigen::Vector2d(0.5, 0.5)).cast<float>();  // pixel centres at +0.5
       const cv::Mat& image = *source.image;
-      double sum_s = 0, sum_ss = 0, sum_rs = 0;
+      const float max_u = static_cast<float>(image.cols - 1), max_v = static_cast<float>(image.rows - 1);
+      // The samples lie in the parallelogram of the window's corners: where those are in front of
+      // the source and inside it, so is every sample.
       bool visible = true;
-      for (const auto& [dx, dy] : window_) {
-        const Eigen::Vector3d q = centre + dx * step_x + dy * step_y;
-        if (q.z() <= 0) {
-          visible = false;
-          break;
+      for (const float dy : {window_low_, window_high_}) {
+        for (const float dx : {window_low_, window_high_}) {
+          const Eigen::Vector2f uv = origin + dx * along_x + dy * along_y;
+          visible &= centre.z() + dx * H(2, 0) + dy * H(2, 1) > 0 && uv.x() >= 0 && uv.y() >= 0 && uv.x() < max_u &&
+                     uv.y() < max_v;
         }
-        const double u = q.x() / q.z() - 0.5, v = q.y() / q.z() - 0.5;
-        if (!(u >= 0 && v >= 0 && u < image.cols - 1 && v < image.rows - 1)) {
-          visible = false;
-          break;
-        }
-        const double r = reference_.image.at<float>(y + dy, x + dx);
-        const double s_value = Bilinear(image, u, v);
+      }
+      float sum_s = 0, sum_ss = 0, sum_rs = 0;
+      for (std::size_t k = 0; visible && k < samples; ++k) {
+        const Eigen::Vector2f uv = origin + window_offsets_[k].x() * along_x + window_offsets_[k].y() * along_y;
+        const float s_value = Bilinear(image, uv.x(), uv.y());
         sum_s += s_value;
         sum_ss += s_value * s_value;
-        sum_rs += r * s_value;
+        sum_rs += reference[k] * s_value;
       }
       costs[s] = kNoCost;
       if (!visible) continue;
-      const double var_s = sum_ss - sum_s * sum_s / count_in_window;
-      if (var_s <= 1e-12 || var_r <= 1e-12) continue;
-      const double ncc = (sum_rs - sum_r * sum_s / count_in_window) / std::sqrt(var_r * var_s);
-      costs[s] = static_cast<float>(1.0 - std::clamp(ncc, -1.0, 1.0));
+      const float var_s = sum_ss - sum_s * sum_s / count_in_window;
+      if (var_s <= 1e-10f || var_r <= 1e-10f) continue;
+      const float ncc = (sum_rs - sum_r * sum_s / count_in_window) / std::sqrt(var_r * var_s);
+      costs[s] = 1.0f - std::clamp(ncc, -1.0f, 1.0f);
     }
     const std::size_t best = std::min<std::size_t>(std::max(options_.best_sources, 1), count);
     if (best == 0) return kNoCost;
@@ -263,25 +285,42 @@ class PatchMatcher {
       const std::size_t index = static_cast<std::size_t>(y) * width_ + x;
       if (!textured_[index]) continue;
       Hypothesis best = hypotheses_[index];
+      // Neighbours often hold the plane this pixel already has, or each other's (propagation
+      // copies planes): each distinct plane is scored once.
+      std::array<std::pair<Eigen::Vector3f, float>, kNeighbours.size() + 1> tried;
+      std::size_t num_tried = 0;
+      tried[num_tried++] = {best.normal, best.depth};
       for (const auto& [dx, dy] : kNeighbours) {
         const int nx = x + dx, ny = y + dy;
         if (!Inside(nx, ny)) continue;
         const std::size_t neighbour_index = static_cast<std::size_t>(ny) * width_ + nx;
         if (!textured_[neighbour_index]) continue;
+        // A neighbour that kept its plane since this pixel's last turn (from its second on) was
+        // tried then, against a best that can only have improved since: only planes new since
+        // then are worth a cost.
+        if (half_sweep >= 2 && changed_in_[neighbour_index] < half_sweep - 1) continue;
         const Hypothesis& neighbour = hypotheses_[neighbour_index];
-        const Eigen::Vector3d point = neighbour.depth * Ray(nx, ny);
-        Try(x, y, DepthOnPlane(x, y, neighbour.normal, point), neighbour.normal, &best);
+        const float depth = DepthOnPlane(x, y, neighbour.normal, neighbour.depth * Ray(nx, ny));
+        const bool seen = std::any_of(tried.begin(), tried.begin() + num_tried, [&](const auto& plane) {
+          return plane.first == neighbour.normal && std::abs(plane.second - depth) <= 1e-6f * depth;
+        });
+        if (seen) continue;
+        tried[num_tried++] = {neighbour.normal, depth};
+        Try(x, y, depth, neighbour.normal, &best);
       }
       PixelRandom random(options_.seed, index, half_sweep);
       const Eigen::Vector3d ray = Ray(x, y);
       const double size = std::pow(0.5, iteration);
-      Try(x, y, RandomDepth(random), RandomNormal(ray, random), &best);
+      if (iteration == 0) Try(x, y, RandomDepth(random), RandomNormal(ray, random), &best);
       const float depth = best.depth * static_cast<float>(1.0 + 0.05 * size * random.Symmetric());
       const Eigen::Vector3f normal = PerturbNormal(best.normal, 0.25 * size, ray, random);
       Try(x, y, depth, best.normal, &best);
       Try(x, y, best.depth, normal, &best);
       Try(x, y, depth, normal, &best);
-      hypotheses_[index] = best;
+      if (best.cost < hypotheses_[index].cost) {
+        hypotheses_[index] = best;
+        changed_in_[index] = half_sweep;
+      }
     }
   }
 
@@ -292,10 +331,13 @@ class PatchMatcher {
   const Eigen::Matrix3d K_inv_;
   std::vector<SourceGeometry> sources_;
   std::vector<std::pair<int, int>> window_;
+  std::vector<Eigen::Vector2f> window_offsets_;  // the same, as floats
   int border_ = 0;
+  float window_low_ = 0, window_high_ = 0;  // the outermost samples' offsets, px
   std::vector<Hypothesis> hypotheses_;
   std::vector<std::uint8_t> textured_;
-  std::vector<double> window_sum_, window_variance_;  // the reference windows' (MeasureWindow)
+  std::vector<int> changed_in_;  // the half-sweep a pixel last took a new plane in
+  std::vector<float> window_sum_, window_variance_;  // the reference windows' (MeasureWindow)
 };
 
 }  // namespace

@@ -24,7 +24,7 @@ struct PatchMatchOptions {
   // The patch compared between views: (2 r + 1)^2 pixels about each, sampled every `window_step`.
   int window_radius = 5;
   int window_step = 2;
-  int iterations = 4;  // red-black sweeps (each updates every pixel once)
+  int iterations = 3;  // red-black sweeps (each updates every pixel once)
   // A pixel's cost is the mean of its best `best_sources` sources' 1 - NCC: a point hidden
   // from some sources (behind a boulder, outside their frame) is still matched in the others.
   int best_sources = 2;

@@ -79,7 +79,8 @@ struct Outcome {
 
 // The reference view 3 m above the plane and four sources 0.35-0.45 m beside it, of
 // `width` x 0.75 `width` pixels (a 58-degree field of view).
-Outcome MatchPlane(const Plane& plane, const DepthInitialization& initialization, int threads = 2, int width = 200) {
+Outcome MatchPlane(const Plane& plane, const DepthInitialization& initialization, int threads = 2, int width = 200,
+                   PatchMatchOptions options = {}) {
   const int height = width * 3 / 4;
   Eigen::Matrix3d K;
   K << 0.9 * width, 0, width / 2.0, 0, 0.9 * width, height / 2.0, 0, 0, 1;
@@ -91,7 +92,6 @@ Outcome MatchPlane(const Plane& plane, const DepthInitialization& initialization
     sources.push_back(LookingDown(centre, K));
     Render(plane, width, height, &sources.back());
   }
-  PatchMatchOptions options;
   options.threads = threads;
   const DepthMap map = ComputeDepthMap(reference, sources, initialization, options);
 
@@ -120,14 +120,17 @@ Outcome MatchPlane(const Plane& plane, const DepthInitialization& initialization
   return outcome;
 }
 
-// Started at random in a range of 2-4.5 m (no plane known): the depths found by propagation.
-// Achieved: 98.8% of the pixels, depth error median 0.013% and 90th percentile 0.039% of the
-// depth, normals 0.59 degrees off (bounds about 2x).
+// Started at random in a range of 2-4.5 m (no plane known): the depths found by propagation,
+// in four sweeps (one more than the default, which starts on the sparse model's plane).
+// Achieved: 98.8% of the pixels, depth error median 0.014% and 90th percentile 0.039% of the
+// depth, normals 0.65 degrees off (bounds about 2x).
 TEST(PatchMatch, FindsTheDepthsAndNormalOfAFlatSeafloorFromRandomStarts) {
   DepthInitialization initialization;
   initialization.min_depth = 2.0;
   initialization.max_depth = 4.5;
-  const Outcome outcome = MatchPlane({Eigen::Vector3d::UnitZ(), 0.0}, initialization);
+  PatchMatchOptions options;
+  options.iterations = 4;
+  const Outcome outcome = MatchPlane({Eigen::Vector3d::UnitZ(), 0.0}, initialization, 2, 200, options);
   EXPECT_GT(outcome.valid_fraction, 0.95);
   EXPECT_LT(outcome.median_depth_error, 0.0003);
   EXPECT_LT(outcome.p90_depth_error, 0.0008);
@@ -147,8 +150,8 @@ TEST(PatchMatch, GivesTheSameMapOnAnyNumberOfThreads) {
 }
 
 // A slope of 20 degrees, started on the flat plane the sparse model would fit a seafloor with:
-// the normals turn to the slope. Achieved: 98.8%, depth error median 0.028% and 90th percentile
-// 0.080%, normals 1.16 degrees off.
+// the normals turn to the slope in the default three sweeps. Achieved: 98.8%, depth error median
+// 0.063% and 90th percentile 0.23%, normals 2.7 degrees off (four sweeps: 0.027%, 0.080%, 1.2).
 TEST(PatchMatch, TurnsTheSeafloorsPlaneToASlope) {
   const Eigen::Vector3d slope = Eigen::Vector3d(std::sin(20 * M_PI / 180), 0, std::cos(20 * M_PI / 180));
   DepthInitialization initialization;
@@ -158,9 +161,9 @@ TEST(PatchMatch, TurnsTheSeafloorsPlaneToASlope) {
   initialization.plane_in_camera = Eigen::Hyperplane<double, 3>(Eigen::Vector3d(0, 0, -1), 3.0);
   const Outcome outcome = MatchPlane({slope, 0.0}, initialization);
   EXPECT_GT(outcome.valid_fraction, 0.95);
-  EXPECT_LT(outcome.median_depth_error, 0.0006);
-  EXPECT_LT(outcome.p90_depth_error, 0.0016);
-  EXPECT_LT(outcome.median_normal_error_deg, 2.5);
+  EXPECT_LT(outcome.median_depth_error, 0.0013);
+  EXPECT_LT(outcome.p90_depth_error, 0.0045);
+  EXPECT_LT(outcome.median_normal_error_deg, 5.0);
 }
 
 }  // namespace
