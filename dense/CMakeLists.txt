@@ -1,4 +1,5 @@
 add_library(uwsfm_dense
+  dense_evaluation.cc
   dense_stage.cc
   depth_map_file.cc
   fusion.cc
@@ -6,5 +7,5 @@ add_library(uwsfm_dense
   patch_match.cc
   source_views.cc
   undistortion.cc)
-target_link_libraries(uwsfm_dense PUBLIC uwsfm_geometry uwsfm_io uwsfm_core opencv_core
+target_link_libraries(uwsfm_dense PUBLIC uwsfm_geometry uwsfm_io uwsfm_core opencv_core nlohmann_json::nlohmann_json
   PRIVATE flann::flann_cpp opencv_imgproc opencv_imgcodecs spdlog::spdlog)

@@ -23,7 +23,7 @@ struct DepthView {
 
 struct FusionOptions {
   // A point is kept where this many views' depth maps (its own included) agree on it.
-  int min_consistent_views = 3;
+  int min_consistent_views = 2;
   double max_depth_difference = 0.01;  // relative, between the point and a neighbour's depth there
   double max_normal_angle_deg = 10.0;
   int threads = 0;

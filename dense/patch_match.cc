@@ -262,7 +262,10 @@ class PatchMatcher {
       const float ncc = (sum_rs - sum_r * sum_s / count_in_window) / std::sqrt(var_r * var_s);
       costs[s] = 1.0f - std::clamp(ncc, -1.0f, 1.0f);
     }
-    const std::size_t best = std::min<std::size_t>(std::max(options_.best_sources, 1), count);
+    // Over the sources that see the whole window: near a survey's edge one may be all there is.
+    const std::size_t seen = static_cast<std::size_t>(
+        std::count_if(costs.begin(), costs.begin() + count, [](float cost) { return cost < kNoCost; }));
+    const std::size_t best = std::min<std::size_t>(std::max(options_.best_sources, 1), seen);
     if (best == 0) return kNoCost;
     std::partial_sort(costs.begin(), costs.begin() + best, costs.begin() + count);
     float sum = 0;

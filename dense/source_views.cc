@@ -12,7 +12,9 @@ std::vector<SourceView> SelectSourceViews(const Reconstruction& model, image_t r
   const Eigen::Vector3d centre = image.CentreInWorld();
   const double min_angle = options.min_triangulation_angle_deg * M_PI / 180.0;
   const double full_angle = options.full_triangulation_angle_deg * M_PI / 180.0;
-  std::map<image_t, SourceView> views;
+  // Per candidate: its shared points (by index among the reference's) and their parallax weights.
+  std::map<image_t, std::vector<std::pair<std::size_t, double>>> shared;
+  std::size_t num_points = 0;
   for (const Point2D& point2D : image.points2D) {
     if (!point2D.HasPoint3D()) continue;
     const Point3D& point = model.GetPoint3D(point2D.point3D_id);
@@ -21,18 +23,39 @@ std::vector<SourceView> SelectSourceViews(const Reconstruction& model, image_t r
       if (element.image_id == reference || !model.GetImage(element.image_id).registered) continue;
       const Eigen::Vector3d other = (point.xyz - model.GetImage(element.image_id).CentreInWorld()).normalized();
       const double angle = std::acos(std::clamp(ray.dot(other), -1.0, 1.0));
-      SourceView& view = views[element.image_id];
-      view.image_id = element.image_id;
-      ++view.shared_points;
-      view.score += std::clamp((angle - min_angle) / std::max(full_angle - min_angle, 1e-9), 0.0, 1.0);
+      shared[element.image_id].emplace_back(
+          num_points, std::clamp((angle - min_angle) / std::max(full_angle - min_angle, 1e-9), 0.0, 1.0));
     }
+    ++num_points;
   }
+  // Greedy by coverage: a point already seen by k chosen sources counts 1 / (1 + k) more, so
+  // that the sources spread over the image instead of piling on one side of it.
+  std::vector<int> chosen_seeing(num_points, 0);
   std::vector<SourceView> sources;
-  for (const auto& [image_id, view] : views) {
-    if (view.shared_points >= options.min_shared_points && view.score > 0) sources.push_back(view);
+  std::map<image_t, std::vector<std::pair<std::size_t, double>>> candidates;
+  for (auto& [image_id, points] : shared) {
+    double score = 0;
+    for (const auto& [index, weight] : points) score += weight;
+    if (static_cast<int>(points.size()) >= options.min_shared_points && score > 0) candidates[image_id] = std::move(points);
   }
-  std::stable_sort(sources.begin(), sources.end(), [](const SourceView& a, const SourceView& b) { return a.score > b.score; });
-  if (static_cast<int>(sources.size()) > options.max_sources) sources.resize(options.max_sources);
+  while (static_cast<int>(sources.size()) < options.max_sources && !candidates.empty()) {
+    auto best = candidates.end();
+    double best_gain = -1;
+    for (auto candidate = candidates.begin(); candidate != candidates.end(); ++candidate) {
+      double gain = 0;
+      for (const auto& [index, weight] : candidate->second) gain += weight / (1 + chosen_seeing[index]);
+      if (gain > best_gain) best_gain = gain, best = candidate;  // ties: the lower id, met first
+    }
+    SourceView view;
+    view.image_id = best->first;
+    view.shared_points = static_cast<int>(best->second.size());
+    for (const auto& [index, weight] : best->second) {
+      view.score += weight;
+      ++chosen_seeing[index];
+    }
+    sources.push_back(view);
+    candidates.erase(best);
+  }
   return sources;
 }
 

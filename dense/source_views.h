@@ -22,11 +22,12 @@ struct SourceView {
   double score = 0;  // the shared points, each weighted by its parallax
 };
 
-// The images a reference image's depth map is matched against, as COLMAP and OpenMVS choose
-// them from the sparse model: those sharing the most points with it, each point weighted by its
-// triangulation angle between the two cameras, so that a neighbour along the line with parallax
-// wins over a view from nearly the same place. Best first (ties by id); only views with at least
-// `min_shared_points`.
+// The images a reference image's depth map is matched against, from the sparse model as COLMAP
+// and OpenMVS choose them: by the points they share with it, each weighted by its triangulation
+// angle between the two cameras (a neighbour along the line with parallax wins over a view from
+// nearly the same place), chosen greedily so that each next one adds most where the chosen ones
+// see least: sources on every side of the image, so that all of it gets a depth. In the order
+// chosen (ties by id); only views with at least `min_shared_points`.
 std::vector<SourceView> SelectSourceViews(const Reconstruction& model, image_t reference,
                                           const SourceViewOptions& options = {});
 

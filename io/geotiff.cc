@@ -1,5 +1,6 @@
 #include "io/geotiff.h"
 
+#include <cstdlib>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
@@ -7,6 +8,7 @@
 #include <gdal_priv.h>
 #include <ogr_spatialref.h>
 
+#include "core/error.h"
 #include "io/atomic_file.h"
 
 namespace uwsfm {
@@ -16,12 +18,16 @@ struct DatasetCloser {
   void operator()(GDALDataset* dataset) const { GDALClose(dataset); }
 };
 
+void RegisterGdal() {
+  static std::once_flag registered;
+  std::call_once(registered, [] { GDALAllRegister(); });
+}
+
 // Creates the dataset with its geo-reference, lets `fill` write the bands, then renames.
 template <typename Fill>
 void WriteGeoTiff(const std::filesystem::path& path, const RasterGrid& grid, int bands, GDALDataType type,
                   const Fill& fill) {
-  static std::once_flag registered;
-  std::call_once(registered, [] { GDALAllRegister(); });
+  RegisterGdal();
   GDALDriver* driver = GetGDALDriverManager()->GetDriverByName("GTiff");
   if (driver == nullptr) throw std::runtime_error("GDAL has no GTiff driver");
   if (grid.cols <= 0 || grid.rows <= 0) throw std::runtime_error(path.string() + ": empty raster");
@@ -35,7 +41,9 @@ void WriteGeoTiff(const std::filesystem::path& path, const RasterGrid& grid, int
     double transform[6] = {grid.west, grid.cell, 0.0, grid.north, 0.0, -grid.cell};
     dataset->SetGeoTransform(transform);
     OGRSpatialReference crs;
-    if (crs.importFromEPSG(grid.epsg) != OGRERR_NONE) {
+    if (grid.epsg == 0) {
+      crs.SetLocalCS("uwsfm world frame: local east-north-up, m");
+    } else if (crs.importFromEPSG(grid.epsg) != OGRERR_NONE) {
       throw std::runtime_error(path.string() + ": unknown CRS EPSG:" + std::to_string(grid.epsg));
     }
     dataset->SetSpatialRef(&crs);
@@ -76,6 +84,37 @@ void WriteGeoTiffRgba(const std::filesystem::path& path, const RasterGrid& grid,
                            grid.rows, GDT_Byte, 4, band_map, 4, 4 * grid.cols, 1),
           path);
   });
+}
+
+FloatRaster ReadGeoTiffFloat(const std::filesystem::path& path) {
+  RegisterGdal();
+  std::unique_ptr<GDALDataset, DatasetCloser> dataset(
+      static_cast<GDALDataset*>(GDALOpen(path.c_str(), GA_ReadOnly)));
+  if (!dataset) throw InputError(path.string() + ": not a raster GDAL reads (" + CPLGetLastErrorMsg() + ")");
+  double transform[6];
+  if (dataset->GetGeoTransform(transform) != CE_None || transform[2] != 0 || transform[4] != 0 ||
+      transform[1] != -transform[5] || transform[1] <= 0) {
+    throw InputError(path.string() + ": not a north-up raster of square cells");
+  }
+  FloatRaster raster;
+  raster.grid.west = transform[0];
+  raster.grid.north = transform[3];
+  raster.grid.cell = transform[1];
+  raster.grid.cols = dataset->GetRasterXSize();
+  raster.grid.rows = dataset->GetRasterYSize();
+  if (const OGRSpatialReference* crs = dataset->GetSpatialRef(); crs && !crs->IsLocal()) {
+    if (const char* code = crs->GetAuthorityCode(nullptr)) raster.grid.epsg = std::atoi(code);
+  }
+  GDALRasterBand* band = dataset->GetRasterBand(1);
+  int has_nodata = 0;
+  const double nodata = band->GetNoDataValue(&has_nodata);
+  if (has_nodata) raster.nodata = static_cast<float>(nodata);
+  raster.values.resize(static_cast<std::size_t>(raster.grid.cols) * raster.grid.rows);
+  if (band->RasterIO(GF_Read, 0, 0, raster.grid.cols, raster.grid.rows, raster.values.data(), raster.grid.cols,
+                     raster.grid.rows, GDT_Float32, 0, 0) != CE_None) {
+    throw InputError(path.string() + ": cannot read its first band (" + CPLGetLastErrorMsg() + ")");
+  }
+  return raster;
 }
 
 }  // namespace uwsfm

@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -17,6 +18,11 @@ void WritePly(const std::filesystem::path& path, const std::vector<Eigen::Vector
               const std::vector<Eigen::Matrix<std::uint8_t, 3, 1>>& colors);
 // The reconstruction's 3D points, in id order.
 void WritePly(const std::filesystem::path& path, const Reconstruction& reconstruction);
+
+// Every vertex's x y z of a binary little-endian PLY (ours, COLMAP's, MeshLab's: any vertex
+// properties of fixed size, the vertex element first), streamed. Throws InputError naming the
+// file for one it cannot read.
+void ForEachPlyVertex(const std::filesystem::path& path, const std::function<void(const Eigen::Vector3f&)>& visit);
 
 // A cloud too large to hold, written as it is made: float x y z, float nx ny nz and uchar red
 // green blue per vertex. The vertices go to a temporary file beside `path`; Finish writes the

@@ -15,6 +15,8 @@ struct Workspace {
   std::filesystem::path CameraYaml() const { return root / "camera.yaml"; }
   std::filesystem::path RigYaml() const { return root / "rig.yaml"; }
   std::filesystem::path GroundTruth() const { return root / "gt_poses.csv"; }
+  std::filesystem::path GroundTruthTerrain() const { return root / "gt_terrain.tif"; }   // simulated surveys
+  std::filesystem::path GroundTruthBoulders() const { return root / "gt_boulders.csv"; }
   std::filesystem::path Database() const { return root / "database.db"; }
   std::filesystem::path PriorsCsv() const { return root / "priors.csv"; }
   std::filesystem::path Clusters() const { return root / "clusters"; }

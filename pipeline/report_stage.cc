@@ -1,9 +1,14 @@
 #include "pipeline/report_stage.h"
 
+#include <algorithm>
+#include <cstdint>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <spdlog/fmt/fmt.h>
 
 #include "core/error.h"
@@ -101,6 +106,56 @@ std::string StageLogSection(const nlohmann::json& state) {
   return html.str();
 }
 
+// RFC 4648 base64, for an image inside the page.
+std::string Base64(const std::vector<std::uint8_t>& bytes) {
+  static constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string text;
+  text.reserve((bytes.size() + 2) / 3 * 4);
+  for (std::size_t i = 0; i < bytes.size(); i += 3) {
+    const std::size_t left = std::min<std::size_t>(3, bytes.size() - i);
+    const std::uint32_t chunk = (static_cast<std::uint32_t>(bytes[i]) << 16) |
+                                (left > 1 ? static_cast<std::uint32_t>(bytes[i + 1]) << 8 : 0u) |
+                                (left > 2 ? static_cast<std::uint32_t>(bytes[i + 2]) : 0u);
+    text += kAlphabet[(chunk >> 18) & 63];
+    text += kAlphabet[(chunk >> 12) & 63];
+    text += left > 1 ? kAlphabet[(chunk >> 6) & 63] : '=';
+    text += left > 2 ? kAlphabet[chunk & 63] : '=';
+  }
+  return text;
+}
+
+// The dense products, where `uwsfm dense` made them: the DEM's shaded relief (in the page, at
+// most `width` px wide; the full one is dense/shaded_relief.png) and, on a simulated survey,
+// their errors against the true terrain.
+std::string DenseSection(const Workspace& workspace, int width) {
+  const cv::Mat relief = cv::imread((workspace.Dense() / "shaded_relief.png").string(), cv::IMREAD_UNCHANGED);
+  if (relief.empty()) return "";
+  cv::Mat shown = relief;
+  if (relief.cols > width) {
+    cv::resize(relief, shown, cv::Size(width, std::max(1, relief.rows * width / relief.cols)), 0, 0, cv::INTER_AREA);
+  }
+  std::vector<std::uint8_t> png;
+  cv::imencode(".png", shown, png);
+  std::ostringstream html;
+  html << "<h2 id=\"dense\">Dense</h2>\n<figure id=\"dense-relief\">\n"
+       << "<img src=\"data:image/png;base64," << Base64(png)
+       << "\" alt=\"shaded relief of the dense DEM\" style=\"max-width:100%\">\n"
+       << "<figcaption>Shaded relief of the dense DEM (dense/dem.tif, full size in dense/shaded_relief.png; sun from "
+          "the north-west, 45 degrees up)";
+  const nlohmann::json evaluation = ReadJson(workspace.Reports() / "dense_eval.json");
+  if (evaluation.is_object() && evaluation.contains("median_distance_m")) {
+    html << fmt::format(". Against the true terrain: the cloud's {} points {:.1f} mm median from the surface "
+                        "(90th percentile {:.1f} mm), {:.0f}% of the seafloor seen twice covered",
+                        evaluation.value("points", 0), 1000 * evaluation.value("median_distance_m", 0.0),
+                        1000 * evaluation.value("p90_distance_m", 0.0), 100 * evaluation.value("completeness", 0.0));
+    if (evaluation.contains("dense_dem")) {
+      html << fmt::format("; the DEM {:.1f} mm median", 1000 * evaluation["dense_dem"].value("median_error_m", 0.0));
+    }
+  }
+  html << ".</figcaption>\n</figure>\n";
+  return html.str();
+}
+
 }  // namespace
 
 ReportSummary RunReport(const Workspace& workspace, const ReportOptions& options) {
@@ -129,6 +184,7 @@ ReportSummary RunReport(const Workspace& workspace, const ReportOptions& options
     html << "<figure id=\"plot-" << plot.name << "\">\n" << plot.svg << "<figcaption>" << EscapeXml(plot.caption)
          << " (also " << plot.name << ".svg and " << plot.name << ".png beside this page)</figcaption>\n</figure>\n";
   }
+  html << DenseSection(workspace, options.png_width);
   html << "<h2 id=\"stages\">Stage log</h2>\n" << StageLogSection(state);
   html << "</body>\n</html>\n";
   WriteFileAtomically(workspace.Reports() / "report.html", html.str());

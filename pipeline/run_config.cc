@@ -164,6 +164,19 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(HierarchicalMapperOptions, clust
                                                 global_ba_tracks,
                                                 ablation, ablation_max_error_px)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MapOptions, mode, incremental, hierarchical, global, use_priors)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SourceViewOptions, max_sources, min_shared_points,
+                                                min_triangulation_angle_deg, full_triangulation_angle_deg)
+// Not threads: the stage's.
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PatchMatchOptions, window_radius, window_step, iterations, best_sources,
+                                                max_cost, min_patch_std, seed)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(FusionOptions, min_consistent_views, max_depth_difference,
+                                                max_normal_angle_deg)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(OrthomosaicOptions, cell_m, max_raster_side, blend_views, blend_band,
+                                                feather_px, max_incidence_deg, band_cells)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(DenseOptions, max_image_size, fisheye_balance, sources, patch_match,
+                                                fusion, depth_margin, min_plane_inliers, min_sparse_points, dem_cell_m,
+                                                dem_min_points, orthomosaic, orthomosaic_options, run_max_images,
+                                                overwrite)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(EvalOptions, models, ground_truth)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ReportOptions, png_width)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ExportOptions, formats, colmap_binary, fisheye_balance, dem_cell_m,
@@ -206,7 +219,7 @@ const nlohmann::json& StageConfig(const nlohmann::json& config, std::string_view
 
 nlohmann::json RunConfigToJson(const RunConfig& config) {
   return {{"priors", config.priors}, {"normalize", config.normalize}, {"extract", config.extract},
-          {"match", config.match},   {"map", config.map},             {"eval", config.eval},
+          {"match", config.match},   {"map", config.map},             {"dense", config.dense}, {"eval", config.eval},
           {"report", config.report}, {"export", config.exports}};
 }
 
@@ -222,6 +235,7 @@ RunConfig RunConfigFromJson(const nlohmann::json& json, const std::string& sourc
     merged.at("extract").get_to(config.extract);
     merged.at("match").get_to(config.match);
     merged.at("map").get_to(config.map);
+    merged.at("dense").get_to(config.dense);
     merged.at("eval").get_to(config.eval);
     merged.at("report").get_to(config.report);
     merged.at("export").get_to(config.exports);

@@ -8,6 +8,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "dense/dense_stage.h"
 #include "features/color_normalization.h"
 #include "features/extract_stage.h"
 #include "features/match_stage.h"
@@ -46,6 +47,7 @@ struct RunConfig {
   ExtractOptions extract;
   MatchOptions match;
   MapOptions map;
+  DenseOptions dense;
   EvalOptions eval;
   ReportOptions report;
   ExportOptions exports;
@@ -55,8 +57,8 @@ struct RunConfig {
 
 // The stages of `uwsfm run`, in order. `cluster` writes the job folders that `map` runs; its
 // options are map.hierarchical.clustering.
-inline constexpr std::array<std::string_view, 9> kRunStages{"priors", "normalize", "extract", "match", "cluster",
-                                                            "map",    "eval",      "report",  "export"};
+inline constexpr std::array<std::string_view, 10> kRunStages{"priors", "normalize", "extract", "match",  "cluster",
+                                                             "map",    "dense",     "eval",    "report", "export"};
 
 // The part of the config (RunConfigToJson) a stage runs with.
 const nlohmann::json& StageConfig(const nlohmann::json& config, std::string_view stage);

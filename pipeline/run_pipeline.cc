@@ -8,7 +8,9 @@
 
 #include "core/error.h"
 #include "core/logging.h"
+#include "dense/dense_evaluation.h"
 #include "io/atomic_file.h"
+#include "io/colmap_model.h"
 #include "mapper/cluster_stage.h"
 #include "pipeline/export_stage.h"
 #include "pipeline/peak_memory.h"
@@ -94,6 +96,16 @@ std::string RunStage(std::string_view stage, const RunOptions& options, bool red
                        summary.registered, summary.num_images, summary.points, summary.mean_track_length,
                        summary.mean_reprojection_error_px);
   }
+  if (stage == "dense") {
+    const DenseSummary summary = RunDense(ForRun(config.dense, options, redo));
+    std::string line = fmt::format("{} depth maps ({} computed, {:.1f} s each; {} kept{}), {} fused points",
+                                   summary.computed + summary.already_done, summary.computed,
+                                   summary.seconds_per_image, summary.already_done, FailedList(summary.failed),
+                                   summary.points);
+    if (summary.dem_cells > 0) line += fmt::format("; DEM of {:.3f} m cells, orthomosaic of {:.4f} m", summary.dem.cell,
+                                                   summary.orthomosaic.cell);
+    return line;
+  }
   if (stage == "eval") {
     EvalOptions eval = config.eval;
     eval.workspace = workspace;
@@ -103,6 +115,7 @@ std::string RunStage(std::string_view stage, const RunOptions& options, bool red
     std::string line = fmt::format("N_c {} of {}", row.registered, row.num_images);
     if (row.vs_navigation) line += fmt::format(", ATE against the navigation {:.3f} m", row.vs_navigation->ate_m);
     if (row.vs_truth) line += fmt::format(", against the truth {:.3f} m", row.vs_truth->ate_m);
+    if (const std::optional<DenseEvaluation> dense = RunDenseEval(workspace)) line += "; " + DenseEvaluationLine(*dense);
     return line;
   }
   if (stage == "report") return RunReport(workspace, config.report).summary;
@@ -122,6 +135,17 @@ std::string NotApplicable(std::string_view stage, const Workspace& workspace, co
   }
   if (stage == "normalize" && !NormalizeApplies(config)) {
     return "priors from EXIF GPS: images taken in air (normalize.skip_for_exif_gps)";
+  }
+  if (stage == "dense") {
+    if (!std::filesystem::is_directory(workspace.Images())) return "no images/ folder: no dense products";
+    if (config.dense.run_max_images <= 0) return "dense.run_max_images is 0: run `uwsfm dense`";
+    if (HasModel(workspace.Sparse())) {
+      const std::size_t registered = ReadModel(workspace.Sparse()).RegisteredImageIds().size();
+      if (registered > static_cast<std::size_t>(config.dense.run_max_images)) {
+        return fmt::format("{} registered images, more than dense.run_max_images ({}): run `uwsfm dense`", registered,
+                           config.dense.run_max_images);
+      }
+    }
   }
   if (stage == "priors" && !navigation) {
     return "no nav.csv: the model will be up to a similarity";
@@ -146,7 +170,7 @@ RunSummary RunPipeline(const RunOptions& options, const std::function<void(const
   if (options.from &&
       std::find(kRunStages.begin(), kRunStages.end(), std::string_view(*options.from)) == kRunStages.end()) {
     throw InputError("--from " + *options.from + ": unknown stage (priors, normalize, extract, match, cluster, map, "
-                     "eval, report, export)");
+                     "dense, eval, report, export)");
   }
   const nlohmann::json config = RunConfigToJson(options.config);
   if (const int stale = RemoveStaleTemporaryFiles(workspace.root); stale > 0) {

@@ -28,8 +28,8 @@ struct RunSummary {
   bool NothingToDo() const;  // every stage finished before, with the same options
 };
 
-// `uwsfm run`: priors, normalize, extract, match, cluster, map, eval, report and export on one
-// workspace.
+// `uwsfm run`: priors, normalize, extract, match, cluster, map, dense, eval, report and export on
+// one workspace.
 // A stage runs unless it finished before with the same options (WS/reports/run_state.json) and
 // no stage before it ran again; a stage that did not finish resumes its own partial work (the
 // images normalized, the features and pairs stored); a stage that finished with other options,

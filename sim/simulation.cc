@@ -9,6 +9,7 @@
 
 #include <GeographicLib/LocalCartesian.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <spdlog/fmt/fmt.h>
 
 #include "core/error.h"
 #include "core/logging.h"
@@ -18,6 +19,7 @@
 #include "io/calibration.h"
 #include "io/camera_prior.h"
 #include "io/database.h"
+#include "io/geotiff.h"
 #include "io/ground_truth.h"
 #include "io/workspace.h"
 #include "geometry/alignment.h"
@@ -82,6 +84,35 @@ std::string NavigationCsv(const std::vector<std::string>& names, const std::vect
 
 // The board images of a calibration session: in air (the camera without its port) and, behind
 // a port, in water; PNG, as a user's camera would give them.
+// The true seafloor in the files' world frame: gt_terrain.tif, the heights at the terrain's grid
+// samples (the raster's cell centres; every k-th where a side would pass 8000), and
+// gt_boulders.csv, each boulder's centre, radius, height and top.
+void WriteTrueTerrain(const Terrain& terrain, const Eigen::Vector3d& written_from_scene, const Workspace& workspace) {
+  const int step = 1 + std::max(terrain.GridCols(), terrain.GridRows()) / 8000;
+  RasterGrid grid;
+  grid.cell = step * terrain.GridResolution();
+  grid.cols = (terrain.GridCols() + step - 1) / step;
+  grid.rows = (terrain.GridRows() + step - 1) / step;
+  grid.west = terrain.MinXY().x() + written_from_scene.x() - 0.5 * grid.cell;
+  grid.north = terrain.MinXY().y() + written_from_scene.y() + (grid.rows - 1) * grid.cell + 0.5 * grid.cell;
+  grid.epsg = 0;
+  std::vector<float> heights(static_cast<std::size_t>(grid.cols) * grid.rows);
+  for (int row = 0; row < grid.rows; ++row) {
+    const int sample_row = (grid.rows - 1 - row) * step;  // row 0 is the north edge
+    for (int col = 0; col < grid.cols; ++col) {
+      heights[static_cast<std::size_t>(row) * grid.cols + col] = static_cast<float>(
+          terrain.BaseHeight() + terrain.GridHeights()[static_cast<std::size_t>(sample_row) * terrain.GridCols() + col * step]);
+    }
+  }
+  WriteGeoTiffFloat(workspace.GroundTruthTerrain(), grid, heights, -32767.f);
+  std::string csv = "x,y,radius,height,top_z\n";
+  for (const Boulder& boulder : terrain.Boulders()) {
+    csv += fmt::format("{:.4f},{:.4f},{:.4f},{:.4f},{:.4f}\n", boulder.centre.x() + written_from_scene.x(),
+                       boulder.centre.y() + written_from_scene.y(), boulder.radius, boulder.height, boulder.top_z);
+  }
+  WriteFileAtomically(workspace.GroundTruthBoulders(), csv);
+}
+
 void WriteCalibrationBoards(const Camera& camera, const SimulationOptions& options, const std::filesystem::path& root) {
   const CalibrationBoard& board = options.calibration_board;
   const auto write = [&](const Camera& seen_by, const std::string& folder, double min_m, double max_m,
@@ -175,6 +206,7 @@ SimulationSummary RunSimulation(const SimulationOptions& options, const std::fil
   }
   WriteRigYaml(workspace.RigYaml().string(), options.body_from_camera);
   WriteGroundTruthPoses(workspace.GroundTruth().string(), names, cams_from_world);
+  WriteTrueTerrain(terrain, written_from_scene, workspace);
   WriteFileAtomically(workspace.Navigation(), NavigationCsv(names, navigation, options));
   SimulationOptions effective = options;
   effective.trajectory = trajectory;  // with the track length an image count asked for

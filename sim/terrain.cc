@@ -55,6 +55,7 @@ std::pair<double, double> CellsFor(double per_m2) {
 
 constexpr double kBoulderMinRadius = 0.2, kBoulderMaxRadius = 0.7;
 constexpr double kNoduleMinRadius = 0.02, kNoduleMaxRadius = 0.08;
+constexpr double kBoulderHeightRatio = 0.6, kNoduleHeightRatio = 0.5;  // a dome's height over its radius
 
 }  // namespace
 
@@ -90,38 +91,64 @@ double Terrain::ProceduralHeight(double x, double y) const {
   return height;
 }
 
+namespace {
+
+// Every feature of a kind whose cell lies within (or next to) the rectangle.
+template <typename F>
+void ForEachFeatureIn(const Eigen::Vector2d& min_xy, const Eigen::Vector2d& max_xy, double per_m2, double min_radius,
+                      double max_radius, std::uint64_t seed, F&& visit) {
+  if (per_m2 <= 0) return;
+  const auto [cell_size, probability] = CellsFor(per_m2);
+  const std::int64_t i0 = static_cast<std::int64_t>(std::floor(min_xy.x() / cell_size)) - 1;
+  const std::int64_t i1 = static_cast<std::int64_t>(std::floor(max_xy.x() / cell_size)) + 1;
+  const std::int64_t j0 = static_cast<std::int64_t>(std::floor(min_xy.y() / cell_size)) - 1;
+  const std::int64_t j1 = static_cast<std::int64_t>(std::floor(max_xy.y() / cell_size)) + 1;
+  for (std::int64_t j = j0; j <= j1; ++j) {
+    for (std::int64_t i = i0; i <= i1; ++i) {
+      if (const std::optional<Feature> feature = CellFeature(seed, i, j, cell_size, probability, min_radius, max_radius)) {
+        visit(*feature);
+      }
+    }
+  }
+}
+
+}  // namespace
+
 void Terrain::RasteriseBumps() {
   const double resolution = options_.grid_resolution_m;
   // Domes of height ratio 0.6 (boulders) and 0.5 (nodules), added to the grid cells they cover.
-  const auto rasterise = [&](double per_m2, double min_radius, double max_radius, double height_ratio,
-                             std::uint64_t seed) {
-    if (per_m2 <= 0) return;
-    const auto [cell_size, probability] = CellsFor(per_m2);
-    const std::int64_t i0 = static_cast<std::int64_t>(std::floor(min_xy_.x() / cell_size)) - 1;
-    const std::int64_t i1 = static_cast<std::int64_t>(std::floor(max_xy_.x() / cell_size)) + 1;
-    const std::int64_t j0 = static_cast<std::int64_t>(std::floor(min_xy_.y() / cell_size)) - 1;
-    const std::int64_t j1 = static_cast<std::int64_t>(std::floor(max_xy_.y() / cell_size)) + 1;
-    for (std::int64_t j = j0; j <= j1; ++j) {
-      for (std::int64_t i = i0; i <= i1; ++i) {
-        const std::optional<Feature> feature = CellFeature(seed, i, j, cell_size, probability, min_radius, max_radius);
-        if (!feature) continue;
-        const double fx = feature->x, fy = feature->y, radius = feature->radius;
-        const int c0 = std::max(0, static_cast<int>((fx - radius - min_xy_.x()) / resolution));
-        const int c1 = std::min(cols_ - 1, static_cast<int>((fx + radius - min_xy_.x()) / resolution) + 1);
-        const int r0 = std::max(0, static_cast<int>((fy - radius - min_xy_.y()) / resolution));
-        const int r1 = std::min(rows_ - 1, static_cast<int>((fy + radius - min_xy_.y()) / resolution) + 1);
-        for (int r = r0; r <= r1; ++r) {
-          for (int c = c0; c <= c1; ++c) {
-            const double dx = min_xy_.x() + c * resolution - fx, dy = min_xy_.y() + r * resolution - fy;
-            const double q = 1.0 - (dx * dx + dy * dy) / (radius * radius);
-            if (q > 0) heights_[static_cast<std::size_t>(r) * cols_ + c] += static_cast<float>(height_ratio * radius * std::sqrt(q));
-          }
-        }
+  const auto rasterise = [&](const Feature& feature, double height_ratio) {
+    const double fx = feature.x, fy = feature.y, radius = feature.radius;
+    const int c0 = std::max(0, static_cast<int>((fx - radius - min_xy_.x()) / resolution));
+    const int c1 = std::min(cols_ - 1, static_cast<int>((fx + radius - min_xy_.x()) / resolution) + 1);
+    const int r0 = std::max(0, static_cast<int>((fy - radius - min_xy_.y()) / resolution));
+    const int r1 = std::min(rows_ - 1, static_cast<int>((fy + radius - min_xy_.y()) / resolution) + 1);
+    for (int r = r0; r <= r1; ++r) {
+      for (int c = c0; c <= c1; ++c) {
+        const double dx = min_xy_.x() + c * resolution - fx, dy = min_xy_.y() + r * resolution - fy;
+        const double q = 1.0 - (dx * dx + dy * dy) / (radius * radius);
+        if (q > 0) heights_[static_cast<std::size_t>(r) * cols_ + c] += static_cast<float>(height_ratio * radius * std::sqrt(q));
       }
     }
   };
-  rasterise(options_.boulders_per_100m2 / 100.0, kBoulderMinRadius, kBoulderMaxRadius, 0.6, seed_ + 21);
-  rasterise(options_.nodules_per_m2, kNoduleMinRadius, kNoduleMaxRadius, 0.5, seed_ + 22);
+  ForEachFeatureIn(min_xy_, max_xy_, options_.boulders_per_100m2 / 100.0, kBoulderMinRadius, kBoulderMaxRadius,
+                   seed_ + 21, [&](const Feature& feature) { rasterise(feature, kBoulderHeightRatio); });
+  ForEachFeatureIn(min_xy_, max_xy_, options_.nodules_per_m2, kNoduleMinRadius, kNoduleMaxRadius, seed_ + 22,
+                   [&](const Feature& feature) { rasterise(feature, kNoduleHeightRatio); });
+}
+
+std::vector<Boulder> Terrain::Boulders() const {
+  std::vector<Boulder> boulders;
+  ForEachFeatureIn(min_xy_, max_xy_, options_.boulders_per_100m2 / 100.0, kBoulderMinRadius, kBoulderMaxRadius,
+                   seed_ + 21, [&](const Feature& feature) {
+                     if (feature.x < min_xy_.x() || feature.y < min_xy_.y() || feature.x > max_xy_.x() ||
+                         feature.y > max_xy_.y()) {
+                       return;
+                     }
+                     boulders.push_back({Eigen::Vector2d(feature.x, feature.y), feature.radius,
+                                         kBoulderHeightRatio * feature.radius, Height(feature.x, feature.y)});
+                   });
+  return boulders;
 }
 
 double Terrain::Height(double x, double y) const {

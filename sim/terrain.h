@@ -27,6 +27,13 @@ struct TerrainOptions {
   double grid_resolution_m = 0.02;                  // height-field sampling
 };
 
+// A boulder as the terrain has it: a dome of `height` over the relief about its centre, its top
+// at world z `top_z`.
+struct Boulder {
+  Eigen::Vector2d centre;
+  double radius = 0, height = 0, top_z = 0;
+};
+
 // A seafloor: a height field with boulders and nodules rasterised into it, and a procedural
 // albedo, over a rectangle of the local ENU frame. Heights are relative to `base_height_m`
 // (the world z of the mean seafloor, i.e. minus its depth).
@@ -46,6 +53,16 @@ class Terrain {
   // A point of the seafloor seen along a ray (origin above the floor), by fixed-point iteration
   // on the height field; false where the ray does not reach it.
   bool Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, Eigen::Vector3d* hit) const;
+
+  // The boulders whose centres lie on the terrain.
+  std::vector<Boulder> Boulders() const;
+
+  // The height grid: samples every GridResolution() m from MinXY (x along a row, rows along
+  // y), relative to BaseHeight.
+  int GridCols() const { return cols_; }
+  int GridRows() const { return rows_; }
+  double GridResolution() const { return options_.grid_resolution_m; }
+  const std::vector<float>& GridHeights() const { return heights_; }
 
   const Eigen::Vector2d& MinXY() const { return min_xy_; }
   const Eigen::Vector2d& MaxXY() const { return max_xy_; }

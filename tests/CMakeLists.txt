@@ -21,9 +21,9 @@ endfunction()
 # has no timings to schedule by), so the longest begin at once instead of holding a core alone
 # at the end of a 2-core run.
 uwsfm_add_test(pipeline_test
-  SOURCES pipeline/real_data_test.cc pipeline/pipeline_fixture.cc pipeline/run_config_test.cc
+  SOURCES pipeline/real_data_test.cc pipeline/pipeline_fixture.cc pipeline/dense_stage_test.cc pipeline/run_config_test.cc
           pipeline/run_pipeline_test.cc pipeline/export_test.cc pipeline/report_test.cc
-  LIBS uwsfm_pipeline uwsfm_sim uwsfm_io uwsfm_core GDAL::GDAL opencv_core opencv_imgproc opencv_imgcodecs)
+  LIBS uwsfm_pipeline uwsfm_dense uwsfm_sim uwsfm_io uwsfm_core GDAL::GDAL opencv_core opencv_imgproc opencv_imgcodecs)
 
 uwsfm_add_test(core_test
   SOURCES core/camera_test.cc core/pose_prior_test.cc core/reconstruction_test.cc core/rigid3_test.cc
@@ -36,7 +36,7 @@ uwsfm_add_test(geometry_test
   LIBS uwsfm_geometry)
 
 uwsfm_add_test(dense_test
-  SOURCES dense/fusion_test.cc dense/patch_match_test.cc dense/source_views_test.cc
+  SOURCES dense/depth_map_file_test.cc dense/fusion_test.cc dense/patch_match_test.cc dense/source_views_test.cc
   LIBS uwsfm_dense uwsfm_core opencv_core)
 
 uwsfm_add_test(io_test

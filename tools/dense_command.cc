@@ -12,6 +12,9 @@ CommandRunner AddDenseCommand(CLI::App& app, const GlobalOptions& global) {
   app.add_option("--workspace", *workspace, "survey workspace with a model in WS/sparse/; writes WS/dense/")->required();
   app.add_option("--max-image-size", options->max_image_size,
                  "longer side of the depth maps, px (0: the images' own size)")->capture_default_str();
+  app.add_option("--fisheye-balance", options->fisheye_balance,
+                 "field of view kept by the undistorted views (0: the largest rectangle of valid pixels, 1: all)")
+      ->capture_default_str();
   app.add_option("--sources", options->sources.max_sources, "source views per depth map")->capture_default_str();
   app.add_option("--iterations", options->patch_match.iterations, "PatchMatch sweeps")->capture_default_str();
   app.add_option("--min-views", options->fusion.min_consistent_views,

@@ -1,6 +1,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "dense/dense_evaluation.h"
 #include "mapper/eval_stage.h"
 #include "tools/commands.h"
 
@@ -22,6 +23,10 @@ CommandRunner AddEvalCommand(CLI::App& app, const GlobalOptions& global) {
     const EvalResult result = RunEval(*options);
     std::printf("%s", result.table.c_str());
     std::printf("wrote %s\n", (options->workspace.Reports() / "eval.json").c_str());
+    if (const std::optional<DenseEvaluation> dense = RunDenseEval(options->workspace)) {
+      std::printf("%s\nwrote %s\n", DenseEvaluationLine(*dense).c_str(),
+                  (options->workspace.Reports() / "dense_eval.json").c_str());
+    }
     return 0;
   };
 }

@@ -17,7 +17,7 @@ CommandRunner AddRunCommand(CLI::App& app, const GlobalOptions& global) {
   app.add_option("--workspace", *workspace, "survey workspace (images/, nav.csv, camera.yaml, rig.yaml)");
   app.add_option("--config", *config_path, "JSON file of options by stage (every key optional; see --print-config)");
   app.add_option("--from", *from, "redo this stage and every later one: priors, normalize, extract, match, cluster, map, "
-                                  "eval, report or export");
+                                  "dense, eval, report or export");
   app.add_flag("--print-config", *print_config, "print the effective config (defaults and --config) and exit");
   return [=, &global] {
     RunOptions options;

@@ -186,7 +186,7 @@ TEST(Rasters, TheOrthomosaicLeavesOutCellsSeenOnlyAtGrazingAngles) {
   testing::TempDir dir;
   RasterOptions options;
   options.orthomosaic_cell_m = 0.05;
-  options.max_incidence_deg = 20;
+  options.orthomosaic.max_incidence_deg = 20;
   const Raster ortho = OrthomosaicOfTwoGreyImages(options, dir.path());
   const GeoFrame frame(kOrigin);
   std::size_t near = 0, near_covered = 0, far_covered = 0;

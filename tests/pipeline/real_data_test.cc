@@ -32,6 +32,7 @@ nlohmann::json RunOnRealImages(const std::filesystem::path& images, const std::f
                                RunConfig config) {
   std::filesystem::create_directory_symlink(images, workspace / "images");
   config.exports.formats = {"colmap", "trajectory"};  // the products are tested on simulated surveys
+  config.dense.run_max_images = 0;                    // and so is the dense stage
   RunOptions run;
   run.workspace.root = workspace;
   run.config = config;

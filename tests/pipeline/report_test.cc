@@ -23,11 +23,15 @@ TEST(Report, ThePageIsSelfContainedWithEverySection) {
                               "ATE gt (m)", "<td>map</td>", "few pose-graph constraints"}) {
     EXPECT_NE(html.find(section), std::string::npos) << section;
   }
-  // No reference leaves the page: only fragment links within it.
-  const std::regex reference(R"((src|href)\s*=\s*"([^"]*)\")");
-  for (auto it = std::sregex_iterator(html.begin(), html.end(), reference); it != std::sregex_iterator(); ++it) {
-    EXPECT_EQ((*it)[2].str().rfind('#', 0), 0u) << (*it)[0].str();
+  // No reference leaves the page: only fragment links within it, and the dense DEM's relief in
+  // it (found by hand: std::regex recurses per character, and the image is 100 kB of them).
+  for (const std::string attribute : {"src=\"", "href=\""}) {
+    for (std::size_t at = html.find(attribute); at != std::string::npos; at = html.find(attribute, at + 1)) {
+      const std::string target = html.substr(at + attribute.size(), 80);
+      EXPECT_TRUE(target.rfind('#', 0) == 0 || target.rfind("data:image/png;base64,", 0) == 0) << target;
+    }
   }
+  EXPECT_NE(html.find("<img src=\"data:image/png;base64,iVBORw0KGgo"), std::string::npos);  // a PNG
   const std::regex clip(R"(url\(#([^)]*)\))");
   for (auto it = std::sregex_iterator(html.begin(), html.end(), clip);
        it != std::sregex_iterator(); ++it) {

@@ -131,7 +131,7 @@ TEST(RunPipeline, ARerunDoesNothingAndChangedOptionsRedoFromTheirStage) {
   run.from = "map";
   const RunSummary from_map = RunPipeline(run);
   EXPECT_EQ(StagesWith(from_map, StageOutcome::Status::kRan),
-            (std::vector<std::string>{"map", "eval", "report", "export"}));
+            (std::vector<std::string>{"map", "dense", "eval", "report", "export"}));
   EXPECT_EQ(StagesWith(from_map, StageOutcome::Status::kSkipped),
             (std::vector<std::string>{"priors", "normalize", "extract", "match", "cluster"}));
 
@@ -166,7 +166,7 @@ TEST(RunPipeline, AGeometryOnlySurveySkipsTheImageStages) {
     return RunPipeline(run);
   }();
   EXPECT_EQ(StagesWith(summary, StageOutcome::Status::kNotApplicable),
-            (std::vector<std::string>{"normalize", "extract", "match"}));
+            (std::vector<std::string>{"normalize", "extract", "match", "dense"}));
   EXPECT_TRUE(std::filesystem::exists(dir / "export/dem.tif"));
   EXPECT_FALSE(std::filesystem::exists(dir / "export/orthomosaic.tif"));  // no images to project
   EXPECT_TRUE(std::filesystem::exists(dir / "export/points.ply"));         // coloured by height

@@ -295,7 +295,7 @@ bool RunAndKillAfter(const std::filesystem::path& workspace, const std::string& 
 std::vector<std::pair<std::string, double>> StageSeconds(const std::filesystem::path& workspace) {
   const auto state = nlohmann::json::parse(ReadText(workspace / "reports" / "run_state.json"));
   std::vector<std::pair<std::string, double>> stages;
-  for (const char* stage : {"priors", "normalize", "extract", "match", "cluster", "map", "eval", "report", "export"}) {
+  for (const char* stage : {"priors", "normalize", "extract", "match", "cluster", "map", "dense", "eval", "report", "export"}) {
     stages.emplace_back(stage, state.at("stages").at(stage).at("seconds").get<double>());
   }
   return stages;
@@ -310,7 +310,7 @@ TEST(CliRun, KilledAtRandomMomentsOfEveryStageThenResumedGivesTheUninterruptedMo
   const auto run = RunCommand(kUwsfm + " --threads 1 run --workspace " + whole.string());
   ASSERT_EQ(run.exit_code, 0) << run.output;
   for (const char* line : {"priors    done", "normalize done", "extract   done", "match     done", "cluster   done", "map       done",
-                           "eval      done", "report    done", "export    done"}) {
+                           "dense     done", "eval      done", "report    done", "export    done"}) {
     EXPECT_NE(run.output.find(line), std::string::npos) << line << "\n" << run.output;
   }
   const auto again = RunCommand(kUwsfm + " --threads 1 run --workspace " + whole.string());
@@ -345,11 +345,12 @@ TEST(CliRun, KilledAtRandomMomentsOfEveryStageThenResumedGivesTheUninterruptedMo
     }
     previous = stage;
   }
-  EXPECT_GE(kills, 12) << "most of the 18 kills should have hit a running stage";
+  EXPECT_GE(kills, 14) << "most of the 20 kills should have hit a running stage";
   const auto resumed = RunCommand(kUwsfm + " --threads 1 run --workspace " + killed.string());
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
   for (const char* file : {"sparse/cameras.txt", "sparse/images.txt", "sparse/points3D.txt", "sparse/images.bin",
-                           "sparse/points3D.bin", "sparse/interpolated.csv", "export/trajectory.csv", "priors.csv"}) {
+                           "sparse/points3D.bin", "sparse/interpolated.csv", "export/trajectory.csv", "priors.csv",
+                           "dense/points.ply"}) {
     EXPECT_EQ(ReadText(killed / file), ReadText(whole / file)) << file;
   }
   EXPECT_EQ(std::filesystem::file_size(killed / "export/dem.tif"), std::filesystem::file_size(whole / "export/dem.tif"));
