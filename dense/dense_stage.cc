@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <list>
 #include <map>
 #include <memory>
@@ -145,6 +146,41 @@ class DemAccumulator {
   std::vector<double> sums_;
   std::vector<int> counts_;
 };
+
+// Where the DEM is gridded: (x, y, height) of a world point.
+struct DemFrame {
+  std::function<Eigen::Vector3d(const Eigen::Vector3d&)> from_world;
+  int epsg = 0;  // 0: a local frame
+};
+
+DemFrame UtmDemFrame(const GeoFrame& frame) {
+  return {[frame](const Eigen::Vector3d& world) { return frame.UtmFromWorld(world); }, frame.UtmEpsg()};
+}
+
+// Without a geodetic origin (a survey without navigation, up to a similarity): the sparse
+// points' plane as the ground, z towards the cameras, x along the world's x projected on it.
+std::optional<DemFrame> SeafloorDemFrame(const Reconstruction& model) {
+  std::vector<Eigen::Vector3d> points;
+  for (const auto& [id, point] : model.Points3D()) points.push_back(point.xyz);
+  if (points.size() < 3) return std::nullopt;
+  Eigen::Vector3d low = points.front(), high = points.front();
+  for (const Eigen::Vector3d& point : points) low = low.cwiseMin(point), high = high.cwiseMax(point);
+  const std::optional<RobustPlane> plane = FitPlaneRobustly(points, 0.02 * (high - low).norm());
+  if (!plane) return std::nullopt;
+  Eigen::Vector3d up = plane->plane.normal();
+  Eigen::Vector3d cameras = Eigen::Vector3d::Zero();
+  const std::vector<image_t> image_ids = model.RegisteredImageIds();
+  for (const image_t image_id : image_ids) cameras += model.GetImage(image_id).CentreInWorld() / image_ids.size();
+  if (plane->plane.signedDistance(cameras) < 0) up = -up;
+  Eigen::Vector3d x_axis = Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitX().dot(up) * up;
+  if (x_axis.norm() < 0.1) x_axis = Eigen::Vector3d::UnitY() - Eigen::Vector3d::UnitY().dot(up) * up;
+  x_axis.normalize();
+  Eigen::Matrix3d dem_from_world;
+  dem_from_world << x_axis.transpose(), up.cross(x_axis).transpose(), up.transpose();
+  const Eigen::Vector3d origin = plane->plane.projection(Eigen::Vector3d::Zero());
+  return DemFrame{[dem_from_world, origin](const Eigen::Vector3d& world) { return Eigen::Vector3d(dem_from_world * (world - origin)); },
+                  0};
+}
 
 std::filesystem::path ImageRoot(const Workspace& workspace) {
   return std::filesystem::is_directory(workspace.Normalized()) ? workspace.Normalized() : workspace.Images();
@@ -311,21 +347,22 @@ DenseSummary RunDense(const DenseOptions& options) {
       frame.emplace(*origin);
     }
   }
+  const std::optional<DemFrame> dem_frame = frame ? UtmDemFrame(*frame) : SeafloorDemFrame(model);
   std::optional<DemAccumulator> dem_sums;
-  if (frame && !model.Points3D().empty()) {
+  if (dem_frame) {
     // Over the sparse points, widened by half an image's footprint: the depth maps reach to
     // the images' borders.
     Eigen::Vector2d low = Eigen::Vector2d::Constant(1e300), high = -low;
     for (const auto& [id, point] : model.Points3D()) {
-      const Eigen::Vector2d utm = frame->UtmFromWorld(point.xyz).head<2>();
-      low = low.cwiseMin(utm), high = high.cwiseMax(utm);
+      const Eigen::Vector2d in_dem = dem_frame->from_world(point.xyz).head<2>();
+      low = low.cwiseMin(in_dem), high = high.cwiseMax(in_dem);
     }
     int side = 1;
     for (const auto& [camera_id, camera] : cameras) side = std::max({side, camera.pinhole.width, camera.pinhole.height});
     const double margin = 0.5 * summary.gsd_m * side;
-    const double cell = options.dem_cell_m > 0 ? options.dem_cell_m : 4 * std::max(summary.gsd_m, 1e-4);
+    const double cell = options.dem_cell_m > 0 ? options.dem_cell_m : 4 * std::max(summary.gsd_m, 1e-6);
     dem_sums.emplace(GridOver(low.x() - margin, high.x() + margin, low.y() - margin, high.y() + margin, cell,
-                              options.orthomosaic_options.max_raster_side, frame->UtmEpsg()));
+                              options.orthomosaic_options.max_raster_side, dem_frame->epsg));
   }
   PlyStreamWriter cloud(dense / "points.ply");
   Progress fusion_progress("dense fusion", fused_ids.size(), "views");
@@ -347,7 +384,7 @@ DenseSummary RunDense(const DenseOptions& options) {
     for (const std::vector<FusedPoint>& view_points : points) {
       for (const FusedPoint& point : view_points) {
         cloud.Add(point.xyz, point.normal, point.colour);
-        if (dem_sums) dem_sums->Add(frame->UtmFromWorld(point.xyz.cast<double>()));
+        if (dem_sums) dem_sums->Add(dem_frame->from_world(point.xyz.cast<double>()));
       }
     }
   }
@@ -361,15 +398,17 @@ DenseSummary RunDense(const DenseOptions& options) {
     summary.dem_cells = dem.Cells();
     WriteGeoTiffFloat(dense / "dem.tif", dem.grid, dem.heights, kNoData);
     WriteShadedRelief(dense / "shaded_relief.png", dem);
-    if (options.orthomosaic && summary.dem_cells > 0) {
+    if (options.orthomosaic && frame && summary.dem_cells > 0) {
       const Orthomosaic orthomosaic =
           RenderOrthomosaic(model, *frame, dem, image_root, options.orthomosaic_options, options.threads);
       summary.orthomosaic = orthomosaic.grid;
       summary.orthomosaic_cells = orthomosaic.cells;
       WriteGeoTiffRgba(dense / "orthomosaic.tif", orthomosaic.grid, orthomosaic.rgba);
     }
-  } else {
-    spdlog::info("dense: no geodetic origin in the database: the cloud only (no DEM or orthomosaic)");
+  }
+  if (!frame) {
+    spdlog::info("dense: no geodetic origin in the database: the DEM is in the seafloor's own frame (x, y on the "
+                 "sparse points' plane, z up from it; model units), and there is no orthomosaic");
   }
   return summary;
 }

@@ -57,8 +57,9 @@ struct DenseSummary {
 // against its source views in the sparse model (WS/sparse), from the colour-normalized images
 // where they exist; then the geometrically consistent points (WS/dense/points.ply, with normals
 // and colours), streamed: the depth maps held at once are those of the views being fused and
-// their neighbours. With a geodetic origin (the database's), WS/dense/dem.tif (the mean height
-// of the points in each cell), shaded_relief.png, and orthomosaic.tif on that DEM. Cameras
+// their neighbours. WS/dense/dem.tif (the mean height of the points in each cell) and
+// shaded_relief.png: with a geodetic origin (the database's) in the survey's UTM zone, and
+// orthomosaic.tif on that DEM; without one in the seafloor's own frame (the sparse points' plane). Cameras
 // behind a port are undistorted as central cameras in water at the points' median distance.
 // Throws InputError without a model or images.
 DenseSummary RunDense(const DenseOptions& options);

@@ -102,8 +102,8 @@ std::string RunStage(std::string_view stage, const RunOptions& options, bool red
                                    summary.computed + summary.already_done, summary.computed,
                                    summary.seconds_per_image, summary.already_done, FailedList(summary.failed),
                                    summary.points);
-    if (summary.dem_cells > 0) line += fmt::format("; DEM of {:.3f} m cells, orthomosaic of {:.4f} m", summary.dem.cell,
-                                                   summary.orthomosaic.cell);
+    if (summary.dem_cells > 0) line += fmt::format("; DEM of {:.3f} m cells", summary.dem.cell);
+    if (summary.orthomosaic_cells > 0) line += fmt::format(", orthomosaic of {:.4f} m", summary.orthomosaic.cell);
     return line;
   }
   if (stage == "eval") {

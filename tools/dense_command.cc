@@ -35,9 +35,14 @@ CommandRunner AddDenseCommand(CLI::App& app, const GlobalOptions& global) {
                 summary.failed.size(), 100 * summary.valid_fraction, summary.gsd_m);
     std::printf("dense: %zu fused points in %s/dense/points.ply\n", summary.points, workspace->c_str());
     if (summary.dem_cells > 0) {
-      std::printf("dense: DEM %dx%d cells of %.3f m (%zu with a height), orthomosaic %dx%d cells of %.4f m (EPSG:%d)\n",
-                  summary.dem.cols, summary.dem.rows, summary.dem.cell, summary.dem_cells, summary.orthomosaic.cols,
-                  summary.orthomosaic.rows, summary.orthomosaic.cell, summary.dem.epsg);
+      std::printf("dense: DEM %dx%d cells of %.3f (%zu with a height; %s)\n", summary.dem.cols, summary.dem.rows,
+                  summary.dem.cell, summary.dem_cells,
+                  summary.dem.epsg > 0 ? ("m, EPSG:" + std::to_string(summary.dem.epsg)).c_str()
+                                       : "the seafloor's own frame, model units");
+    }
+    if (summary.orthomosaic_cells > 0) {
+      std::printf("dense: orthomosaic %dx%d cells of %.4f m\n", summary.orthomosaic.cols, summary.orthomosaic.rows,
+                  summary.orthomosaic.cell);
     }
     for (const std::string& failure : summary.failed) std::printf("  no depth map: %s\n", failure.c_str());
     return 0;
