@@ -336,10 +336,11 @@ DenseSummary RunDense(const DenseOptions& options) {
     view->colour = load_images(image_id)->colour;
     return std::shared_ptr<const DepthView>(view);
   };
-  // The views fused at once and their neighbours stay; a lawnmower's next line finds most of
-  // its neighbours among the previous line's.
-  const std::size_t batch = static_cast<std::size_t>(2 * threads);
-  ViewCache<DepthView> depth_views(batch * (options.sources.max_sources + 1) * 2, load_depth_view);
+  // The views fused at once (one a thread) and their neighbours (their sources and the views
+  // they are a source of: about twice the sources) stay; a lawnmower's next line finds many of
+  // its neighbours among the previous line's. Memory: the batch's working set, not the survey.
+  const std::size_t batch = static_cast<std::size_t>(threads);
+  ViewCache<DepthView> depth_views(batch * (2 * options.sources.max_sources + 2), load_depth_view);
 
   std::optional<GeoFrame> frame;
   if (std::filesystem::exists(workspace.Database())) {
