@@ -1,4 +1,5 @@
 add_library(uwsfm_dense
+  dem.cc
   dense_evaluation.cc
   dense_stage.cc
   depth_map_file.cc

@@ -64,8 +64,4 @@ struct DenseSummary {
 // Throws InputError without a model or images.
 DenseSummary RunDense(const DenseOptions& options);
 
-// The DEM's hill shading (sun from the north-west, 45 degrees up) as a grey PNG, transparent
-// where the DEM has no height.
-void WriteShadedRelief(const std::filesystem::path& path, const DemRaster& dem);
-
 }  // namespace uwsfm

@@ -28,48 +28,6 @@ struct CellView {
 
 }  // namespace
 
-RasterGrid GridOver(double west, double east, double south, double north, double cell, int max_side, int epsg) {
-  cell = std::max({cell, (east - west) / max_side, (north - south) / max_side, 1e-4});
-  RasterGrid grid;
-  grid.cell = cell;
-  grid.west = std::floor(west / cell) * cell;
-  grid.north = std::ceil(north / cell) * cell;
-  grid.cols = std::max(1, static_cast<int>(std::ceil((east - grid.west) / cell)));
-  grid.rows = std::max(1, static_cast<int>(std::ceil((grid.north - south) / cell)));
-  grid.epsg = epsg;
-  return grid;
-}
-
-std::optional<double> DemRaster::HeightAt(double easting, double northing) const {
-  const double x = (easting - grid.west) / grid.cell - 0.5, y = (grid.north - northing) / grid.cell - 0.5;
-  const int col = static_cast<int>(std::floor(x)), row = static_cast<int>(std::floor(y));
-  double sum = 0, weights = 0;
-  for (int dy = 0; dy <= 1; ++dy) {
-    for (int dx = 0; dx <= 1; ++dx) {
-      const int c = std::clamp(col + dx, 0, grid.cols - 1), r = std::clamp(row + dy, 0, grid.rows - 1);
-      const float value = heights[static_cast<std::size_t>(r) * grid.cols + c];
-      if (value == kNoData) continue;
-      const double weight = (dx ? x - col : 1 - (x - col)) * (dy ? y - row : 1 - (y - row));
-      sum += weight * value;
-      weights += weight;
-    }
-  }
-  if (weights < 1e-6) return std::nullopt;
-  return sum / weights;
-}
-
-Eigen::Vector3d DemRaster::NormalAt(double easting, double northing) const {
-  const double h = 0.5 * grid.cell;
-  const auto east = HeightAt(easting + h, northing), west = HeightAt(easting - h, northing);
-  const auto north = HeightAt(easting, northing + h), south = HeightAt(easting, northing - h);
-  if (!east || !west || !north || !south) return Eigen::Vector3d::UnitZ();
-  return Eigen::Vector3d(-(*east - *west) / (2 * h), -(*north - *south) / (2 * h), 1).normalized();
-}
-
-std::size_t DemRaster::Cells() const {
-  return static_cast<std::size_t>(std::count_if(heights.begin(), heights.end(), [](float h) { return h != kNoData; }));
-}
-
 Orthomosaic RenderOrthomosaic(const Reconstruction& model, const GeoFrame& frame, const DemRaster& dem,
                               const std::filesystem::path& image_root, const OrthomosaicOptions& options, int threads) {
   // The orthomosaic's cell: the median ground sampling distance of the images.

@@ -8,29 +8,11 @@
 #include <Eigen/Core>
 
 #include "core/reconstruction.h"
+#include "dense/dem.h"
 #include "io/geo_frame.h"
 #include "io/geotiff.h"
 
 namespace uwsfm {
-
-constexpr float kNoData = -32767.f;  // of the DEMs' cells
-
-// A grid over [west, east] x [south, north] with cells of `cell` m, coarser where a side would
-// exceed `max_side` cells.
-RasterGrid GridOver(double west, double east, double south, double north, double cell, int max_side, int epsg);
-
-// A DEM: heights (m, ellipsoidal: -depth) per cell of a north-up grid, kNoData where none.
-struct DemRaster {
-  RasterGrid grid;
-  std::vector<float> heights;
-
-  // Bilinear between cell centres; nullopt off the data.
-  std::optional<double> HeightAt(double easting, double northing) const;
-  // The upward unit normal, from central differences half a cell either side (vertical where a
-  // neighbour has no height).
-  Eigen::Vector3d NormalAt(double easting, double northing) const;
-  std::size_t Cells() const;  // with a height
-};
 
 struct OrthomosaicOptions {
   double cell_m = 0;           // 0: the images' median ground sampling distance

@@ -2,29 +2,12 @@
 
 namespace uwsfm {
 
-std::shared_ptr<const ImageFeatures> FeatureCache::Get(image_t image_id) {
-  {
-    std::lock_guard lock(mutex_);
-    const auto it = entries_.find(image_id);
-    if (it != entries_.end()) {
-      recent_.splice(recent_.begin(), recent_, it->second.second);
-      return it->second.first;
-    }
-  }
-  // Loaded outside the lock: other threads keep using the cache meanwhile.
-  auto features = std::make_shared<ImageFeatures>();
-  features->keypoints = database_->ReadKeypoints(image_id);
-  features->descriptors = NormalizedDescriptors(database_->ReadDescriptors(image_id));
-  std::lock_guard lock(mutex_);
-  const auto it = entries_.find(image_id);
-  if (it != entries_.end()) return it->second.first;  // another thread was faster
-  recent_.push_front(image_id);
-  entries_[image_id] = {features, recent_.begin()};
-  while (entries_.size() > capacity_) {
-    entries_.erase(recent_.back());
-    recent_.pop_back();
-  }
-  return features;
-}
+FeatureCache::FeatureCache(const Database* database, std::size_t capacity)
+    : cache_(capacity, [database](image_t image_id) {
+        auto features = std::make_shared<ImageFeatures>();
+        features->keypoints = database->ReadKeypoints(image_id);
+        features->descriptors = NormalizedDescriptors(database->ReadDescriptors(image_id));
+        return std::shared_ptr<const ImageFeatures>(features);
+      }) {}
 
 }  // namespace uwsfm

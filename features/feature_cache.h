@@ -1,11 +1,9 @@
 #pragma once
 
-#include <list>
 #include <memory>
-#include <mutex>
-#include <unordered_map>
 
 #include "core/feature_types.h"
+#include "core/image_cache.h"
 #include "features/descriptor_matching.h"
 #include "io/database.h"
 
@@ -20,15 +18,11 @@ struct ImageFeatures {
 // matching thousands of images never holds all their descriptors. Thread-safe.
 class FeatureCache {
  public:
-  FeatureCache(const Database* database, std::size_t capacity) : database_(database), capacity_(capacity) {}
-  std::shared_ptr<const ImageFeatures> Get(image_t image_id);
+  FeatureCache(const Database* database, std::size_t capacity);
+  std::shared_ptr<const ImageFeatures> Get(image_t image_id) { return cache_.Get(image_id); }
 
  private:
-  const Database* database_;
-  std::size_t capacity_;
-  std::mutex mutex_;
-  std::list<image_t> recent_;  // front: most recent
-  std::unordered_map<image_t, std::pair<std::shared_ptr<const ImageFeatures>, std::list<image_t>::iterator>> entries_;
+  ImageCache<ImageFeatures> cache_;
 };
 
 }  // namespace uwsfm

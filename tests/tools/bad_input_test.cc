@@ -29,12 +29,15 @@ using testing::WriteText;
 
 const std::string kUwsfm = UWSFM_BINARY;
 
-// A rendered survey of about 30 images at 320x240, through the whole of `uwsfm run`.
+// A rendered survey of about 30 images at 320x240, through the whole of `uwsfm run` but the
+// dense stage (tested on its own: here it would only make every case's copy slower).
 const fs::path& RunWorkspace() {
   static const fs::path workspace = testing::BuildOnce("bad-input-fixture", [](const fs::path& dir) {
     const auto simulated = RunCommand(kUwsfm + " simulate --images 30 --width 320 --height 240 --out " + dir.string());
     if (simulated.exit_code != 0) throw std::runtime_error(simulated.output);
-    const auto run = RunCommand(kUwsfm + " --threads 2 run --workspace " + dir.string());
+    WriteText(dir / "no_dense.json", R"({"dense": {"run_max_images": 0}})");
+    const auto run = RunCommand(kUwsfm + " --threads 2 run --workspace " + dir.string() + " --config " +
+                                (dir / "no_dense.json").string());
     if (run.exit_code != 0) throw std::runtime_error(run.output);
   });
   return workspace;
@@ -233,6 +236,8 @@ const std::vector<BadInput>& Cases() {
        }},
       {"ReadOnlyWorkspace", [](const fs::path& ws) { MakeReadOnly(ws); }, "priors --workspace {ws}", 2,
        R"(database\.db: not a usable database \(attempt to write a readonly database\))", {}, AsUnprivileged()},
+      {"DenseWithoutAModel", [](const fs::path& ws) { fs::remove_all(ws / "sparse"); }, "dense --workspace {ws}", 2,
+       R"(/sparse: no model \(run map first\))"},
       {"ConfigOptionOfTheWrongType", [](const fs::path& ws) { WriteText(ws / "config.json", R"({"extract": {"sift": {"max_features": "many"}}})"); },
        "run --workspace {ws} --config {ws}/config.json", 2, R"(config\.json: extract\.sift\.max_features: )"},
   };
