@@ -243,7 +243,9 @@ bool Initialize(MapperState* state, const std::map<image_t, PosePrior>& priors, 
     cam2_from_cam1.translation = cam2_from_cam1.translation.normalized() * baseline;
     Rigid3d cam2_from_world = cam2_from_cam1 * cam1_from_world;
     // Enough parallax? And the height of the first camera above the points in its altimeter's footprint.
-    const std::optional<double> altitude1 = with_priors ? prior1->second.altitude_m : std::nullopt;
+    // A plain double beside its flag: GCC 12 takes an optional's value here for uninitialized.
+    const bool has_altitude1 = with_priors && prior1->second.altitude_m.has_value();
+    const double altitude1 = has_altitude1 ? *prior1->second.altitude_m : 0.0;
     const Eigen::Vector3d centre1 = cam1_from_world.InverseTranslation();
     std::vector<double> angles, heights;
     for (const FeatureMatch& match : pair.geometry.inlier_matches) {
@@ -254,7 +256,7 @@ bool Initialize(MapperState* state, const std::map<image_t, PosePrior>& priors, 
       if (!xyz) continue;
       angles.push_back(MaxTriangulationAngle({centre1, cam2_from_world.InverseTranslation()}, *xyz));
       const Eigen::Vector3d ray = *xyz - centre1;
-      if (altitude1 && InAltimeterFootprint(ray, *altitude1, options.bundle_adjustment.altitude_cone_deg)) {
+      if (has_altitude1 && InAltimeterFootprint(ray, altitude1, options.bundle_adjustment.altitude_cone_deg)) {
         heights.push_back(-ray.z());
       }
     }
@@ -262,10 +264,10 @@ bool Initialize(MapperState* state, const std::map<image_t, PosePrior>& priors, 
     if (Median(angles) < min_angle_deg * kDegToRad) continue;
     // The altimeter knows the scale far better than two position fixes' difference does.
     constexpr std::size_t kMinHeights = 10;
-    if (altitude1 && options.bundle_adjustment.use_altitude_priors && heights.size() >= kMinHeights) {
+    if (has_altitude1 && options.bundle_adjustment.use_altitude_priors && heights.size() >= kMinHeights) {
       const double height = Median(heights);
       if (height > 0) {
-        cam2_from_cam1.translation *= *altitude1 / height;
+        cam2_from_cam1.translation *= altitude1 / height;
         cam2_from_world = cam2_from_cam1 * cam1_from_world;
       }
     }

@@ -159,7 +159,9 @@ TEST(CameraCalibration, FromSimulatedChArUcoBoardsPartlyOutOfViewRecoversTheIntr
               air.camera.params[3], air.camera.params[4]);
   EXPECT_GE(used, static_cast<std::ptrdiff_t>(in_air.size()) - 3);  // only boards seen small and grazing left out
   for (std::size_t v = 0; v < in_air.size(); ++v) {
-    if (!air.used[v]) EXPECT_GT(air.rms_px[v], 2 * air.total_rms_px);  // the first fit's error: why it was left out
+    if (!air.used[v]) {
+      EXPECT_GT(air.rms_px[v], 2 * air.total_rms_px);  // the first fit's error: why it was left out
+    }
   }
   EXPECT_LT(air.total_rms_px, 0.2);
   EXPECT_NEAR(air.camera.params[0], truth.params[0], 0.004 * truth.params[0]);

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <iostream>
 #include <numeric>
 #include <sstream>
@@ -14,6 +15,8 @@
 #include "io/database.h"
 #include "io/exif.h"
 #include "io/geo_frame.h"
+#include "io/geotiff.h"
+#include "io/ply.h"
 #include "io/priors_stage.h"
 #include "pipeline/run_pipeline.h"
 #include "tests/test_utils.h"
@@ -32,7 +35,6 @@ nlohmann::json RunOnRealImages(const std::filesystem::path& images, const std::f
                                RunConfig config) {
   std::filesystem::create_directory_symlink(images, workspace / "images");
   config.exports.formats = {"colmap", "trajectory"};  // the products are tested on simulated surveys
-  config.dense.run_max_images = 0;                    // and so is the dense stage
   RunOptions run;
   run.workspace.root = workspace;
   run.config = config;
@@ -140,7 +142,9 @@ TEST(RealData, HaltbrekkenRovFramesWithoutNavigationOrCalibrationGiveOneModelOfM
   const std::filesystem::path frames = DataSet("haltbrekken/Left");
   if (frames.empty()) UWSFM_SKIP_OR_FAIL("../shared/data/haltbrekken is absent");
   testing::TempDir dir;
-  const nlohmann::json map = RunOnRealImages(frames, dir.path(), RunConfig{});
+  RunConfig config;
+  config.dense.run_max_images = 0;  // dense on real frames: mosaic-example5's test
+  const nlohmann::json map = RunOnRealImages(frames, dir.path(), config);
   EXPECT_EQ(map.at("images"), 54);
   EXPECT_FALSE(map.at("metric").get<bool>());  // no navigation: up to a similarity
   EXPECT_GE(map.at("registered").get<int>(), 40);
@@ -160,6 +164,7 @@ TEST(RealData, LundPhoneImagesGiveAGeoreferencedMetricModel) {
   testing::TempDir dir;
   RunConfig config;
   config.priors.from_exif = true;
+  config.dense.run_max_images = 0;  // a street in air
   const nlohmann::json map = RunOnRealImages(lund, dir.path(), config);
   EXPECT_TRUE(map.at("metric").get<bool>());
   EXPECT_GE(map.at("registered").get<int>(), 27);
@@ -179,13 +184,22 @@ TEST(RealData, LundPhoneImagesGiveAGeoreferencedMetricModel) {
 // all 15 here). 3, 4, 5 and 6 share points; 1-2 and 2-3 only verified matches that no third
 // frame sees, so P3P leaves 1 and 2 out. Posed across the seafloor's plane from 3, then 2, all
 // 6 are in the model (the target). At 2,400 and 3,200 px the same run registers 4.
-TEST(RealData, MosaicExample5SeafloorFramesGiveAModelOfAll) {
+// The dense stage then fuses 187,000 points of the six 640 px depth maps (asserted: 90,000)
+// into a DEM in the seafloor's own frame (no navigation), its relief in the report.
+TEST(RealData, MosaicExample5SeafloorFramesGiveAModelOfAllAndADenseDem) {
   const std::filesystem::path frames = DataSet("mosaic-example5");
   if (frames.empty()) UWSFM_SKIP_OR_FAIL("../shared/data/mosaic-example5 is absent");
   testing::TempDir dir;
   const nlohmann::json map = RunOnRealImages(frames, dir.path(), RunConfig{});
   EXPECT_EQ(map.at("images"), 6);
   EXPECT_EQ(map.at("registered").get<int>(), 6);
+  std::size_t points = 0;
+  ForEachPlyVertex(dir / "dense" / "points.ply", [&](const Eigen::Vector3f&) { ++points; });
+  EXPECT_GT(points, 90000u);
+  const FloatRaster dem = ReadGeoTiffFloat(dir / "dense" / "dem.tif");
+  EXPECT_EQ(dem.grid.epsg, 0);  // the seafloor's own frame
+  EXPECT_GT(std::count_if(dem.values.begin(), dem.values.end(), [&](float h) { return h != dem.nodata; }), 10000);
+  EXPECT_NE(testing::ReadText(dir / "reports" / "report.html").find("id=\"dense-relief\""), std::string::npos);
 }
 
 }  // namespace
