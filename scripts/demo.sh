@@ -12,12 +12,13 @@ rm -rf "$workspace"
 
 echo "== simulate: a small 'easy' survey, 640x480 fisheye images, navigation with errors =="
 "$uwsfm" simulate --preset easy --images 100 --out "$workspace"
-echo "== run: priors, normalize, extract, match, map (hierarchical), eval, report, export =="
+echo "== run: priors, normalize, extract, match, map (hierarchical), dense, eval, report, export =="
 "$uwsfm" run --workspace "$workspace" --config scripts/demo_config.json
 echo
-echo "== eval: the model against the navigation and the simulated truth =="
+echo "== eval: the model against the navigation and the simulated truth, the dense products against its terrain =="
 "$uwsfm" eval --workspace "$workspace"
 echo
-echo "demo: model in $workspace/sparse (COLMAP text and binary); report in $workspace/reports/report.html;"
+echo "demo: model in $workspace/sparse (COLMAP text and binary); dense cloud, DEM and true orthomosaic in"
+echo "      $workspace/dense; report in $workspace/reports/report.html;"
 echo "      products in $workspace/export (PLY, trajectory CSV/GeoJSON, OpenMVS workspace, DEM and"
 echo "      orthomosaic GeoTIFF); re-running 'uwsfm run --workspace $workspace' does nothing."

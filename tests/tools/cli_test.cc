@@ -274,7 +274,9 @@ bool RunAndKillAfter(const std::filesystem::path& workspace, const std::string& 
   if (child == 0) {
     std::freopen("/dev/null", "w", stdout);
     std::freopen("/dev/null", "w", stderr);
-    execl(kUwsfm.c_str(), kUwsfm.c_str(), "--threads", "1", "run", "--workspace", workspace.c_str(), nullptr);
+    const std::string config = (workspace / "run.json").string();
+    execl(kUwsfm.c_str(), kUwsfm.c_str(), "--threads", "1", "run", "--workspace", workspace.c_str(), "--config",
+          config.c_str(), nullptr);
     _exit(127);
   }
   if (child < 0) throw std::runtime_error("cannot fork");
@@ -305,15 +307,21 @@ TEST(CliRun, KilledAtRandomMomentsOfEveryStageThenResumedGivesTheUninterruptedMo
   TempDir dir;
   const std::filesystem::path whole = dir / "whole", killed = dir / "killed";
   ASSERT_EQ(RunCommand(kUwsfm + " simulate --images 40 --width 320 --height 240 --out " + whole.string()).exit_code, 0);
+  // Depth maps of 160x120: the dense stage is killed and resumed like the others, in a quarter
+  // of the time.
+  WriteText(whole / "run.json", R"({"dense": {"max_image_size": 160}})");
   std::filesystem::copy(whole, killed, std::filesystem::copy_options::recursive);
+  const auto run_in = [](const std::filesystem::path& workspace) {
+    return kUwsfm + " --threads 1 run --workspace " + workspace.string() + " --config " + (workspace / "run.json").string();
+  };
 
-  const auto run = RunCommand(kUwsfm + " --threads 1 run --workspace " + whole.string());
+  const auto run = RunCommand(run_in(whole));
   ASSERT_EQ(run.exit_code, 0) << run.output;
   for (const char* line : {"priors    done", "normalize done", "extract   done", "match     done", "cluster   done", "map       done",
                            "dense     done", "eval      done", "report    done", "export    done"}) {
     EXPECT_NE(run.output.find(line), std::string::npos) << line << "\n" << run.output;
   }
-  const auto again = RunCommand(kUwsfm + " --threads 1 run --workspace " + whole.string());
+  const auto again = RunCommand(run_in(whole));
   ASSERT_EQ(again.exit_code, 0) << again.output;
   EXPECT_NE(again.output.find("run: nothing to do"), std::string::npos) << again.output;
   // The model the run made of 40 rendered images, against the truth. Achieved: all 36
@@ -346,7 +354,7 @@ TEST(CliRun, KilledAtRandomMomentsOfEveryStageThenResumedGivesTheUninterruptedMo
     previous = stage;
   }
   EXPECT_GE(kills, 14) << "most of the 20 kills should have hit a running stage";
-  const auto resumed = RunCommand(kUwsfm + " --threads 1 run --workspace " + killed.string());
+  const auto resumed = RunCommand(run_in(killed));
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
   for (const char* file : {"sparse/cameras.txt", "sparse/images.txt", "sparse/points3D.txt", "sparse/images.bin",
                            "sparse/points3D.bin", "sparse/interpolated.csv", "export/trajectory.csv", "priors.csv",
