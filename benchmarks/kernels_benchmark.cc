@@ -17,6 +17,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/camera.h"
+#include "core/median.h"
 #include "core/view_graph.h"
 #include "dense/patch_match.h"
 #include "features/descriptor_matching.h"
@@ -467,10 +468,9 @@ void BM_PatchMatchPerImage(benchmark::State& state) {
       errors.push_back(std::abs(depth - truth) / truth);
     }
   }
-  std::sort(errors.begin(), errors.end());
   state.counters["valid_fraction"] = static_cast<double>(map.ValidPixels()) / (width * height);
-  state.counters["depth_error_median"] = errors.empty() ? 0.0 : errors[errors.size() / 2];
-  state.counters["depth_error_p90"] = errors.empty() ? 0.0 : errors[errors.size() * 9 / 10];
+  state.counters["depth_error_median"] = Percentile(errors, 0.5);
+  state.counters["depth_error_p90"] = Percentile(errors, 0.9);
   state.counters["s_per_Mpx"] = benchmark::Counter(width * height / 1e6 * state.iterations(),
                                                    benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }

@@ -9,11 +9,11 @@
 #include <spdlog/fmt/fmt.h>
 
 #include "core/error.h"
+#include "core/median.h"
 #include "dense/orthomosaic.h"
 #include "geometry/alignment.h"
 #include "io/atomic_file.h"
 #include "io/colmap_model.h"
-#include "io/database.h"
 #include "io/geo_frame.h"
 #include "io/geotiff.h"
 #include "io/ground_truth.h"
@@ -30,13 +30,6 @@ DemRaster ReadDem(const std::filesystem::path& path) {
     if (value == raster.nodata || !std::isfinite(value)) value = kNoData;
   }
   return {raster.grid, std::move(raster.values)};
-}
-
-double Percentile(std::vector<double> values, double fraction) {
-  if (values.empty()) return 0;
-  const std::size_t k = std::min(values.size() - 1, static_cast<std::size_t>(fraction * values.size()));
-  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
-  return values[k];
 }
 
 // The heights of a DEM in the survey's UTM zone against the truth's terrain.
@@ -166,11 +159,7 @@ std::optional<DenseEvaluation> EvaluateDense(const Workspace& workspace) {
   evaluation.completeness = seen_twice > 0 ? static_cast<double>(covered_cells) / seen_twice : 0;
 
   std::optional<GeoFrame> frame;
-  if (std::filesystem::exists(workspace.Database())) {
-    if (const auto origin = Database(workspace.Database().string(), Database::Access::kReadOnly).ReadWorldOrigin()) {
-      frame.emplace(*origin);
-    }
-  }
+  if (const std::optional<GeodeticOrigin> origin = ReadWorkspaceOrigin(workspace)) frame.emplace(*origin);
   if (frame && dense_dem) evaluation.dense_dem = DemError(*dense_dem, *frame, *truth_from_model, truth);
   if (frame && std::filesystem::exists(workspace.root / "export" / "dem.tif")) {
     evaluation.sparse_dem = DemError(ReadDem(workspace.root / "export" / "dem.tif"), *frame, *truth_from_model, truth);

@@ -22,7 +22,6 @@
 #include "dense/undistortion.h"
 #include "geometry/plane.h"
 #include "io/colmap_model.h"
-#include "io/database.h"
 #include "io/geo_frame.h"
 #include "io/image_list.h"
 #include "io/image_reader.h"
@@ -82,17 +81,13 @@ std::optional<DepthInitialization> InitializationFor(const Reconstruction& model
   return initialization;
 }
 
-std::filesystem::path ImageRoot(const Workspace& workspace) {
-  return std::filesystem::is_directory(workspace.Normalized()) ? workspace.Normalized() : workspace.Images();
-}
-
 // The stage's phases on one workspace: depth maps, then the cloud (and the DEM's sums), then
 // the rasters.
 class DenseStage {
  public:
   explicit DenseStage(const DenseOptions& options)
       : options_(options), workspace_(options.workspace), threads_(EffectiveNumThreads(options.threads)),
-        model_(ReadModel(workspace_.Sparse())), image_root_(ImageRoot(workspace_)),
+        model_(ReadModel(workspace_.Sparse())), image_root_(*workspace_.ProductImages()),
         depth_maps_(workspace_.Dense() / "depth_maps"),
         images_(static_cast<std::size_t>(2 * options.sources.max_sources + 2),
                 [this](image_t image_id) { return LoadImages(image_id); }) {
@@ -101,11 +96,7 @@ class DenseStage {
       const double range_m = camera.housing.IsRefractive() ? MedianPointRange(model_, camera_id) : 0.0;
       cameras_.emplace(camera_id, DenseCamera{pinhole, Undistorter(camera, pinhole, range_m), Intrinsics(pinhole)});
     }
-    if (std::filesystem::exists(workspace_.Database())) {
-      if (const auto origin = Database(workspace_.Database().string(), Database::Access::kReadOnly).ReadWorldOrigin()) {
-        frame_.emplace(*origin);
-      }
-    }
+    if (const std::optional<GeodeticOrigin> origin = ReadWorkspaceOrigin(workspace_)) frame_.emplace(*origin);
   }
 
   DenseSummary Run() {
@@ -332,7 +323,7 @@ class DenseStage {
 DenseSummary RunDense(const DenseOptions& options) {
   const Workspace& workspace = options.workspace;
   if (!HasModel(workspace.Sparse())) throw InputError(workspace.Sparse().string() + ": no model (run map first)");
-  if (!std::filesystem::is_directory(ImageRoot(workspace))) {
+  if (!workspace.ProductImages()) {
     throw InputError(workspace.Images().string() + ": no images (a geometry-only survey has no dense products)");
   }
   return DenseStage(options).Run();

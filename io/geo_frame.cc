@@ -3,7 +3,14 @@
 #include <GeographicLib/LocalCartesian.hpp>
 #include <GeographicLib/UTMUPS.hpp>
 
+#include <filesystem>
+
 namespace uwsfm {
+
+std::optional<GeodeticOrigin> ReadWorkspaceOrigin(const Workspace& workspace) {
+  if (!std::filesystem::exists(workspace.Database())) return std::nullopt;
+  return Database(workspace.Database().string(), Database::Access::kReadOnly).ReadWorldOrigin();
+}
 
 GeoFrame::GeoFrame(const GeodeticOrigin& origin)
     : origin_(origin), local_(std::make_shared<GeographicLib::LocalCartesian>(origin.lat_deg, origin.lon_deg, 0.0)) {

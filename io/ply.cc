@@ -10,16 +10,26 @@
 #include "io/colmap_model_checks.h"
 
 namespace uwsfm {
+namespace {
+
+// A binary little-endian header of `count` vertices: float x y z, float nx ny nz where
+// `normals`, uchar red green blue.
+void WriteHeader(std::ostream& out, std::size_t count, bool normals) {
+  out << "ply\nformat binary_little_endian 1.0\n"
+      << "element vertex " << count << "\n"
+      << "property float x\nproperty float y\nproperty float z\n";
+  if (normals) out << "property float nx\nproperty float ny\nproperty float nz\n";
+  out << "property uchar red\nproperty uchar green\nproperty uchar blue\n"
+      << "end_header\n";
+}
+
+}  // namespace
 
 void WritePly(const std::filesystem::path& path, const std::vector<Eigen::Vector3d>& points,
               const std::vector<Eigen::Matrix<std::uint8_t, 3, 1>>& colors) {
   if (points.size() != colors.size()) throw std::invalid_argument("WritePly: one colour per point needed");
   WriteFileAtomically(path, [&](std::ostream& out) {
-    out << "ply\nformat binary_little_endian 1.0\n"
-        << "element vertex " << points.size() << "\n"
-        << "property float x\nproperty float y\nproperty float z\n"
-        << "property uchar red\nproperty uchar green\nproperty uchar blue\n"
-        << "end_header\n";
+    WriteHeader(out, points.size(), false);
     for (std::size_t i = 0; i < points.size(); ++i) {
       const Eigen::Vector3f xyz = points[i].cast<float>();
       out.write(reinterpret_cast<const char*>(xyz.data()), 3 * sizeof(float));
@@ -124,12 +134,7 @@ void PlyStreamWriter::Finish() {
   if (!body_) throw std::runtime_error(body_path_.string() + ": write failed (disk full?)");
   std::ifstream body(body_path_, std::ios::binary);
   WriteFileAtomically(path_, [&](std::ostream& out) {
-    out << "ply\nformat binary_little_endian 1.0\n"
-        << "element vertex " << count_ << "\n"
-        << "property float x\nproperty float y\nproperty float z\n"
-        << "property float nx\nproperty float ny\nproperty float nz\n"
-        << "property uchar red\nproperty uchar green\nproperty uchar blue\n"
-        << "end_header\n";
+    WriteHeader(out, count_, true);
     if (count_ > 0) out << body.rdbuf();
   });
   body.close();

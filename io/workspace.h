@@ -1,6 +1,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 
 namespace uwsfm {
 
@@ -22,6 +23,13 @@ struct Workspace {
   std::filesystem::path Clusters() const { return root / "clusters"; }
   std::filesystem::path Sparse() const { return root / "sparse"; }
   std::filesystem::path Dense() const { return root / "dense"; }
+
+  // The images the products (dense, export) are made of: colour-normalized where they exist.
+  std::optional<std::filesystem::path> ProductImages() const {
+    if (std::filesystem::is_directory(Normalized())) return Normalized();
+    if (std::filesystem::is_directory(Images())) return Images();
+    return std::nullopt;
+  }
   std::filesystem::path Reports() const { return root / "reports"; }
 };
 

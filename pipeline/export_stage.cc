@@ -21,13 +21,6 @@ namespace {
 
 const std::vector<std::string> kFormats{"colmap", "ply", "trajectory", "openmvs", "geotiff"};
 
-// The images the products are made of: colour-normalized where they exist.
-std::optional<std::filesystem::path> ImageRoot(const Workspace& workspace) {
-  if (std::filesystem::is_directory(workspace.Normalized())) return workspace.Normalized();
-  if (std::filesystem::is_directory(workspace.Images())) return workspace.Images();
-  return std::nullopt;
-}
-
 }  // namespace
 
 ExportSummary RunExport(const Workspace& workspace, const ExportOptions& options, int threads) {
@@ -42,7 +35,7 @@ ExportSummary RunExport(const Workspace& workspace, const ExportOptions& options
   Reconstruction model = ReadModel(workspace.Sparse());
   const std::filesystem::path out = workspace.root / "export";
   std::filesystem::create_directories(out);
-  const std::optional<std::filesystem::path> image_root = ImageRoot(workspace);
+  const std::optional<std::filesystem::path> image_root = workspace.ProductImages();
   const auto wants = [&](const char* format) {
     return std::find(options.formats.begin(), options.formats.end(), format) != options.formats.end();
   };
