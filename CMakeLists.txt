@@ -42,6 +42,7 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(Dependencies)
+include(PrecompiledHeaders)
 
 # Libraries in their one-way dependency order (DESIGN.md, "Source layout").
 add_subdirectory(core)

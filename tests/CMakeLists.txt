@@ -11,6 +11,7 @@ function(uwsfm_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} uwsfm_test_utils GTest::gtest_main)
+  uwsfm_precompile_headers(${name} <gtest/gtest.h>)
   target_compile_definitions(${name} PRIVATE UWSFM_BINARY="$<TARGET_FILE:uwsfm>"
                                              UWSFM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   # Each test is labelled with its executable, so scripts/sanitize.sh can pick the unit tests.
