@@ -51,6 +51,37 @@ DemHeightError DemError(const DemRaster& dem, const GeoFrame& frame, const Rigid
   return {errors.size(), Percentile(errors, 0.5), Percentile(errors, 0.9)};
 }
 
+// A boulder's top in a DEM: the median of its cells' height minus the true terrain's, over the
+// cells within a third of the radius of the boulder's centre (truth frame); NaN where fewer than
+// half of them have a height (the DEM lost the top).
+double BoulderTopError(const DemRaster& dem, const GeoFrame& frame, const Rigid3d& truth_from_model,
+                       const DemRaster& truth, const Eigen::Vector2d& centre, double radius) {
+  const double reach = radius / 3;
+  const Rigid3d model_from_truth = truth_from_model.Inverse();
+  const std::optional<double> top = truth.HeightAt(centre.x(), centre.y());
+  if (!top) return std::nan("");
+  const Eigen::Vector3d centre_utm = frame.UtmFromWorld(model_from_truth * Eigen::Vector3d(centre.x(), centre.y(), *top));
+  const RasterGrid& grid = dem.grid;
+  std::vector<double> errors;
+  std::size_t cells = 0;
+  for (int row = std::max(0, static_cast<int>((grid.north - centre_utm.y() - reach) / grid.cell));
+       row <= std::min(grid.rows - 1, static_cast<int>((grid.north - centre_utm.y() + reach) / grid.cell)); ++row) {
+    for (int col = std::max(0, static_cast<int>((centre_utm.x() - reach - grid.west) / grid.cell));
+         col <= std::min(grid.cols - 1, static_cast<int>((centre_utm.x() + reach - grid.west) / grid.cell)); ++col) {
+      const Eigen::Vector2d cell_centre(grid.west + (col + 0.5) * grid.cell, grid.north - (row + 0.5) * grid.cell);
+      if ((cell_centre - centre_utm.head<2>()).norm() > reach) continue;
+      ++cells;
+      const float height = dem.heights[static_cast<std::size_t>(row) * grid.cols + col];
+      if (height == kNoData) continue;
+      const Eigen::Vector3d point = truth_from_model * frame.WorldFromUtm(Eigen::Vector3d(cell_centre.x(), cell_centre.y(), height));
+      if (const std::optional<double> true_height = truth.HeightAt(point.x(), point.y())) {
+        errors.push_back(point.z() - *true_height);
+      }
+    }
+  }
+  return cells > 0 && 2 * errors.size() >= cells ? Percentile(errors, 0.5) : std::nan("");
+}
+
 // The cells of `truth`'s extent, `cell` m wide, that two or more registered images see (their
 // centres on the true surface projected into the images at their true poses).
 std::vector<std::uint8_t> SeenTwice(const Reconstruction& model, const std::map<std::string, Rigid3d>& poses,
@@ -165,14 +196,13 @@ std::optional<DenseEvaluation> EvaluateDense(const Workspace& workspace) {
     evaluation.sparse_dem = DemError(ReadDem(workspace.root / "export" / "dem.tif"), *frame, *truth_from_model, truth);
   }
 
-  // The boulders, from the model's side: their tops moved into the model's UTM frame.
+  // The boulders whose top two images see: the dense DEM's heights on the top against the true
+  // terrain's there.
   if (frame && dense_dem && std::filesystem::exists(workspace.GroundTruthBoulders())) {
     std::ifstream in(workspace.GroundTruthBoulders());
     std::string line;
     std::getline(in, line);  // header
-    const Rigid3d model_from_truth = truth_from_model->Inverse();
     std::vector<double> errors;
-    const RasterGrid& grid = dense_dem->grid;
     while (std::getline(in, line)) {
       std::istringstream fields(line);
       double x, y, radius, height, top_z;
@@ -180,20 +210,15 @@ std::optional<DenseEvaluation> EvaluateDense(const Workspace& workspace) {
       if (!(fields >> x >> comma >> y >> comma >> radius >> comma >> height >> comma >> top_z)) {
         throw InputError(workspace.GroundTruthBoulders().string() + ": malformed line '" + line + "'");
       }
-      const Eigen::Vector3d top = frame->UtmFromWorld(model_from_truth * Eigen::Vector3d(x, y, top_z));
-      if (!dense_dem->HeightAt(top.x(), top.y())) continue;
-      double highest = -1e300;
-      const double reach = 0.5 * radius;
-      for (int row = std::max(0, static_cast<int>((grid.north - top.y() - reach) / grid.cell));
-           row <= std::min(grid.rows - 1, static_cast<int>((grid.north - top.y() + reach) / grid.cell)); ++row) {
-        for (int col = std::max(0, static_cast<int>((top.x() - reach - grid.west) / grid.cell));
-             col <= std::min(grid.cols - 1, static_cast<int>((top.x() + reach - grid.west) / grid.cell)); ++col) {
-          const float value = dense_dem->heights[static_cast<std::size_t>(row) * grid.cols + col];
-          if (value != kNoData) highest = std::max(highest, static_cast<double>(value));
-        }
+      const int col = static_cast<int>(std::floor((x - cells.west) / cells.cell));
+      const int row = static_cast<int>(std::floor((cells.north - y) / cells.cell));
+      if (col < 0 || row < 0 || col >= cells.cols || row >= cells.rows ||
+          seen[static_cast<std::size_t>(row) * cells.cols + col] < 2) {
+        continue;
       }
-      if (highest < -1e299) continue;
-      errors.push_back(std::abs(highest - top.z()));
+      const double error = BoulderTopError(*dense_dem, *frame, *truth_from_model, truth, Eigen::Vector2d(x, y), radius);
+      evaluation.boulder_tops.push_back({x, y, radius, error});
+      errors.push_back(std::isfinite(error) ? std::abs(error) : 1.0);  // a missing top: 1 m off
       evaluation.boulders_within_2cm += errors.back() <= 0.02;
     }
     evaluation.boulders = errors.size();
@@ -212,6 +237,11 @@ nlohmann::json DenseEvaluationToJson(const DenseEvaluation& evaluation) {
                       {"boulders", evaluation.boulders},
                       {"boulders_within_2cm", evaluation.boulders_within_2cm},
                       {"boulder_median_error_m", evaluation.boulder_median_error_m}};
+  json["boulder_tops"] = nlohmann::json::array();
+  for (const DenseEvaluation::BoulderTop& boulder : evaluation.boulder_tops) {
+    json["boulder_tops"].push_back(
+        {{"x", boulder.x}, {"y", boulder.y}, {"radius_m", boulder.radius}, {"error_m", boulder.error_m}});
+  }
   for (const auto& [key, dem] : {std::pair{"dense_dem", evaluation.dense_dem}, std::pair{"sparse_dem", evaluation.sparse_dem}}) {
     if (dem) json[key] = {{"cells", dem->cells}, {"median_error_m", dem->median_m}, {"p90_error_m", dem->p90_m}};
   }

@@ -3,6 +3,7 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json_fwd.hpp>
 
@@ -28,10 +29,16 @@ struct DenseEvaluation {
   // holding a point within 1 cm of the surface (after the similarity).
   double completeness = 0, completeness_cell_m = 0;
   std::optional<DemHeightError> dense_dem, sparse_dem;  // WS/dense/dem.tif, WS/export/dem.tif
-  // The boulders whose centre the dense DEM covers: its highest cell within half the radius of
-  // the centre against the true top.
+  // The boulders whose top two or more images see: the dense DEM's height on each top (the
+  // median over its cells within a third of the radius of the centre) against the true terrain's
+  // there; a top the DEM lost counts as not within 2 cm.
   std::size_t boulders = 0, boulders_within_2cm = 0;
   double boulder_median_error_m = 0;
+  struct BoulderTop {
+    double x = 0, y = 0, radius = 0;  // the truth's frame, m
+    double error_m = 0;               // the DEM minus the truth (negative: low); NaN: the DEM lost it
+  };
+  std::vector<BoulderTop> boulder_tops;
 };
 
 // nullopt where the survey has no true terrain, no dense cloud, no model or no ground truth.

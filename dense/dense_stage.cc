@@ -78,6 +78,7 @@ std::optional<DepthInitialization> InitializationFor(const Reconstruction& model
   if (plane && plane->inliers.size() >= options.min_plane_inliers * points.size()) {
     initialization.plane_in_camera = plane->plane;
   }
+  initialization.points_in_camera = std::move(points);
   return initialization;
 }
 

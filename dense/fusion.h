@@ -25,7 +25,10 @@ struct FusionOptions {
   // A point is kept where this many views' depth maps (its own included) agree on it.
   int min_consistent_views = 2;
   double max_depth_difference = 0.01;  // relative, between the point and a neighbour's depth there
-  double max_normal_angle_deg = 10.0;
+  // Between their normals. PatchMatch's normals are noisy where texture is weak (a smooth
+  // boulder's top at 8 mm a pixel): 10 degrees, COLMAP's, left the largest boulders' tops out of
+  // the DEM; 30 keeps them and raises completeness at the same accuracy (RESULTS.md).
+  double max_normal_angle_deg = 30.0;
   int threads = 0;
 };
 

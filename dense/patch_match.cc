@@ -6,6 +6,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include <opencv2/imgproc.hpp>
+
 #include "core/thread_pool.h"
 
 namespace uwsfm {
@@ -93,6 +95,7 @@ class PatchMatcher {
     textured_.assign(pixels, 0);
     window_sum_.assign(pixels, 0.0f);
     window_variance_.assign(pixels, 0.0f);
+    FindNearestSparsePoints();
     ParallelFor(height_, options_.threads, [&](std::size_t y) { InitializeRow(static_cast<int>(y)); });
     for (int iteration = 0; iteration < options_.iterations; ++iteration) {
       for (int colour = 0; colour < 2; ++colour) {
@@ -158,6 +161,38 @@ class PatchMatcher {
     return static_cast<float>(initialization_.min_depth + random.Uniform() * (initialization_.max_depth - initialization_.min_depth));
   }
 
+  // nearest_point_: for each pixel, the index of the sparse point nearest it in the image (-1
+  // without any), by OpenCV's labelled distance transform from the points' pixels.
+  void FindNearestSparsePoints() {
+    const std::vector<Eigen::Vector3d>& points = initialization_.points_in_camera;
+    cv::Mat not_a_point(height_, width_, CV_8U, cv::Scalar(1));
+    std::vector<std::pair<int, int>> pixel_of(points.size(), {-1, -1});
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      if (!(points[k].z() > 0)) continue;
+      const Eigen::Vector3d projected = reference_.K * points[k];
+      const double u = projected.x() / projected.z(), v = projected.y() / projected.z();
+      if (!(u >= 0 && v >= 0 && u < width_ && v < height_)) continue;
+      pixel_of[k] = {static_cast<int>(u), static_cast<int>(v)};
+      not_a_point.at<std::uint8_t>(pixel_of[k].second, pixel_of[k].first) = 0;
+    }
+    nearest_point_.clear();
+    if (cv::countNonZero(not_a_point) == static_cast<int>(not_a_point.total())) return;
+    cv::Mat distance, labels;
+    cv::distanceTransform(not_a_point, distance, labels, cv::DIST_L2, cv::DIST_MASK_5, cv::DIST_LABEL_PIXEL);
+    std::vector<int> point_of_label(static_cast<std::size_t>(width_) * height_ + 1, -1);
+    for (std::size_t k = 0; k < points.size(); ++k) {  // two points in one pixel: the first
+      if (pixel_of[k].first < 0) continue;
+      int& point = point_of_label[static_cast<std::size_t>(labels.at<int>(pixel_of[k].second, pixel_of[k].first))];
+      if (point < 0) point = static_cast<int>(k);
+    }
+    nearest_point_.resize(static_cast<std::size_t>(width_) * height_);
+    for (int y = 0; y < height_; ++y) {
+      for (int x = 0; x < width_; ++x) {
+        nearest_point_[static_cast<std::size_t>(y) * width_ + x] = point_of_label[static_cast<std::size_t>(labels.at<int>(y, x))];
+      }
+    }
+  }
+
   void InitializeRow(int y) {
     for (int x = 0; x < width_; ++x) {
       const std::size_t index = static_cast<std::size_t>(y) * width_ + x;
@@ -179,11 +214,16 @@ class PatchMatcher {
           }
         }
       }
+      const Eigen::Vector3f seafloor_normal = h.depth > 0 ? h.normal : Eigen::Vector3f(0, 0, -1);
       if (h.depth == 0) {
         h.depth = RandomDepth(random);
         h.normal = RandomNormal(ray, random);
       }
       h.cost = Cost(x, y, h.depth, h.normal);
+      if (!nearest_point_.empty() && nearest_point_[index] >= 0) {
+        const Eigen::Vector3d& point = initialization_.points_in_camera[static_cast<std::size_t>(nearest_point_[index])];
+        Try(x, y, DepthOnPlane(x, y, seafloor_normal, point), seafloor_normal, &h);
+      }
     }
   }
 
@@ -340,6 +380,7 @@ class PatchMatcher {
   std::vector<Hypothesis> hypotheses_;
   std::vector<std::uint8_t> textured_;
   std::vector<int> changed_in_;  // the half-sweep a pixel last took a new plane in
+  std::vector<int> nearest_point_;  // FindNearestSparsePoints
   std::vector<float> window_sum_, window_variance_;  // the reference windows' (MeasureWindow)
 };
 

@@ -128,7 +128,9 @@ std::string Base64(const std::vector<std::uint8_t>& bytes) {
 // most `width` px wide; the full one is dense/shaded_relief.png) and, on a simulated survey,
 // their errors against the true terrain.
 std::string DenseSection(const Workspace& workspace, int width) {
-  const cv::Mat relief = cv::imread((workspace.Dense() / "shaded_relief.png").string(), cv::IMREAD_UNCHANGED);
+  const std::filesystem::path relief_path = workspace.Dense() / "shaded_relief.png";
+  if (!std::filesystem::exists(relief_path)) return "";  // OpenCV would warn of it on stderr
+  const cv::Mat relief = cv::imread(relief_path.string(), cv::IMREAD_UNCHANGED);
   if (relief.empty()) return "";
   cv::Mat shown = relief;
   if (relief.cols > width) {

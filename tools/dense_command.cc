@@ -17,8 +17,15 @@ CommandRunner AddDenseCommand(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str();
   app.add_option("--sources", options->sources.max_sources, "source views per depth map")->capture_default_str();
   app.add_option("--iterations", options->patch_match.iterations, "PatchMatch sweeps")->capture_default_str();
+  app.add_option("--window-radius", options->patch_match.window_radius,
+                 "PatchMatch window's half side, px (sampled every second pixel)")->capture_default_str();
+  app.add_option("--max-cost", options->patch_match.max_cost,
+                 "1 - NCC above which a pixel keeps no depth (higher keeps weaker texture; fusion checks it)")
+      ->capture_default_str();
   app.add_option("--min-views", options->fusion.min_consistent_views,
                  "depth maps that must agree on a fused point")->capture_default_str();
+  app.add_option("--max-normal-angle", options->fusion.max_normal_angle_deg,
+                 "angle between two maps' normals beyond which they do not agree, deg")->capture_default_str();
   app.add_option("--dem-cell", options->dem_cell_m, "DEM cell, m (0: 4x the depth maps' ground sampling distance)")
       ->capture_default_str();
   app.add_option("--ortho-cell", options->orthomosaic_options.cell_m,

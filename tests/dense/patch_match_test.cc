@@ -1,5 +1,5 @@
-// PatchMatch stereo on views rendered of a textured plane (flat, and slanted as a slope is),
-// against the plane's true depths and normal.
+// PatchMatch stereo on views rendered of a textured plane (flat, and slanted as a slope is) and
+// of a flat seafloor with a block on it, against the true depths and normals.
 
 #include "dense/patch_match.h"
 
@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <vector>
 
 #include "core/median.h"
@@ -40,66 +41,103 @@ StereoView LookingDown(const Eigen::Vector3d& centre, const Eigen::Matrix3d& K) 
   return view;
 }
 
-// The view's image of the plane (3x3 samples per pixel), and the true depth per pixel.
-std::vector<double> Render(const Plane& plane, int width, int height, StereoView* view) {
+// Where a ray from `centre` along `ray` (world frame) meets a plane: the distance in units of
+// `ray` (the depth, for a ray of camera z 1).
+double RayToPlane(const Plane& plane, const Eigen::Vector3d& centre, const Eigen::Vector3d& ray) {
+  return (plane.offset - plane.normal.dot(centre)) / plane.normal.dot(ray);
+}
+
+// A scene as a ray meets it: the depth along the ray (camera z 1) of the surface it hits.
+using Scene = std::function<double(const Eigen::Vector3d& centre, const Eigen::Vector3d& ray)>;
+
+Scene PlaneScene(const Plane& plane) {
+  return [plane](const Eigen::Vector3d& centre, const Eigen::Vector3d& ray) { return RayToPlane(plane, centre, ray); };
+}
+
+// The view's image of the scene (3x3 samples per pixel), and the true depth per pixel.
+std::vector<double> Render(const Scene& scene, int width, int height, StereoView* view) {
   view->image = cv::Mat(height, width, CV_32F);
   std::vector<double> depths(static_cast<std::size_t>(width) * height);
   const Eigen::Matrix3d K_inv = view->K.inverse();
   const Rigid3d world_from_cam = view->cam_from_world.Inverse();
   const Eigen::Vector3d centre = world_from_cam.translation;
-  const auto intersect = [&](double u, double v) {
-    const Eigen::Vector3d ray_cam = K_inv * Eigen::Vector3d(u, v, 1);
-    const Eigen::Vector3d ray = world_from_cam.rotation * ray_cam;
-    const double lambda = (plane.offset - plane.normal.dot(centre)) / plane.normal.dot(ray);
-    return std::make_pair(Eigen::Vector3d(centre + lambda * ray), lambda);  // lambda: the depth (ray_cam.z = 1)
+  const auto depth_at = [&](double u, double v, Eigen::Vector3d* point) {
+    const Eigen::Vector3d ray = world_from_cam.rotation * (K_inv * Eigen::Vector3d(u, v, 1));
+    const double depth = scene(centre, ray);
+    *point = centre + depth * ray;
+    return depth;
   };
+  Eigen::Vector3d point;
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
       double sum = 0;
       for (int sy = 0; sy < 3; ++sy) {
         for (int sx = 0; sx < 3; ++sx) {
-          const Eigen::Vector3d point = intersect(x + (sx + 0.5) / 3, y + (sy + 0.5) / 3).first;
+          depth_at(x + (sx + 0.5) / 3, y + (sy + 0.5) / 3, &point);
           sum += Texture(point.x(), point.y());
         }
       }
       view->image.at<float>(y, x) = static_cast<float>(sum / 9);
-      depths[static_cast<std::size_t>(y) * width + x] = intersect(x + 0.5, y + 0.5).second;
+      depths[static_cast<std::size_t>(y) * width + x] = depth_at(x + 0.5, y + 0.5, &point);
     }
   }
   return depths;
 }
 
+// A flat seafloor (z = 0) with a block of `side` x `side` m, `height` m high, centred on the
+// origin (a ray meets the box first if at all: the slab method).
+Scene BlockScene(double side, double height) {
+  return [side, height](const Eigen::Vector3d& centre, const Eigen::Vector3d& ray) {
+    const Eigen::Vector3d low(-side / 2, -side / 2, 0), high(side / 2, side / 2, height);
+    double enter = -1e300, leave = 1e300;
+    for (int axis = 0; axis < 3; ++axis) {
+      const double t1 = (low[axis] - centre[axis]) / ray[axis], t2 = (high[axis] - centre[axis]) / ray[axis];
+      enter = std::max(enter, std::min(t1, t2));
+      leave = std::min(leave, std::max(t1, t2));
+    }
+    return enter <= leave && leave > 0 ? enter : RayToPlane({Eigen::Vector3d::UnitZ(), 0.0}, centre, ray);
+  };
+}
+
 struct Outcome {
   DepthMap map;
-  double valid_fraction = 0;       // of the pixels inside the window's border
+  double valid_fraction = 0;       // of the pixels measured
+  double accurate_fraction = 0;    // of the same: those within 0.5% of the true depth
   double median_depth_error = 0;   // relative
   double p90_depth_error = 0;
   double median_normal_error_deg = 0;
 };
 
-// The reference view 3 m above the plane and four sources 0.35-0.45 m beside it, of
-// `width` x 0.75 `width` pixels (a 58-degree field of view).
-Outcome MatchPlane(const Plane& plane, const DepthInitialization& initialization, int threads = 2, int width = 200,
-                   PatchMatchOptions options = {}) {
+// `measured(depths, x, y)`: whether pixel (x, y) of the true depth map counts.
+using MeasuredPixel = std::function<bool(const std::vector<double>& depths, int x, int y)>;
+
+// The reference view 3 m above the floor and four sources 0.35-0.45 m beside it, of `width` x
+// 0.75 `width` pixels (a 58-degree field of view), against the scene's true depths and `normal`
+// (world frame) over the pixels inside the window's border that `measured` picks.
+
+Outcome MatchScene(const Scene& scene, const Eigen::Vector3d& normal, const DepthInitialization& initialization,
+                   int threads, int width, PatchMatchOptions options, const MeasuredPixel& measured) {
   const int height = width * 3 / 4;
   Eigen::Matrix3d K;
   K << 0.9 * width, 0, width / 2.0, 0, 0.9 * width, height / 2.0, 0, 0, 1;
   StereoView reference = LookingDown({0, 0, 3}, K);
-  const std::vector<double> truth = Render(plane, width, height, &reference);
+  const std::vector<double> truth = Render(scene, width, height, &reference);
   std::vector<StereoView> sources;
   for (const Eigen::Vector3d& centre : {Eigen::Vector3d(0.45, 0, 3), Eigen::Vector3d(-0.45, 0, 3),
                                         Eigen::Vector3d(0, 0.35, 3), Eigen::Vector3d(0, -0.35, 3)}) {
     sources.push_back(LookingDown(centre, K));
-    Render(plane, width, height, &sources.back());
+    Render(scene, width, height, &sources.back());
   }
   options.threads = threads;
   const DepthMap map = ComputeDepthMap(reference, sources, initialization, options);
 
-  const Eigen::Vector3d normal_in_camera = (reference.cam_from_world.rotation * plane.normal).normalized();
+  const Eigen::Vector3d normal_in_camera = (reference.cam_from_world.rotation * normal).normalized();
   std::vector<double> depth_errors, normal_errors;
   int inside = 0;
   for (int y = options.window_radius; y < height - options.window_radius; ++y) {
-    for (int x = options.window_radius; x < width - options.window_radius; ++x, ++inside) {
+    for (int x = options.window_radius; x < width - options.window_radius; ++x) {
+      if (!measured(truth, x, y)) continue;
+      ++inside;
       const std::size_t i = static_cast<std::size_t>(y) * width + x;
       if (!(map.depth[i] > 0)) continue;
       depth_errors.push_back(std::abs(map.depth[i] - truth[i]) / truth[i]);
@@ -110,14 +148,22 @@ Outcome MatchPlane(const Plane& plane, const DepthInitialization& initialization
   Outcome outcome;
   outcome.map = map;
   outcome.valid_fraction = static_cast<double>(depth_errors.size()) / inside;
+  outcome.accurate_fraction =
+      static_cast<double>(std::count_if(depth_errors.begin(), depth_errors.end(), [](double e) { return e < 0.005; })) / inside;
   if (depth_errors.empty()) return outcome;
   outcome.median_depth_error = Median(depth_errors);
   std::sort(depth_errors.begin(), depth_errors.end());
   outcome.p90_depth_error = depth_errors[depth_errors.size() * 9 / 10];
   outcome.median_normal_error_deg = Median(normal_errors);
-  std::printf("valid %.3f, depth error median %.5f p90 %.5f, normal error median %.2f deg\n", outcome.valid_fraction,
-              outcome.median_depth_error, outcome.p90_depth_error, outcome.median_normal_error_deg);
+  std::printf("valid %.3f, within 0.5%% %.3f, depth error median %.5f p90 %.5f, normal error median %.2f deg\n", outcome.valid_fraction,
+              outcome.accurate_fraction, outcome.median_depth_error, outcome.p90_depth_error, outcome.median_normal_error_deg);
   return outcome;
+}
+
+Outcome MatchPlane(const Plane& plane, const DepthInitialization& initialization, int threads = 2, int width = 200,
+                   PatchMatchOptions options = {}) {
+  return MatchScene(PlaneScene(plane), plane.normal, initialization, threads, width, options,
+                    [](const std::vector<double>&, int, int) { return true; });
 }
 
 // Started at random in a range of 2-4.5 m (no plane known): the depths found by propagation,
@@ -164,6 +210,51 @@ TEST(PatchMatch, TurnsTheSeafloorsPlaneToASlope) {
   EXPECT_LT(outcome.median_depth_error, 0.0013);
   EXPECT_LT(outcome.p90_depth_error, 0.0045);
   EXPECT_LT(outcome.median_normal_error_deg, 5.0);
+}
+
+// A block 0.8 m wide and 0.3 m high on a flat seafloor (a boulder's top the seafloor's plane
+// misses by 10% of the depth), in one sweep started on the floor's plane: with the sparse points
+// the view sees (nine on the top, a grid on the floor) each pixel of the top also tries the plane
+// through its nearest one, and nearly all of the top's pixels (those whose window lies on it)
+// find its depth; without them, only what one sweep's random draws and propagation reach.
+// Achieved: 100% within 0.5% of the depth with the points, 9.6% without (bounds: 95%, and 50%:
+// the scene is one that the floor's plane alone does not solve).
+TEST(PatchMatch, StartsReliefThePlaneMissesOnTheSparsePointsNearestInTheImage) {
+  const double side = 0.8, block_height = 0.3;
+  DepthInitialization initialization;
+  initialization.min_depth = 2.0;
+  initialization.max_depth = 4.5;
+  initialization.plane_in_camera = Eigen::Hyperplane<double, 3>(Eigen::Vector3d(0, 0, -1), 3.0);
+  const Rigid3d cam_from_world = testing::LookingDownFrom({0, 0, 3}, 0.0);
+  std::vector<Eigen::Vector3d> points;
+  for (const double x : {-0.3, 0.0, 0.3}) {
+    for (const double y : {-0.3, 0.0, 0.3}) points.push_back(cam_from_world * Eigen::Vector3d(x, y, block_height));
+  }
+  for (double x = -1.5; x <= 1.5; x += 0.5) {
+    for (double y = -1.2; y <= 1.2; y += 0.4) {
+      if (std::abs(x) > side / 2 + 0.1 || std::abs(y) > side / 2 + 0.1) points.push_back(cam_from_world * Eigen::Vector3d(x, y, 0));
+    }
+  }
+  PatchMatchOptions options;
+  options.iterations = 1;
+  const int width = 200, margin = options.window_radius + 1;
+  // The top's pixels whose window lies on the top.
+  const MeasuredPixel on_top = [&](const std::vector<double>& depths, int x, int y) {
+    if (x < margin || y < margin || x + margin >= width || y + margin >= width * 3 / 4) return false;
+    for (const int dy : {-margin, margin}) {
+      for (const int dx : {-margin, margin}) {
+        const double depth = depths[static_cast<std::size_t>(y + dy) * width + x + dx];
+        if (!(std::abs(depth - (3.0 - block_height)) < 1e-9)) return false;
+      }
+    }
+    return true;
+  };
+  DepthInitialization with_points = initialization;
+  with_points.points_in_camera = points;
+  const Outcome seeded = MatchScene(BlockScene(side, block_height), Eigen::Vector3d::UnitZ(), with_points, 2, width, options, on_top);
+  const Outcome unseeded = MatchScene(BlockScene(side, block_height), Eigen::Vector3d::UnitZ(), initialization, 2, width, options, on_top);
+  EXPECT_GT(seeded.accurate_fraction, 0.95);
+  EXPECT_LT(unseeded.accurate_fraction, 0.5);
 }
 
 }  // namespace
