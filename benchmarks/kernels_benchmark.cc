@@ -425,7 +425,7 @@ BENCHMARK(BM_SpectralClustering)->Arg(10000)->Unit(benchmark::kSecond)->UseRealT
 // PatchMatch stereo per image: a depth map of a rendered seafloor view (the `easy` preset's
 // terrain and appearance, a pinhole camera of the given size looking down from 3 m) against the
 // four views 0.4 m along and across the line, on two threads; the search range that of the
-// terrain below. Figures: s per image and per megapixel, the pixels with a depth and their
+// terrain below; on one level and coarse to fine from half the size. Figures: s per image and per megapixel, the pixels with a depth and their
 // relative depth error (median, 90th percentile) against the terrain.
 void BM_PatchMatchPerImage(benchmark::State& state) {
   const int width = static_cast<int>(state.range(0)), height = static_cast<int>(state.range(1));
@@ -452,6 +452,7 @@ void BM_PatchMatchPerImage(benchmark::State& state) {
   initialization.plane_in_camera = Eigen::Hyperplane<double, 3>(Eigen::Vector3d(0, 0, -1), 3.0);
   PatchMatchOptions patch_match;
   patch_match.threads = 2;
+  patch_match.coarsest_side = state.range(2) > 1 ? width >> (state.range(2) - 1) : 0;  // levels - 1 halvings
   DepthMap map;
   for (auto _ : state) map = ComputeDepthMap(reference, sources, initialization, patch_match);
   // Against the terrain's depth along each pixel's ray.
@@ -474,7 +475,17 @@ void BM_PatchMatchPerImage(benchmark::State& state) {
   state.counters["s_per_Mpx"] = benchmark::Counter(width * height / 1e6 * state.iterations(),
                                                    benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_PatchMatchPerImage)->Args({640, 480})->Args({1600, 1200})->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_PatchMatchPerImage)
+    ->ArgNames({"width", "height", "levels"})
+    ->Args({640, 480, 1})
+    ->Args({640, 480, 2})
+    ->Args({1600, 1200, 1})
+    ->Args({1600, 1200, 2})
+    ->Args({640, 480, 3})
+    ->Args({1600, 1200, 3})
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1);
 
 }  // namespace
 }  // namespace uwsfm

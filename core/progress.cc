@@ -38,13 +38,20 @@ std::string Progress::Line() const {
   const std::size_t done = done_.load();
   const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
   const double rate = elapsed > 0 ? done / elapsed : 0.0;
-  char text[256];
+  // Under one a second (a depth map of 15 s), the time each: "0.1/s" would say little.
+  char pace[64];
+  if (rate >= 1.0 || done == 0) {
+    std::snprintf(pace, sizeof(pace), "%.1f/s", rate);
+  } else {
+    std::snprintf(pace, sizeof(pace), "%.1f s each", 1.0 / rate);
+  }
+  char text[320];
   if (total_ > 0) {
     const double eta = rate > 0 ? (total_ - std::min(done, total_)) / rate : NAN;
-    std::snprintf(text, sizeof(text), "[%s] %zu/%zu %s (%.1f%%), %.1f/s, ETA %s", label_.c_str(),
-                  done, total_, unit_.c_str(), 100.0 * done / total_, rate, FormatDuration(eta).c_str());
+    std::snprintf(text, sizeof(text), "[%s] %zu/%zu %s (%.1f%%), %s, ETA %s", label_.c_str(), done, total_,
+                  unit_.c_str(), 100.0 * done / total_, pace, FormatDuration(eta).c_str());
   } else {
-    std::snprintf(text, sizeof(text), "[%s] %zu %s, %.1f/s", label_.c_str(), done, unit_.c_str(), rate);
+    std::snprintf(text, sizeof(text), "[%s] %zu %s, %s", label_.c_str(), done, unit_.c_str(), pace);
   }
   return text;
 }

@@ -65,6 +65,17 @@ float Bilinear(const cv::Mat& image, float x, float y) {
 
 constexpr std::size_t kMaxWindowSamples = 1024;
 
+// A level's planes, for the next finer level to start from (and, at the finest, the map).
+struct LevelPlanes {
+  int width = 0, height = 0;
+  Eigen::Matrix3d K_inv;
+  std::vector<Hypothesis> hypotheses;
+  std::vector<std::uint8_t> textured;
+  int iterations_done = 0;  // the sweeps of this level and the coarser ones
+
+  Eigen::Vector3d Ray(int x, int y) const { return K_inv * Eigen::Vector3d(x + 0.5, y + 0.5, 1.0); }  // z = 1
+};
+
 class PatchMatcher {
  public:
   PatchMatcher(const StereoView& reference, const std::vector<StereoView>& sources,
@@ -88,36 +99,29 @@ class PatchMatcher {
     window_high_ = static_cast<float>(window_.back().first);
   }
 
-  DepthMap Run() {
+  // The planes of every pixel: started on the sparse model (or, given a coarser level's
+  // matcher, on its planes), then `sweeps` red-black sweeps; the first `first_iteration` of the
+  // perturbations' shrinking sizes are the coarser levels' (and their random restarts).
+  void Run(const LevelPlanes* coarse, int sweeps, int first_iteration) {
     const std::size_t pixels = static_cast<std::size_t>(width_) * height_;
     hypotheses_.assign(pixels, Hypothesis());
     changed_in_.assign(pixels, -1);  // the initialization's
     textured_.assign(pixels, 0);
     window_sum_.assign(pixels, 0.0f);
     window_variance_.assign(pixels, 0.0f);
-    FindNearestSparsePoints();
-    ParallelFor(height_, options_.threads, [&](std::size_t y) { InitializeRow(static_cast<int>(y)); });
-    for (int iteration = 0; iteration < options_.iterations; ++iteration) {
+    if (!coarse) FindNearestSparsePoints();
+    ParallelFor(height_, options_.threads, [&](std::size_t y) { InitializeRow(static_cast<int>(y), coarse); });
+    for (int sweep = 0; sweep < sweeps; ++sweep) {
       for (int colour = 0; colour < 2; ++colour) {
-        ParallelFor(height_, options_.threads,
-                    [&](std::size_t y) { SweepRow(static_cast<int>(y), colour, 2 * iteration + colour, iteration); });
+        ParallelFor(height_, options_.threads, [&](std::size_t y) {
+          SweepRow(static_cast<int>(y), colour, 2 * sweep + colour, first_iteration + sweep);
+        });
       }
     }
-    DepthMap map;
-    map.width = width_;
-    map.height = height_;
-    map.depth.assign(pixels, 0.0f);
-    map.normal.assign(pixels, Eigen::Vector3f::Zero());
-    map.cost.assign(pixels, kNoCost);
-    for (std::size_t i = 0; i < pixels; ++i) {
-      const Hypothesis& h = hypotheses_[i];
-      map.cost[i] = h.cost;
-      if (textured_[i] && h.cost <= options_.max_cost) {
-        map.depth[i] = h.depth;
-        map.normal[i] = h.normal;
-      }
-    }
-    return map;
+  }
+
+  LevelPlanes TakePlanes(int iterations_done) {
+    return {width_, height_, K_inv_, std::move(hypotheses_), std::move(textured_), iterations_done};
   }
 
  private:
@@ -193,13 +197,33 @@ class PatchMatcher {
     }
   }
 
-  void InitializeRow(int y) {
+  // The plane of the coarser level's pixel over (x, y), at this pixel's ray: nullopt where that
+  // pixel has none.
+  std::optional<Hypothesis> FromCoarse(const LevelPlanes& coarse, int x, int y) const {
+    const int cx = std::min(coarse.width - 1, static_cast<int>((x + 0.5) * coarse.width / width_));
+    const int cy = std::min(coarse.height - 1, static_cast<int>((y + 0.5) * coarse.height / height_));
+    const std::size_t coarse_index = static_cast<std::size_t>(cy) * coarse.width + cx;
+    const Hypothesis& h = coarse.hypotheses[coarse_index];
+    if (!coarse.textured[coarse_index] || !(h.depth > 0)) return std::nullopt;
+    const float depth = DepthOnPlane(x, y, h.normal, h.depth * coarse.Ray(cx, cy));
+    if (!(depth > 0)) return std::nullopt;
+    return Hypothesis{depth, h.normal, kNoCost};
+  }
+
+  void InitializeRow(int y, const LevelPlanes* coarse) {
     for (int x = 0; x < width_; ++x) {
       const std::size_t index = static_cast<std::size_t>(y) * width_ + x;
       if (!Inside(x, y) || !MeasureWindow(x, y)) continue;
       textured_[index] = 1;
-      PixelRandom random(options_.seed, index, -1);
       Hypothesis& h = hypotheses_[index];
+      if (coarse) {
+        if (const std::optional<Hypothesis> start = FromCoarse(*coarse, x, y)) {
+          h = *start;
+          h.cost = Cost(x, y, h.depth, h.normal);
+          continue;
+        }
+      }
+      PixelRandom random(options_.seed, index, -1);
       const Eigen::Vector3d ray = Ray(x, y);
       h.depth = 0;
       if (initialization_.plane_in_camera) {
@@ -384,6 +408,60 @@ class PatchMatcher {
   std::vector<float> window_sum_, window_variance_;  // the reference windows' (MeasureWindow)
 };
 
+// A view at half the size: pixels averaged 2x2 (OpenCV's area interpolation), the intrinsics
+// scaled with them (pixel centres at +0.5 map onto each other).
+StereoView HalfSize(const StereoView& view) {
+  StereoView half;
+  cv::resize(view.image, half.image, cv::Size(view.image.cols / 2, view.image.rows / 2), 0, 0, cv::INTER_AREA);
+  const double sx = static_cast<double>(half.image.cols) / view.image.cols;
+  const double sy = static_cast<double>(half.image.rows) / view.image.rows;
+  half.K = Eigen::DiagonalMatrix<double, 3>(sx, sy, 1.0) * view.K;
+  half.cam_from_world = view.cam_from_world;
+  return half;
+}
+
+// A level whose half would be smaller than this many windows across stays the coarsest.
+constexpr int kMinWindowsAcross = 8;
+
+// The planes of the finest level: the coarsest level's from the sparse model, each finer one's
+// from the level below it.
+LevelPlanes MatchPyramid(const StereoView& reference, const std::vector<StereoView>& sources,
+                         const DepthInitialization& initialization, const PatchMatchOptions& options) {
+  const int window = 2 * options.window_radius + 1;
+  const int longer = std::max(reference.image.cols, reference.image.rows);
+  const int shorter = std::min(reference.image.cols, reference.image.rows);
+  std::optional<LevelPlanes> coarse;
+  if (options.coarsest_side > 0 && longer > options.coarsest_side && shorter / 2 >= kMinWindowsAcross * window) {
+    std::vector<StereoView> coarse_sources;
+    for (const StereoView& source : sources) coarse_sources.push_back(HalfSize(source));
+    coarse = MatchPyramid(HalfSize(reference), coarse_sources, initialization, options);
+  }
+  PatchMatcher matcher(reference, sources, initialization, options);
+  const int done = coarse ? coarse->iterations_done : 0;
+  const int sweeps = coarse ? options.fine_iterations : options.iterations;
+  matcher.Run(coarse ? &*coarse : nullptr, sweeps, done);
+  return matcher.TakePlanes(done + sweeps);
+}
+
+DepthMap MapOf(const LevelPlanes& planes, const PatchMatchOptions& options) {
+  const std::size_t pixels = static_cast<std::size_t>(planes.width) * planes.height;
+  DepthMap map;
+  map.width = planes.width;
+  map.height = planes.height;
+  map.depth.assign(pixels, 0.0f);
+  map.normal.assign(pixels, Eigen::Vector3f::Zero());
+  map.cost.assign(pixels, kNoCost);
+  for (std::size_t i = 0; i < pixels; ++i) {
+    const Hypothesis& h = planes.hypotheses[i];
+    map.cost[i] = h.cost;
+    if (planes.textured[i] && h.cost <= options.max_cost) {
+      map.depth[i] = h.depth;
+      map.normal[i] = h.normal;
+    }
+  }
+  return map;
+}
+
 }  // namespace
 
 DepthMap ComputeDepthMap(const StereoView& reference, const std::vector<StereoView>& sources,
@@ -395,8 +473,7 @@ DepthMap ComputeDepthMap(const StereoView& reference, const std::vector<StereoVi
   for (const StereoView& source : sources) {
     if (source.image.type() != CV_32F) throw std::invalid_argument("patch match: images must be CV_32F");
   }
-  PatchMatcher matcher(reference, sources, initialization, options);
-  return matcher.Run();
+  return MapOf(MatchPyramid(reference, sources, initialization, options), options);
 }
 
 }  // namespace uwsfm

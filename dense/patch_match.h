@@ -24,7 +24,16 @@ struct PatchMatchOptions {
   // The patch compared between views: (2 r + 1)^2 pixels about each, sampled every `window_step`.
   int window_radius = 5;
   int window_step = 2;
-  int iterations = 3;  // red-black sweeps (each updates every pixel once)
+  int iterations = 3;  // red-black sweeps (each updates every pixel once) at the coarsest level
+  // Coarse to fine: the map is found first on the views halved until their longer side is at
+  // most `coarsest_side` px (while the half keeps 8 windows across), so that a window there
+  // spans about the same floor whatever the images' size (some 17 cm at 3 m): weak texture
+  // still matches and a plane spreads far in a sweep. Every pixel of the next level starts
+  // from the plane of the coarse pixel over it, and `fine_iterations` sweeps refine it (no
+  // random restarts: the perturbations go on shrinking). 0: the full size only. 640x480: two
+  // levels, 1.6x faster and more accurate; 1600x1200: three (RESULTS.md).
+  int coarsest_side = 400;
+  int fine_iterations = 1;
   // A pixel's cost is the mean of its best `best_sources` sources' 1 - NCC: a point hidden
   // from some sources (behind a boulder, outside their frame) is still matched in the others.
   int best_sources = 2;

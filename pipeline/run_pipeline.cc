@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <ctime>
+#include <fstream>
 
 #include <nlohmann/json.hpp>
 #include <spdlog/fmt/fmt.h>
@@ -123,6 +124,20 @@ std::string RunStage(std::string_view stage, const RunOptions& options, bool red
   throw std::logic_error("unknown stage");
 }
 
+// The registered images of the workspace's model: the count map.json gives beside it, or the
+// model's own (a model from elsewhere) without reading its points when it does.
+std::size_t RegisteredImages(const Workspace& workspace) {
+  const std::filesystem::path map_json = workspace.Reports() / "map.json";
+  if (std::filesystem::exists(map_json)) {
+    std::ifstream in(map_json);
+    const nlohmann::json map = nlohmann::json::parse(in, nullptr, false);
+    if (map.is_object() && map.contains("registered") && map["registered"].is_number_unsigned()) {
+      return map["registered"].get<std::size_t>();
+    }
+  }
+  return ReadModel(workspace.Sparse()).RegisteredImageIds().size();
+}
+
 // Why a stage cannot apply to this workspace, or empty.
 std::string NotApplicable(std::string_view stage, const Workspace& workspace, const RunConfig& config) {
   const bool navigation = config.priors.from_exif || std::filesystem::exists(workspace.Navigation());
@@ -140,7 +155,7 @@ std::string NotApplicable(std::string_view stage, const Workspace& workspace, co
     if (!std::filesystem::is_directory(workspace.Images())) return "no images/ folder: no dense products";
     if (config.dense.run_max_images <= 0) return "dense.run_max_images is 0: run `uwsfm dense`";
     if (HasModel(workspace.Sparse())) {
-      const std::size_t registered = ReadModel(workspace.Sparse()).RegisteredImageIds().size();
+      const std::size_t registered = RegisteredImages(workspace);
       if (registered > static_cast<std::size_t>(config.dense.run_max_images)) {
         return fmt::format("{} registered images, more than dense.run_max_images ({}): run `uwsfm dense`", registered,
                            config.dense.run_max_images);

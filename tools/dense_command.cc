@@ -16,7 +16,13 @@ CommandRunner AddDenseCommand(CLI::App& app, const GlobalOptions& global) {
                  "field of view kept by the undistorted views (0: the largest rectangle of valid pixels, 1: all)")
       ->capture_default_str();
   app.add_option("--sources", options->sources.max_sources, "source views per depth map")->capture_default_str();
-  app.add_option("--iterations", options->patch_match.iterations, "PatchMatch sweeps")->capture_default_str();
+  app.add_option("--iterations", options->patch_match.iterations, "PatchMatch sweeps at the coarsest level")
+      ->capture_default_str();
+  app.add_option("--coarsest-side", options->patch_match.coarsest_side,
+                 "PatchMatch coarse to fine: views halved until their longer side is at most this, px (0: full size only)")
+      ->capture_default_str();
+  app.add_option("--fine-iterations", options->patch_match.fine_iterations,
+                 "PatchMatch sweeps at each finer level")->capture_default_str();
   app.add_option("--window-radius", options->patch_match.window_radius,
                  "PatchMatch window's half side, px (sampled every second pixel)")->capture_default_str();
   app.add_option("--max-cost", options->patch_match.max_cost,

@@ -21,6 +21,20 @@ TEST(Progress, LineShowsCountRateAndEta) {
   std::fclose(sink);
 }
 
+// Slower than one a second, the line gives the time each instead of a rate of "0.0/s".
+TEST(Progress, LineGivesTheTimeEachOfSlowWork) {
+  std::FILE* sink = std::tmpfile();
+  {
+    Progress progress("dense depth maps", 56, "images", 5.0, sink);
+    progress.Advance();
+    std::this_thread::sleep_for(std::chrono::milliseconds(1200));
+    const std::string line = progress.Line();
+    EXPECT_NE(line.find("[dense depth maps] 1/56 images (1.8%), 1."), std::string::npos) << line;
+    EXPECT_NE(line.find(" s each, ETA 1m"), std::string::npos) << line;
+  }
+  std::fclose(sink);
+}
+
 TEST(Progress, PrintsFinalLineToAFileAndCountsFromThreads) {
   std::FILE* sink = std::tmpfile();
   {

@@ -212,6 +212,29 @@ TEST(PatchMatch, TurnsTheSeafloorsPlaneToASlope) {
   EXPECT_LT(outcome.median_normal_error_deg, 5.0);
 }
 
+// On views of 400x300 a pyramid of two levels matches at 200x150 first (windows spanning twice the
+// floor, planes spreading twice as far a sweep), then refines each pixel in one sweep at the
+// full size: the 20-degree slope started flat, more accurately than three sweeps on one level.
+// Achieved: 98.9% of the pixels, depth error median 0.020% and 90th percentile 0.072%, normals
+// 1.3 degrees off, against 0.047%, 0.172% and 4.2 degrees on one level (bounds about 2x).
+TEST(PatchMatch, CoarseToFineMatchesASlopeBetterThanOneLevel) {
+  const Eigen::Vector3d slope = Eigen::Vector3d(std::sin(20 * M_PI / 180), 0, std::cos(20 * M_PI / 180));
+  DepthInitialization initialization;
+  initialization.min_depth = 2.0;
+  initialization.max_depth = 4.5;
+  initialization.plane_in_camera = Eigen::Hyperplane<double, 3>(Eigen::Vector3d(0, 0, -1), 3.0);
+  PatchMatchOptions two_levels, one_level;
+  two_levels.coarsest_side = 200;
+  one_level.coarsest_side = 0;
+  const Outcome pyramid = MatchPlane({slope, 0.0}, initialization, 2, 400, two_levels);
+  const Outcome single = MatchPlane({slope, 0.0}, initialization, 2, 400, one_level);
+  EXPECT_GT(pyramid.valid_fraction, 0.95);
+  EXPECT_LT(pyramid.median_depth_error, 0.0004);
+  EXPECT_LT(pyramid.p90_depth_error, 0.0015);
+  EXPECT_LT(pyramid.median_normal_error_deg, 2.6);
+  EXPECT_LT(pyramid.median_depth_error, single.median_depth_error);
+}
+
 // A block 0.8 m wide and 0.3 m high on a flat seafloor (a boulder's top the seafloor's plane
 // misses by 10% of the depth), in one sweep started on the floor's plane: with the sparse points
 // the view sees (nine on the top, a grid on the floor) each pixel of the top also tries the plane

@@ -20,8 +20,9 @@ namespace {
 // the median and 14.5 mm at the 90th percentile (the depth maps' ground sampling distance is
 // 15.8 mm; after a similarity, 4.3 mm: most of the rest is the sparse model's scale, 1.0029, at
 // 3 m), 80% of the floor seen twice covered within 1 cm, the DEM 6.8 mm from the truth at the
-// median (the sparse DEM 5.9 mm: this floor is smooth), the top of the one boulder in view
-// 27.5 mm low (0.28 m wide: 35 pixels, the window 11; at 640x480, RESULTS.md, within 2 cm).
+// median (the sparse DEM 6.1 mm: this floor is smooth), the top of the one boulder in view
+// 27.5 mm low (0.56 m across, 35 px; the medium survey's 640x480 and 1600x1200 maps see one of
+// the same size 27 and 18 mm low, RESULTS.md). 320x240 views are matched on one level.
 // Bounds about 2x.
 TEST(DenseStage, TheRunSurveysCloudAndDemLieOnTheTrueSeafloor) {
   const Workspace& workspace = testing::RunSurvey();
