@@ -58,12 +58,10 @@ DemAccumulator::DemAccumulator(const RasterGrid& grid)
     : grid_(grid), sums_(static_cast<std::size_t>(grid.cols) * grid.rows, 0.0), counts_(sums_.size(), 0) {}
 
 void DemAccumulator::Add(const Eigen::Vector3d& point) {
-  const int col = static_cast<int>(std::floor((point.x() - grid_.west) / grid_.cell));
-  const int row = static_cast<int>(std::floor((grid_.north - point.y()) / grid_.cell));
-  if (col < 0 || row < 0 || col >= grid_.cols || row >= grid_.rows) return;
-  const std::size_t cell = static_cast<std::size_t>(row) * grid_.cols + col;
-  sums_[cell] += point.z();
-  ++counts_[cell];
+  const std::optional<std::size_t> cell = grid_.CellIndex(point.x(), point.y());
+  if (!cell) return;
+  sums_[*cell] += point.z();
+  ++counts_[*cell];
 }
 
 DemRaster DemAccumulator::Dem(int min_points) const {

@@ -40,8 +40,8 @@ DemHeightError DemError(const DemRaster& dem, const GeoFrame& frame, const Rigid
     for (int col = 0; col < dem.grid.cols; ++col) {
       const float height = dem.heights[static_cast<std::size_t>(row) * dem.grid.cols + col];
       if (height == kNoData) continue;
-      const Eigen::Vector3d utm(dem.grid.west + (col + 0.5) * dem.grid.cell, dem.grid.north - (row + 0.5) * dem.grid.cell,
-                                height);
+      const Eigen::Vector2d centre = dem.grid.CellCentre(col, row);
+      const Eigen::Vector3d utm(centre.x(), centre.y(), height);
       const Eigen::Vector3d point = truth_from_model * frame.WorldFromUtm(utm);
       if (const std::optional<double> true_height = truth.HeightAt(point.x(), point.y())) {
         errors.push_back(std::abs(point.z() - *true_height));
@@ -64,11 +64,10 @@ double BoulderTopError(const DemRaster& dem, const GeoFrame& frame, const Rigid3
   const RasterGrid& grid = dem.grid;
   std::vector<double> errors;
   std::size_t cells = 0;
-  for (int row = std::max(0, static_cast<int>((grid.north - centre_utm.y() - reach) / grid.cell));
-       row <= std::min(grid.rows - 1, static_cast<int>((grid.north - centre_utm.y() + reach) / grid.cell)); ++row) {
-    for (int col = std::max(0, static_cast<int>((centre_utm.x() - reach - grid.west) / grid.cell));
-         col <= std::min(grid.cols - 1, static_cast<int>((centre_utm.x() + reach - grid.west) / grid.cell)); ++col) {
-      const Eigen::Vector2d cell_centre(grid.west + (col + 0.5) * grid.cell, grid.north - (row + 0.5) * grid.cell);
+  const RasterGrid::CellBox box = grid.CellsAround(centre_utm.x(), centre_utm.y(), reach);
+  for (int row = box.row0; row <= box.row1; ++row) {
+    for (int col = box.col0; col <= box.col1; ++col) {
+      const Eigen::Vector2d cell_centre = grid.CellCentre(col, row);
       if ((cell_centre - centre_utm.head<2>()).norm() > reach) continue;
       ++cells;
       const float height = dem.heights[static_cast<std::size_t>(row) * grid.cols + col];
@@ -104,16 +103,13 @@ std::vector<std::uint8_t> SeenTwice(const Reconstruction& model, const std::map<
       reach = std::max(reach, std::min(tangent, 2.75));
     }
     reach = 1.2 * reach * (centre.z() - *below) + 0.5;  // relief and tilt
-    const int col0 = std::max(0, static_cast<int>((centre.x() - reach - cells.west) / cells.cell));
-    const int col1 = std::min(cells.cols - 1, static_cast<int>((centre.x() + reach - cells.west) / cells.cell));
-    const int row0 = std::max(0, static_cast<int>((cells.north - centre.y() - reach) / cells.cell));
-    const int row1 = std::min(cells.rows - 1, static_cast<int>((cells.north - centre.y() + reach) / cells.cell));
-    for (int row = row0; row <= row1; ++row) {
-      for (int col = col0; col <= col1; ++col) {
-        const double x = cells.west + (col + 0.5) * cells.cell, y = cells.north - (row + 0.5) * cells.cell;
-        const std::optional<double> z = truth.HeightAt(x, y);
+    const RasterGrid::CellBox box = cells.CellsAround(centre.x(), centre.y(), reach);
+    for (int row = box.row0; row <= box.row1; ++row) {
+      for (int col = box.col0; col <= box.col1; ++col) {
+        const Eigen::Vector2d xy = cells.CellCentre(col, row);
+        const std::optional<double> z = truth.HeightAt(xy.x(), xy.y());
         if (!z) continue;
-        const std::optional<Eigen::Vector2d> pixel = camera.ImgFromPoint(pose->second * Eigen::Vector3d(x, y, *z));
+        const std::optional<Eigen::Vector2d> pixel = camera.ImgFromPoint(pose->second * Eigen::Vector3d(xy.x(), xy.y(), *z));
         if (!pixel || pixel->x() < 0 || pixel->y() < 0 || pixel->x() >= camera.width || pixel->y() >= camera.height) continue;
         std::uint8_t& count = seen[static_cast<std::size_t>(row) * cells.cols + col];
         count = static_cast<std::uint8_t>(std::min(count + 1, 2));
@@ -171,11 +167,8 @@ std::optional<DenseEvaluation> EvaluateDense(const Workspace& workspace) {
     const std::optional<double> shape_distance = distance_to_truth(point);
     if (!shape_distance) return;
     shape_distances.push_back(*shape_distance);
-    const int col = static_cast<int>(std::floor((point.x() - cells.west) / cells.cell));
-    const int row = static_cast<int>(std::floor((cells.north - point.y()) / cells.cell));
-    if (*shape_distance <= kCoveredWithin && col >= 0 && row >= 0 && col < cells.cols && row < cells.rows) {
-      covered[static_cast<std::size_t>(row) * cells.cols + col] = 1;
-    }
+    const std::optional<std::size_t> cell = cells.CellIndex(point.x(), point.y());
+    if (*shape_distance <= kCoveredWithin && cell) covered[*cell] = 1;
   });
   evaluation.points = distances.size();
   evaluation.median_distance_m = Percentile(distances, 0.5);
@@ -210,12 +203,8 @@ std::optional<DenseEvaluation> EvaluateDense(const Workspace& workspace) {
       if (!(fields >> x >> comma >> y >> comma >> radius >> comma >> height >> comma >> top_z)) {
         throw InputError(workspace.GroundTruthBoulders().string() + ": malformed line '" + line + "'");
       }
-      const int col = static_cast<int>(std::floor((x - cells.west) / cells.cell));
-      const int row = static_cast<int>(std::floor((cells.north - y) / cells.cell));
-      if (col < 0 || row < 0 || col >= cells.cols || row >= cells.rows ||
-          seen[static_cast<std::size_t>(row) * cells.cols + col] < 2) {
-        continue;
-      }
+      const std::optional<std::size_t> cell = cells.CellIndex(x, y);
+      if (!cell || seen[*cell] < 2) continue;
       const double error = BoulderTopError(*dense_dem, *frame, *truth_from_model, truth, Eigen::Vector2d(x, y), radius);
       evaluation.boulder_tops.push_back({x, y, radius, error});
       errors.push_back(std::isfinite(error) ? std::abs(error) : 1.0);  // a missing top: 1 m off

@@ -91,7 +91,8 @@ Orthomosaic RenderOrthomosaic(const Reconstruction& model, const GeoFrame& frame
       std::vector<std::vector<float>> distances;
       std::vector<std::pair<double, CellView>> seen;  // tan(off-nadir) and the view
       for (int col = 0; col < grid.cols; ++col) {
-        const double easting = grid.west + (col + 0.5) * grid.cell, northing = grid.north - (row + 0.5) * grid.cell;
+        const Eigen::Vector2d centre = grid.CellCentre(col, row);
+        const double easting = centre.x(), northing = centre.y();
         const std::optional<double> height = dem.HeightAt(easting, northing);
         if (!height) continue;
         const Eigen::Vector3d utm(easting, northing, *height);

@@ -127,6 +127,8 @@ class PatchMatcher {
  private:
   Eigen::Vector3d Ray(int x, int y) const { return K_inv_ * Eigen::Vector3d(x + 0.5, y + 0.5, 1.0); }  // z = 1
 
+  bool InRange(double depth) const { return depth >= initialization_.min_depth && depth <= initialization_.max_depth; }
+
   bool Inside(int x, int y) const { return x >= border_ && y >= border_ && x < width_ - border_ && y < height_ - border_; }
 
   // The depth at (x, y) of the plane through `point` (reference frame) with `normal`; 0 where
@@ -136,7 +138,7 @@ class PatchMatcher {
     const double along = n.dot(Ray(x, y));
     if (std::abs(along) < 1e-9) return 0;
     const double depth = n.dot(point) / along;
-    return depth >= initialization_.min_depth && depth <= initialization_.max_depth ? static_cast<float>(depth) : 0.0f;
+    return InRange(depth) ? static_cast<float>(depth) : 0.0f;
   }
 
   // A unit normal facing the camera along the ray, within about 80 degrees of it.
@@ -231,7 +233,7 @@ class PatchMatcher {
         const double along = plane.normal().dot(ray);
         if (std::abs(along) > 1e-9) {
           const double depth = -plane.offset() / along;
-          if (depth >= initialization_.min_depth && depth <= initialization_.max_depth) {
+          if (InRange(depth)) {
             h.depth = static_cast<float>(depth);
             const Eigen::Vector3d normal = plane.normal();
             h.normal = (along > 0 ? Eigen::Vector3d(-normal) : normal).cast<float>();
@@ -338,7 +340,7 @@ class PatchMatcher {
   }
 
   void Try(int x, int y, float depth, const Eigen::Vector3f& normal, Hypothesis* best) const {
-    if (!(depth >= initialization_.min_depth && depth <= initialization_.max_depth)) return;
+    if (!InRange(depth)) return;
     const float cost = Cost(x, y, depth, normal);
     if (cost < best->cost) *best = {depth, normal, cost};
   }

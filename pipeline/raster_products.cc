@@ -35,11 +35,9 @@ std::vector<float> InterpolateDem(const std::vector<Eigen::Vector3d>& utm_points
   cv::Mat near(grid.rows, grid.cols, CV_8U, cv::Scalar(0));
   std::vector<cv::Point> point_cells;
   for (const Eigen::Vector3d& point : utm_points) {
-    const int col = static_cast<int>((point.x() - grid.west) / grid.cell);
-    const int row = static_cast<int>((grid.north - point.y()) / grid.cell);
-    if (col >= 0 && col < grid.cols && row >= 0 && row < grid.rows) {
-      near.at<std::uint8_t>(row, col) = 255;
-      point_cells.emplace_back(col, row);
+    if (const std::optional<std::size_t> cell = grid.CellIndex(point.x(), point.y())) {
+      point_cells.emplace_back(static_cast<int>(*cell % grid.cols), static_cast<int>(*cell / grid.cols));
+      near.at<std::uint8_t>(point_cells.back()) = 255;
     }
   }
   cv::dilate(near, near, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * fill_cells + 1, 2 * fill_cells + 1}));

@@ -195,17 +195,24 @@ TEST(PatchMatch, GivesTheSameMapOnAnyNumberOfThreads) {
   EXPECT_EQ(one_thread.map.cost, two_threads.map.cost);
 }
 
+// A slope of 20 degrees through the origin.
+Plane Slope() { return {Eigen::Vector3d(std::sin(20 * M_PI / 180), 0, std::cos(20 * M_PI / 180)), 0.0}; }
+
+// The reference view's search range, and the flat floor 3 m below it (in its frame) to start on,
+// as the sparse model would fit a seafloor.
+DepthInitialization StartedOnTheFlatFloor() {
+  DepthInitialization initialization;
+  initialization.min_depth = 2.0;
+  initialization.max_depth = 4.5;
+  initialization.plane_in_camera = Eigen::Hyperplane<double, 3>(Eigen::Vector3d(0, 0, -1), 3.0);
+  return initialization;
+}
+
 // A slope of 20 degrees, started on the flat plane the sparse model would fit a seafloor with:
 // the normals turn to the slope in the default three sweeps. Achieved: 98.8%, depth error median
 // 0.063% and 90th percentile 0.23%, normals 2.7 degrees off (four sweeps: 0.027%, 0.080%, 1.2).
 TEST(PatchMatch, TurnsTheSeafloorsPlaneToASlope) {
-  const Eigen::Vector3d slope = Eigen::Vector3d(std::sin(20 * M_PI / 180), 0, std::cos(20 * M_PI / 180));
-  DepthInitialization initialization;
-  initialization.min_depth = 2.0;
-  initialization.max_depth = 4.5;
-  // The reference camera looks down from 3 m: the flat plane 3 m below it, in its frame.
-  initialization.plane_in_camera = Eigen::Hyperplane<double, 3>(Eigen::Vector3d(0, 0, -1), 3.0);
-  const Outcome outcome = MatchPlane({slope, 0.0}, initialization);
+  const Outcome outcome = MatchPlane(Slope(), StartedOnTheFlatFloor());
   EXPECT_GT(outcome.valid_fraction, 0.95);
   EXPECT_LT(outcome.median_depth_error, 0.0013);
   EXPECT_LT(outcome.p90_depth_error, 0.0045);
@@ -218,16 +225,11 @@ TEST(PatchMatch, TurnsTheSeafloorsPlaneToASlope) {
 // Achieved: 98.9% of the pixels, depth error median 0.020% and 90th percentile 0.072%, normals
 // 1.3 degrees off, against 0.047%, 0.172% and 4.2 degrees on one level (bounds about 2x).
 TEST(PatchMatch, CoarseToFineMatchesASlopeBetterThanOneLevel) {
-  const Eigen::Vector3d slope = Eigen::Vector3d(std::sin(20 * M_PI / 180), 0, std::cos(20 * M_PI / 180));
-  DepthInitialization initialization;
-  initialization.min_depth = 2.0;
-  initialization.max_depth = 4.5;
-  initialization.plane_in_camera = Eigen::Hyperplane<double, 3>(Eigen::Vector3d(0, 0, -1), 3.0);
   PatchMatchOptions two_levels, one_level;
   two_levels.coarsest_side = 200;
   one_level.coarsest_side = 0;
-  const Outcome pyramid = MatchPlane({slope, 0.0}, initialization, 2, 400, two_levels);
-  const Outcome single = MatchPlane({slope, 0.0}, initialization, 2, 400, one_level);
+  const Outcome pyramid = MatchPlane(Slope(), StartedOnTheFlatFloor(), 2, 400, two_levels);
+  const Outcome single = MatchPlane(Slope(), StartedOnTheFlatFloor(), 2, 400, one_level);
   EXPECT_GT(pyramid.valid_fraction, 0.95);
   EXPECT_LT(pyramid.median_depth_error, 0.0004);
   EXPECT_LT(pyramid.p90_depth_error, 0.0015);
@@ -244,10 +246,7 @@ TEST(PatchMatch, CoarseToFineMatchesASlopeBetterThanOneLevel) {
 // the scene is one that the floor's plane alone does not solve).
 TEST(PatchMatch, StartsReliefThePlaneMissesOnTheSparsePointsNearestInTheImage) {
   const double side = 0.8, block_height = 0.3;
-  DepthInitialization initialization;
-  initialization.min_depth = 2.0;
-  initialization.max_depth = 4.5;
-  initialization.plane_in_camera = Eigen::Hyperplane<double, 3>(Eigen::Vector3d(0, 0, -1), 3.0);
+  const DepthInitialization initialization = StartedOnTheFlatFloor();
   const Rigid3d cam_from_world = testing::LookingDownFrom({0, 0, 3}, 0.0);
   std::vector<Eigen::Vector3d> points;
   for (const double x : {-0.3, 0.0, 0.3}) {
