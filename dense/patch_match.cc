@@ -100,8 +100,8 @@ class PatchMatcher {
   }
 
   // The planes of every pixel: started on the sparse model (or, given a coarser level's
-  // matcher, on its planes), then `sweeps` red-black sweeps; the first `first_iteration` of the
-  // perturbations' shrinking sizes are the coarser levels' (and their random restarts).
+  // planes, on those), then `sweeps` red-black sweeps; the first `first_iteration` of the
+  // perturbations' shrinking sizes were the coarser levels' (and so were the random restarts).
   void Run(const LevelPlanes* coarse, int sweeps, int first_iteration) {
     const std::size_t pixels = static_cast<std::size_t>(width_) * height_;
     hypotheses_.assign(pixels, Hypothesis());

@@ -58,11 +58,11 @@ struct DepthMap {
 };
 
 // What the sparse model knows of the reference view's scene, to start from: the search range,
-// the seafloor's plane in its camera frame (each pixel starts on it; without one, at random) and
-// the sparse points the view sees (camera frame): each pixel also tries the plane through the
-// one nearest it in the image, parallel to the seafloor's (or facing the camera), so that relief
-// the plane misses (a boulder's top, tens of centimetres above it) starts near its own depth
-// instead of waiting for a random draw to find it.
+// the seafloor's plane in its camera frame (each pixel of the coarsest level starts on it;
+// without one, at random) and the sparse points the view sees (camera frame): each of those
+// pixels also tries the plane through the one nearest it in the image, parallel to the
+// seafloor's (or facing the camera), so that relief the plane misses (a boulder's top, tens of
+// centimetres above it) starts near its own depth instead of waiting for a random draw.
 struct DepthInitialization {
   double min_depth = 0, max_depth = 0;
   std::optional<Eigen::Hyperplane<double, 3>> plane_in_camera;
