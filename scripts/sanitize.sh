@@ -9,8 +9,9 @@ build_dir=${UWSFM_SANITIZE_BUILD_DIR:-build-sanitize}
 jobs=${UWSFM_JOBS:-$(nproc)}
 unit_tests=(core_test geometry_test io_test pgo_test features_test mapper_test dense_test sim_test pipeline_test fuzz_corpus_test)
 # Tests of those executables that run the mappers, the matcher or the whole pipeline on surveys,
-# or render many images (calibration boards).
-surveys='OnSurvey|OnSimulatedSurvey|OnSimulatedPreset|OnRealImages|RunPipeline\.|DenseStage\.|Export\.|Report\.|RenderedImages|GiveAModel|GiveAGeoreferenced|GiveOneModel|FromSimulatedBoards|FromSimulatedChArUcoBoards'
+# or render many images (calibration boards), or match 400x300 views (PatchMatch's pyramid: the
+# thread-count test runs its code on small views).
+surveys='OnSurvey|OnSimulatedSurvey|OnSimulatedPreset|OnRealImages|RunPipeline\.|DenseStage\.|Export\.|Report\.|RenderedImages|GiveAModel|GiveAGeoreferenced|GiveOneModel|FromSimulatedBoards|FromSimulatedChArUcoBoards|CoarseToFine'
 
 # GCC 12 at -O1 with ASan reports std::regex's std::function members as maybe uninitialized
 # (false positives in libstdc++); the Release build keeps the warning.

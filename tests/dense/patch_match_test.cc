@@ -183,16 +183,23 @@ TEST(PatchMatch, FindsTheDepthsAndNormalOfAFlatSeafloorFromRandomStarts) {
   EXPECT_LT(outcome.median_normal_error_deg, 1.2);
 }
 
-// On smaller views (the sanitizers' builds run this too), the same map on one thread as on two.
+// On smaller views (the sanitizers' builds run this too), the same map on one thread as on two,
+// on one level and coarse to fine (a 3x3 window, so that 80x60 halves to 40x30).
 TEST(PatchMatch, GivesTheSameMapOnAnyNumberOfThreads) {
   DepthInitialization initialization;
   initialization.min_depth = 2.0;
   initialization.max_depth = 4.5;
-  const Outcome two_threads = MatchPlane({Eigen::Vector3d::UnitZ(), 0.0}, initialization, 2, 80);
-  const Outcome one_thread = MatchPlane({Eigen::Vector3d::UnitZ(), 0.0}, initialization, 1, 80);
-  EXPECT_GT(two_threads.valid_fraction, 0.9);
-  EXPECT_EQ(one_thread.map.depth, two_threads.map.depth);
-  EXPECT_EQ(one_thread.map.cost, two_threads.map.cost);
+  PatchMatchOptions two_levels;
+  two_levels.window_radius = 1;
+  two_levels.window_step = 1;
+  two_levels.coarsest_side = 40;
+  for (const PatchMatchOptions& options : {PatchMatchOptions(), two_levels}) {
+    const Outcome two_threads = MatchPlane({Eigen::Vector3d::UnitZ(), 0.0}, initialization, 2, 80, options);
+    const Outcome one_thread = MatchPlane({Eigen::Vector3d::UnitZ(), 0.0}, initialization, 1, 80, options);
+    EXPECT_GT(two_threads.valid_fraction, 0.9);
+    EXPECT_EQ(one_thread.map.depth, two_threads.map.depth);
+    EXPECT_EQ(one_thread.map.cost, two_threads.map.cost);
+  }
 }
 
 // A slope of 20 degrees through the origin.
