@@ -52,15 +52,12 @@ DemHeightError DemError(const DemRaster& dem, const GeoFrame& frame, const Rigid
 }
 
 // A boulder's top in a DEM: the median of its cells' height minus the true terrain's, over the
-// cells within a third of the radius of the boulder's centre (truth frame); NaN where fewer than
-// half of them have a height (the DEM lost the top).
+// cells within a third of the radius of the boulder's top (truth frame, as gt_boulders.csv gives
+// it); NaN where fewer than half of them have a height (the DEM lost the top).
 double BoulderTopError(const DemRaster& dem, const GeoFrame& frame, const Rigid3d& truth_from_model,
-                       const DemRaster& truth, const Eigen::Vector2d& centre, double radius) {
+                       const DemRaster& truth, const Eigen::Vector3d& top, double radius) {
   const double reach = radius / 3;
-  const Rigid3d model_from_truth = truth_from_model.Inverse();
-  const std::optional<double> top = truth.HeightAt(centre.x(), centre.y());
-  if (!top) return std::nan("");
-  const Eigen::Vector3d centre_utm = frame.UtmFromWorld(model_from_truth * Eigen::Vector3d(centre.x(), centre.y(), *top));
+  const Eigen::Vector3d centre_utm = frame.UtmFromWorld(truth_from_model.Inverse() * top);
   const RasterGrid& grid = dem.grid;
   std::vector<double> errors;
   std::size_t cells = 0;
@@ -205,7 +202,7 @@ std::optional<DenseEvaluation> EvaluateDense(const Workspace& workspace) {
       }
       const std::optional<std::size_t> cell = cells.CellIndex(x, y);
       if (!cell || seen[*cell] < 2) continue;
-      const double error = BoulderTopError(*dense_dem, *frame, *truth_from_model, truth, Eigen::Vector2d(x, y), radius);
+      const double error = BoulderTopError(*dense_dem, *frame, *truth_from_model, truth, Eigen::Vector3d(x, y, top_z), radius);
       evaluation.boulder_tops.push_back({x, y, radius, error});
       errors.push_back(std::isfinite(error) ? std::abs(error) : 1.0);  // a missing top: 1 m off
       evaluation.boulders_within_2cm += errors.back() <= 0.02;

@@ -14,12 +14,12 @@ class LocalCartesian;
 
 namespace uwsfm {
 
-// The world frame on the Earth (DESIGN.md "Conventions"): local East-North-Up metres at a
-// geodetic origin on the sea surface, and the UTM zone that holds the origin, for
-// geo-referenced products (GeoTIFF) that GIS tools open. Through GeographicLib.
 // The database's world origin (opened read only); nullopt without a database or an origin in it.
 std::optional<GeodeticOrigin> ReadWorkspaceOrigin(const Workspace& workspace);
 
+// The world frame on the Earth (DESIGN.md "Conventions"): local East-North-Up metres at a
+// geodetic origin on the sea surface, and the UTM zone that holds the origin, for
+// geo-referenced products (GeoTIFF) that GIS tools open. Through GeographicLib.
 class GeoFrame {
  public:
   explicit GeoFrame(const GeodeticOrigin& origin);
