@@ -5,10 +5,9 @@
 #include <limits>
 #include <numbers>
 
+#include "core/angles.h"
 namespace uwsfm {
 namespace {
-
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 void SetAltitude(double altitude_m, const CameraPriorOptions& options, PosePrior* prior) {
   prior->altitude_m = altitude_m;

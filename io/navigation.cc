@@ -7,13 +7,12 @@
 
 #include <GeographicLib/LocalCartesian.hpp>
 
+#include "core/angles.h"
 #include "core/error.h"
 #include "io/csv_table.h"
 
 namespace uwsfm {
 namespace {
-
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 // Indices of a group of columns that must appear all together or not at all.
 std::optional<std::vector<int>> ColumnGroup(const CsvTable& table, const std::vector<std::string>& names) {

@@ -8,6 +8,7 @@
 #include <set>
 #include <unordered_map>
 
+#include "core/angles.h"
 #include "core/logging.h"
 #include "core/median.h"
 #include "core/phase_timer.h"
@@ -21,8 +22,6 @@
 
 namespace uwsfm {
 namespace {
-
-constexpr double kDegToRad = M_PI / 180.0;
 
 // How many 3D points an image shares with each other image.
 std::map<image_t, int> SharedPointsWith(const Reconstruction& reconstruction, image_t image_id) {

@@ -10,10 +10,9 @@
 #include <Eigen/SVD>
 #include <Eigen/SparseCholesky>
 
+#include "core/angles.h"
 namespace uwsfm {
 namespace {
-
-constexpr double kDegToRad = M_PI / 180.0;
 
 // DESIGN.md's rotation difference 2 vec(q) of q = measured * inverse(estimate), w >= 0: the small
 // rotation (radians) from the estimate to the measurement.

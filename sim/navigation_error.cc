@@ -3,15 +3,11 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/angles.h"
 #include "core/error.h"
 #include "sim/noise.h"
 
 namespace uwsfm::sim {
-namespace {
-
-constexpr double kDegToRad = std::numbers::pi / 180.0;
-
-}  // namespace
 
 std::vector<std::string> NavigationPresetNames() { return {"fused", "random-walk", "dvl-scale", "usbl-fixes"}; }
 

@@ -4,12 +4,11 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/angles.h"
 #include "sim/noise.h"
 
 namespace uwsfm::sim {
 namespace {
-
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 double SmoothStep(double edge0, double edge1, double x) {
   const double t = std::clamp((x - edge0) / (edge1 - edge0), 0.0, 1.0);

@@ -1,7 +1,5 @@
 #include "sim/simulation.h"
 
-#include "sim/noise.h"
-
 #include <cstdio>
 #include <limits>
 #include <numbers>
@@ -11,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <spdlog/fmt/fmt.h>
 
+#include "core/angles.h"
 #include "core/error.h"
 #include "core/logging.h"
 #include "core/progress.h"
@@ -25,12 +24,11 @@
 #include "geometry/alignment.h"
 #include "sim/board_images.h"
 #include "sim/inwater_calibration.h"
+#include "sim/noise.h"
 #include "sim/options_json.h"
 
 namespace uwsfm::sim {
 namespace {
-
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 Camera SimulatedCamera(const SimulationOptions& options) {
   // Equidistant fisheye: the horizontal field of view spans the image width.

@@ -5,13 +5,12 @@
 #include <numbers>
 #include <optional>
 
+#include "core/angles.h"
 #include "core/thread_pool.h"
 #include "sim/noise.h"
 
 namespace uwsfm::sim {
 namespace {
-
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 // Scattered round features: the plane is cut into square cells, each holding one feature with
 // the given probability, at a hashed position and with a hashed radius. Evaluating a point

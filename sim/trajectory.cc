@@ -3,13 +3,12 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/angles.h"
 #include "io/navigation.h"
 #include "sim/noise.h"
 
 namespace uwsfm::sim {
 namespace {
-
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 // A path in the horizontal plane: position and heading (rad, clockwise from north) by arc length.
 struct PathPoint {

@@ -57,6 +57,8 @@ CommandResult RunCommand(const std::string& command) {
   return result;
 }
 
+const std::string kUwsfm = UWSFM_BINARY;
+
 std::string InputErrorOf(const std::function<void()>& call) {
   try {
     call();

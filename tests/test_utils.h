@@ -26,6 +26,9 @@ struct CommandResult {
   int exit_code = -1;
   std::string output;  // stdout and stderr together
 };
+// The build's uwsfm binary, which the command-line tests run.
+extern const std::string kUwsfm;
+
 // Runs a shell command and captures what it prints.
 CommandResult RunCommand(const std::string& command);
 

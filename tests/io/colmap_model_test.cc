@@ -1,6 +1,7 @@
 #include "io/colmap_model.h"
 
 #include <algorithm>
+#include <map>
 #include <regex>
 #include <sstream>
 
@@ -115,10 +116,10 @@ TEST(ColmapModel, ImagesWithoutPointsKeepTheirEmptyLine) {
   TempDir dir;
   Reconstruction model;
   model.AddCamera(MakeDefaultCamera(CameraModelId::kSimplePinhole, 100, 100, 80));
-  for (image_t id : {1u, 2u}) {
+  for (const auto& [id, name] : std::map<image_t, std::string>{{1, "i1.jpg"}, {2, "i2.jpg"}}) {
     Image image;
     image.image_id = id;
-    image.name = "i" + std::to_string(id) + ".jpg";
+    image.name = name;
     model.AddImage(image);
     model.RegisterImage(id);
   }

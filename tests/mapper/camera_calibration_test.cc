@@ -9,13 +9,12 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/angles.h"
 #include "features/board_detection.h"
 #include "sim/board_images.h"
 
 namespace uwsfm {
 namespace {
-
-constexpr double kDegToRad = M_PI / 180;
 
 // The board's views: rendered at `poses`, its corners detected; the count found is returned.
 std::vector<BoardView> DetectedViews(const Camera& camera, const CalibrationBoard& board,

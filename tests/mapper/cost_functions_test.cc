@@ -36,7 +36,7 @@ Evaluation Evaluate(const ceres::CostFunction& cost, const std::vector<double*>&
 
 // Every camera model with some distortion, posed at random over points in front of it (and,
 // slightly off the unit sphere, as a quaternion is between two steps of the manifold).
-class AnalyticReprojection : public testing::TestWithParam<CameraModelId> {};
+class AnalyticReprojection : public ::testing::TestWithParam<CameraModelId> {};
 
 TEST_P(AnalyticReprojection, MatchesAutodiffOfTheWholeExpression) {
   Camera camera = MakeDefaultCamera(GetParam(), 640, 480, 420);
@@ -125,7 +125,7 @@ TEST_P(AnalyticReprojection, APointBehindAPerspectiveCameraFails) {
 }
 
 INSTANTIATE_TEST_SUITE_P(EveryCameraModel, AnalyticReprojection,
-                         testing::Values(CameraModelId::kSimplePinhole, CameraModelId::kPinhole,
+                         ::testing::Values(CameraModelId::kSimplePinhole, CameraModelId::kPinhole,
                                          CameraModelId::kSimpleRadial, CameraModelId::kRadial, CameraModelId::kOpenCV,
                                          CameraModelId::kOpenCVFisheye));
 

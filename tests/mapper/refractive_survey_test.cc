@@ -41,19 +41,19 @@ std::filesystem::path PortSurvey(PortType type) {
   });
 }
 
-struct Mapped {
+struct MapOutcome {
   std::size_t registered = 0;
   TrajectoryError error;
   double reprojection_px = 0;
   double seconds = 0;
 };
 
-Mapped Map(const std::filesystem::path& database_path, const std::filesystem::path& survey) {
+MapOutcome Map(const std::filesystem::path& database_path, const std::filesystem::path& survey) {
   const auto start = std::chrono::steady_clock::now();
   const Database database(database_path.string());
   IncrementalMapperReport report;
   Reconstruction model = RunIncrementalMapper(database, database.ReadAllPosePriors(), {}, {}, &report);
-  Mapped mapped;
+  MapOutcome mapped;
   mapped.registered = model.NumRegisteredImages();
   mapped.error = EvaluateTrajectory(model, ReadGroundTruthPoses((survey / "gt_poses.csv").string()), true, true).value();
   mapped.reprojection_px = model.MeanReprojectionError();
@@ -63,7 +63,7 @@ Mapped Map(const std::filesystem::path& database_path, const std::filesystem::pa
 
 class MapperBehindAPortOnSurvey : public ::testing::TestWithParam<PortType> {};
 
-// Mapped with the true housing, and with the camera.inwater.yaml a user without a refractive
+// MapOutcome with the true housing, and with the camera.inwater.yaml a user without a refractive
 // model would have had (the same keypoints and matches). Achieved, after a similarity: flat port
 // 0.26 mm against 1.22 mm (0.21x), RE 0.21 px either way; the dome 0.3 mm against 5 cm, whose
 // central model is bent (RE 0.53 px). Behind a port the scale matters to the shape (the rays'
@@ -73,7 +73,7 @@ class MapperBehindAPortOnSurvey : public ::testing::TestWithParam<PortType> {};
 // refractive maps take 2.2x (flat) and 1.4x (dome) the central ones' time.
 TEST_P(MapperBehindAPortOnSurvey, TheTrueHousingMapsAtLeastThreeTimesMoreAccuratelyThanTheBestFitCentralCalibration) {
   const std::filesystem::path survey = PortSurvey(GetParam());
-  const Mapped refractive = Map(survey / "database.db", survey);
+  const MapOutcome refractive = Map(survey / "database.db", survey);
 
   testing::TempDir dir;
   std::filesystem::copy_file(survey / "database.db", dir / "database.db");
@@ -83,7 +83,7 @@ TEST_P(MapperBehindAPortOnSurvey, TheTrueHousingMapsAtLeastThreeTimesMoreAccurat
     central.camera_id = database.ReadAllCameras().at(0).camera_id;
     database.UpdateCamera(central);
   }
-  const Mapped pinhole = Map(dir / "database.db", survey);
+  const MapOutcome pinhole = Map(dir / "database.db", survey);
 
   std::printf("%s: refractive %zu registered, ATE %.4f m (similarity %.5f), RE %.3f px, %.1f s; "
               "best-fit central %zu registered, ATE %.4f m (similarity %.5f), RE %.3f px, %.1f s\n",

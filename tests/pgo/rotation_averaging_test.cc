@@ -6,10 +6,9 @@
 #include <gtest/gtest.h>
 #include <Eigen/SVD>
 
+#include "core/angles.h"
 namespace uwsfm {
 namespace {
-
-constexpr double kDegToRad = M_PI / 180.0;
 
 Eigen::Quaterniond RandomRotation(std::mt19937& random, double angle_rad) {
   std::normal_distribution<double> normal;

@@ -26,8 +26,7 @@ using testing::ReadText;
 using testing::RunCommand;
 using testing::TempDir;
 using testing::WriteText;
-
-const std::string kUwsfm = UWSFM_BINARY;
+using testing::kUwsfm;
 
 // A rendered survey of about 30 images at 320x240, through the whole of `uwsfm run` but the
 // dense stage (tested on its own: here it would only make every case's copy slower).

@@ -25,8 +25,7 @@ using testing::ReadText;
 using testing::RunCommand;
 using testing::TempDir;
 using testing::WriteText;
-
-const std::string kUwsfm = UWSFM_BINARY;
+using testing::kUwsfm;
 
 TEST(Cli, VersionAndHelp) {
   const auto version = RunCommand(kUwsfm + " --version");

@@ -15,8 +15,8 @@ namespace fs = std::filesystem;
 using testing::ReadText;
 using testing::RunCommand;
 using testing::TempDir;
+using testing::kUwsfm;
 
-const std::string kUwsfm = UWSFM_BINARY;
 // Every run on one thread a process: the global steps then sum in one order.
 const std::string kMapOptions = " --threads 1 map --cluster-size 30 --workspace ";
 // Open MPI refuses root without these (the suite runs as root in CI).
