@@ -39,6 +39,7 @@ HierarchicalMapperOptions WithModel(NavigationErrorModel::Kind kind, bool altime
 }
 
 struct Mapped {
+  Reconstruction model;
   TrajectoryError error;
   HierarchicalMapperReport report;
 };
@@ -48,11 +49,21 @@ Mapped MapWithPriors(const std::filesystem::path& survey, const std::map<image_t
   const Database database((survey / "database.db").string());
   Mapped mapped;
   const testing::TempDir jobs;
-  const Reconstruction model = RunHierarchicalMapper(database, priors, WithModel(kind, altimeter), jobs.path(), &mapped.report);
-  const auto error = EvaluateTrajectory(model, ReadGroundTruthPoses((survey / "gt_poses.csv").string()), true, true);
+  mapped.model = RunHierarchicalMapper(database, priors, WithModel(kind, altimeter), jobs.path(), &mapped.report);
+  const auto error = EvaluateTrajectory(mapped.model, ReadGroundTruthPoses((survey / "gt_poses.csv").string()), true, true);
   EXPECT_TRUE(error);
   if (error) mapped.error = *error;
   return mapped;
+}
+
+// The true poses of the images `model` registered: two models' shapes compared on the same images.
+std::map<std::string, Rigid3d> TruthOfRegistered(const Reconstruction& model, const std::map<std::string, Rigid3d>& truth) {
+  std::map<std::string, Rigid3d> registered;
+  for (const image_t id : model.RegisteredImageIds()) {
+    const std::string& name = model.GetImage(id).name;
+    if (truth.count(name)) registered.emplace(name, truth.at(name));
+  }
+  return registered;
 }
 
 // The navigation's camera-centre RMSE against the truth.
@@ -78,23 +89,30 @@ TEST(NavigationPriorsOnSurvey, ARandomWalkNavigationGivesTheFrameAndScaleWithout
   const Mapped without_altimeter = MapWithPriors(survey, priors, NavigationErrorModel::Kind::kDrift, false);
   IncrementalMapperReport free_report;
   const Reconstruction free_model = RunIncrementalMapper(database, {}, {}, IncrementalMapperOptions{}, &free_report);
-  const auto free_error = EvaluateTrajectory(free_model, ReadGroundTruthPoses((survey / "gt_poses.csv").string()), false, true);
+  const auto truth = TruthOfRegistered(free_model, ReadGroundTruthPoses((survey / "gt_poses.csv").string()));
+  const auto free_error = EvaluateTrajectory(free_model, truth, false, true);
   ASSERT_TRUE(free_error);
+  // The shapes with and without priors on the same images: those the mapper without priors registers.
+  const auto drift_shape = EvaluateTrajectory(drift.model, truth, true, true);
+  ASSERT_TRUE(drift_shape);
   const double navigation = NavigationRmse(survey, priors);
   const DriftParameters& estimated = *drift.report.global_ba_drift;
-  std::printf("navigation RMSE %.3f m; shape (similarity ATE): drift %.2f mm, independent %.2f mm, no priors %.2f mm; "
+  std::printf("navigation RMSE %.3f m; shape (similarity ATE): drift %.2f mm (%.2f mm on the %zu images without priors), "
+              "independent %.2f mm, no priors %.2f mm; "
               "metric ATE %.4f / %.4f m; scale %.4f / %.4f, without the altimeter %.4f; estimated q %.4f m/sqrt(m), L %.0f m\n",
-              navigation, 1e3 * drift.error.similarity_ate_m, 1e3 * independent.error.similarity_ate_m,
+              navigation, 1e3 * drift.error.similarity_ate_m, 1e3 * drift_shape->similarity_ate_m, free_error->compared,
+              1e3 * independent.error.similarity_ate_m,
               1e3 * free_error->similarity_ate_m, drift.error.unaligned_ate_m, independent.error.unaligned_ate_m,
               drift.error.scale, independent.error.scale, without_altimeter.error.scale, estimated.random_walk_m_per_sqrt_m,
               estimated.correlation_length_m);
-  // Achieved: navigation 0.235 m; shape 2.39 mm with the drift model, 2.42 independent, 2.12
-  // without priors (1.13x; 3.49 and 1.65x before the priors were weighed against the keypoints'
-  // noise); metric 0.032 m against 0.111 independent (0.14x the navigation's; 0.042 before the
-  // altimeter's footprint was a cylinder); scale 1.0031 (the altimeter holds it, dead
+  // Achieved: navigation 0.235 m; shape 2.39 mm with the drift model (2.36 on the 194 images the
+  // mapper without priors registers), 2.42 independent, 2.12 without priors (1.11x on the same
+  // images, the target 1.05x; 3.49 and 1.65x before the priors were weighed against the
+  // keypoints' noise); metric 0.032 m against 0.111 independent (0.14x the navigation's; 0.042
+  // before the altimeter's footprint was a cylinder); scale 1.0031 (the altimeter holds it, dead
   // reckoning's scale being estimated), 1.0011 without the altimeter (dead reckoning's scale
   // then held: 1.039 when it was not).
-  EXPECT_LT(drift.error.similarity_ate_m, 1.2 * free_error->similarity_ate_m);
+  EXPECT_LT(drift_shape->similarity_ate_m, 1.2 * free_error->similarity_ate_m);
   EXPECT_LT(drift.error.similarity_ate_m, 1.1 * independent.error.similarity_ate_m);
   EXPECT_LT(drift.error.unaligned_ate_m, 0.25 * navigation);
   EXPECT_LT(drift.error.unaligned_ate_m, 0.6 * independent.error.unaligned_ate_m);
