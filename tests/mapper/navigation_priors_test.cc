@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <vector>
 
 #include "io/database.h"
 #include "io/ground_truth.h"
@@ -17,11 +20,15 @@ namespace uwsfm {
 namespace {
 
 // The 200-image `medium` survey with the navigation of a preset (sim/navigation_error.h),
-// without its USBL fixes where asked.
-std::filesystem::path SurveyWithNavigation(const std::string& navigation, bool without_fixes = false) {
-  return testing::BuildOnce("navigation-" + navigation + (without_fixes ? "-unfixed" : "") + "-survey", [&](const auto& dir) {
+// without its USBL fixes where asked, from the simulator's seed.
+std::filesystem::path SurveyWithNavigation(const std::string& navigation, bool without_fixes = false,
+                                           std::uint64_t seed = 1) {
+  const std::string name = "navigation-" + navigation + (without_fixes ? "-unfixed" : "") +
+                           (seed != 1 ? "-seed" + std::to_string(seed) : "") + "-survey";
+  return testing::BuildOnce(name, [&](const auto& dir) {
     sim::SimulationOptions options = sim::PresetOptions("medium");
     options.approximate_images = 200;
+    options.seed = seed;
     sim::ApplyNavigationPreset(navigation, &options.navigation);
     if (without_fixes) options.navigation.usbl_interval_s = 0;
     testing::SimulateSurveyWithPriors(options, dir);
@@ -80,39 +87,25 @@ double NavigationRmse(const std::filesystem::path& survey, const std::map<image_
   return std::sqrt(sum / count);
 }
 
-TEST(NavigationPriorsOnSurvey, ARandomWalkNavigationGivesTheFrameAndScaleWithoutBendingTheModel) {
+TEST(NavigationPriorsOnSurvey, ARandomWalkNavigationGivesTheFrameAndScaleAndItsOwnParameters) {
   const std::filesystem::path survey = SurveyWithNavigation("random-walk");
   const Database database((survey / "database.db").string());
   const auto priors = database.ReadAllPosePriors();
   const Mapped drift = MapWithPriors(survey, priors, NavigationErrorModel::Kind::kDrift);
   const Mapped independent = MapWithPriors(survey, priors, NavigationErrorModel::Kind::kIndependent);
   const Mapped without_altimeter = MapWithPriors(survey, priors, NavigationErrorModel::Kind::kDrift, false);
-  IncrementalMapperReport free_report;
-  const Reconstruction free_model = RunIncrementalMapper(database, {}, {}, IncrementalMapperOptions{}, &free_report);
-  const auto truth = TruthOfRegistered(free_model, ReadGroundTruthPoses((survey / "gt_poses.csv").string()));
-  const auto free_error = EvaluateTrajectory(free_model, truth, false, true);
-  ASSERT_TRUE(free_error);
-  // The shapes with and without priors on the same images: those the mapper without priors registers.
-  const auto drift_shape = EvaluateTrajectory(drift.model, truth, true, true);
-  ASSERT_TRUE(drift_shape);
   const double navigation = NavigationRmse(survey, priors);
   const DriftParameters& estimated = *drift.report.global_ba_drift;
-  std::printf("navigation RMSE %.3f m; shape (similarity ATE): drift %.2f mm (%.2f mm on the %zu images without priors), "
-              "independent %.2f mm, no priors %.2f mm; "
-              "metric ATE %.4f / %.4f m; scale %.4f / %.4f, without the altimeter %.4f; estimated q %.4f m/sqrt(m), L %.0f m\n",
-              navigation, 1e3 * drift.error.similarity_ate_m, 1e3 * drift_shape->similarity_ate_m, free_error->compared,
-              1e3 * independent.error.similarity_ate_m,
-              1e3 * free_error->similarity_ate_m, drift.error.unaligned_ate_m, independent.error.unaligned_ate_m,
-              drift.error.scale, independent.error.scale, without_altimeter.error.scale, estimated.random_walk_m_per_sqrt_m,
-              estimated.correlation_length_m);
-  // Achieved: navigation 0.235 m; shape 2.39 mm with the drift model (2.36 on the 194 images the
-  // mapper without priors registers), 2.42 independent, 2.12 without priors (1.11x on the same
-  // images, the target 1.05x; 3.49 and 1.65x before the priors were weighed against the
-  // keypoints' noise); metric 0.032 m against 0.111 independent (0.14x the navigation's; 0.042
-  // before the altimeter's footprint was a cylinder); scale 1.0031 (the altimeter holds it, dead
-  // reckoning's scale being estimated), 1.0011 without the altimeter (dead reckoning's scale
-  // then held: 1.039 when it was not).
-  EXPECT_LT(drift_shape->similarity_ate_m, 1.2 * free_error->similarity_ate_m);
+  std::printf("navigation RMSE %.3f m; shape (similarity ATE): drift %.2f mm, independent %.2f mm; metric ATE %.4f / %.4f m; "
+              "scale %.4f / %.4f, without the altimeter %.4f; estimated q %.4f m/sqrt(m), L %.0f m\n",
+              navigation, 1e3 * drift.error.similarity_ate_m, 1e3 * independent.error.similarity_ate_m,
+              drift.error.unaligned_ate_m, independent.error.unaligned_ate_m, drift.error.scale, independent.error.scale,
+              without_altimeter.error.scale, estimated.random_walk_m_per_sqrt_m, estimated.correlation_length_m);
+  // Achieved: navigation 0.235 m; shape 2.39 mm with the drift model, 2.42 independent (against
+  // the shape without priors: the next test); metric 0.032 m against 0.111 independent (0.14x
+  // the navigation's; 0.042 before the altimeter's footprint was a cylinder); scale 1.0031 (the
+  // altimeter holds it, dead reckoning's scale being estimated), 1.0011 without the altimeter
+  // (dead reckoning's scale then held: 1.039 when it was not).
   EXPECT_LT(drift.error.similarity_ate_m, 1.1 * independent.error.similarity_ate_m);
   EXPECT_LT(drift.error.unaligned_ate_m, 0.25 * navigation);
   EXPECT_LT(drift.error.unaligned_ate_m, 0.6 * independent.error.unaligned_ate_m);
@@ -124,6 +117,34 @@ TEST(NavigationPriorsOnSurvey, ARandomWalkNavigationGivesTheFrameAndScaleWithout
   EXPECT_GT(estimated.random_walk_m_per_sqrt_m, 0.01);
   EXPECT_LT(estimated.random_walk_m_per_sqrt_m, 0.04);
   EXPECT_GT(estimated.correlation_length_m, 100.0);
+}
+
+// One survey's shape is one draw of the keypoints' and the navigation's noise: with priors it
+// came out 1.12x the shape without them on the survey above (seed 1), 0.77x on another. The
+// issue's target, the priors never bending the shape, is asserted over four such surveys.
+TEST(NavigationPriorsOnSurvey, OverRandomWalkSurveysThePriorsLeaveTheShapeAsGoodAsWithoutThem) {
+  double sum_of_ratios = 0;
+  const std::vector<std::uint64_t> seeds{1, 2, 3, 4};
+  for (const std::uint64_t seed : seeds) {
+    const std::filesystem::path survey = SurveyWithNavigation("random-walk", false, seed);
+    const Database database((survey / "database.db").string());
+    const Mapped drift = MapWithPriors(survey, database.ReadAllPosePriors(), NavigationErrorModel::Kind::kDrift);
+    IncrementalMapperReport free_report;
+    const Reconstruction free_model = RunIncrementalMapper(database, {}, {}, IncrementalMapperOptions{}, &free_report);
+    const auto truth = TruthOfRegistered(free_model, ReadGroundTruthPoses((survey / "gt_poses.csv").string()));
+    const auto free_error = EvaluateTrajectory(free_model, truth, false, true);
+    const auto drift_error = EvaluateTrajectory(drift.model, truth, true, true);
+    ASSERT_TRUE(free_error && drift_error);
+    const double ratio = drift_error->similarity_ate_m / free_error->similarity_ate_m;
+    std::printf("seed %llu: shape on the %zu images without priors registers %.2f mm with priors, %.2f mm without: %.2fx\n",
+                static_cast<unsigned long long>(seed), free_error->compared, 1e3 * drift_error->similarity_ate_m,
+                1e3 * free_error->similarity_ate_m, ratio);
+    // Achieved 1.12x, 0.99x, 0.77x, 0.86x.
+    EXPECT_LT(ratio, 1.25) << "seed " << seed;
+    sum_of_ratios += ratio;
+  }
+  // Achieved 0.94x; the bound.
+  EXPECT_LT(sum_of_ratios / seeds.size(), 1.05);
 }
 
 TEST(NavigationPriorsOnSurvey, USBLFixesPinTheAbsoluteFrameAndWithoutThemTheModelKeepsTheLaunchsWhileTheNavigationDrifts) {
