@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/angles.h"
 #include "core/thread_pool.h"
 
 namespace uwsfm {
@@ -32,7 +33,7 @@ std::vector<FusedPoint> FuseView(const DepthView& view, std::size_t index,
     neighbour_K_inv.push_back(other->K.inverse());
     neighbour_world_from_cam.push_back(other->cam_from_world.Inverse());
   }
-  const double cos_normal = std::cos(options.max_normal_angle_deg * M_PI / 180.0);
+  const double cos_normal = std::cos(options.max_normal_angle_deg * kDegToRad);
   const DepthMap& map = view.depth;
   const bool coloured = view.colour.type() == CV_8UC3 && view.colour.cols == map.width && view.colour.rows == map.height;
   std::vector<FusedPoint> points;

@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "core/angles.h"
 #include "core/logging.h"
 #include "core/median.h"
 #include "core/progress.h"
@@ -67,7 +68,7 @@ Orthomosaic RenderOrthomosaic(const Reconstruction& model, const GeoFrame& frame
   // for the others, and within feather_px of an image's border: the seam between two images is
   // a smooth transition, not a cut. Views more oblique to the DEM than max_incidence_deg are
   // left out (a cell seen only so, at the border of the survey or on a steep edge, stays empty).
-  const double cos_max_incidence = std::cos(options.max_incidence_deg * M_PI / 180.0);
+  const double cos_max_incidence = std::cos(options.max_incidence_deg * kDegToRad);
   const auto tan_off_nadir = [&](std::size_t candidate, const Eigen::Vector3d& utm) {
     const Eigen::Vector3d& centre = utm_centres[candidate];
     return (centre - utm).head<2>().norm() / std::max(1e-9, std::abs(centre.z() - utm.z()));

@@ -4,14 +4,16 @@
 #include <cmath>
 #include <map>
 
+#include "core/angles.h"
+
 namespace uwsfm {
 
 std::vector<SourceView> SelectSourceViews(const Reconstruction& model, image_t reference,
                                           const SourceViewOptions& options) {
   const Image& image = model.GetImage(reference);
   const Eigen::Vector3d centre = image.CentreInWorld();
-  const double min_angle = options.min_triangulation_angle_deg * M_PI / 180.0;
-  const double full_angle = options.full_triangulation_angle_deg * M_PI / 180.0;
+  const double min_angle = options.min_triangulation_angle_deg * kDegToRad;
+  const double full_angle = options.full_triangulation_angle_deg * kDegToRad;
   // Per candidate: its shared points (by index among the reference's) and their parallax weights.
   std::map<image_t, std::vector<std::pair<std::size_t, double>>> shared;
   std::size_t num_points = 0;

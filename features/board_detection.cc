@@ -42,8 +42,7 @@ std::optional<BoardDetection> DetectChessboard(const cv::Mat& gray, const Calibr
   return detection;
 }
 
-std::optional<BoardDetection> DetectCharuco(const cv::Mat& gray, const CalibrationBoard& board) {
-  const cv::Ptr<cv::aruco::CharucoBoard> charuco = MakeCharucoBoard(board);
+std::optional<BoardDetection> DetectCharuco(const cv::Mat& gray, const cv::Ptr<cv::aruco::CharucoBoard>& charuco) {
   std::vector<std::vector<cv::Point2f>> marker_corners;
   std::vector<int> marker_ids;
   cv::aruco::detectMarkers(gray, charuco->dictionary, marker_corners, marker_ids);
@@ -77,9 +76,12 @@ std::optional<BoardDetection> DetectCharuco(const cv::Mat& gray, const Calibrati
 
 }  // namespace
 
-std::optional<BoardDetection> DetectBoard(const cv::Mat& gray, const CalibrationBoard& board) {
+BoardDetector::BoardDetector(const CalibrationBoard& board)
+    : board_(board), charuco_(board.type == BoardType::kCharuco ? MakeCharucoBoard(board) : nullptr) {}
+
+std::optional<BoardDetection> BoardDetector::Detect(const cv::Mat& gray) const {
   if (gray.empty() || gray.type() != CV_8UC1) return std::nullopt;
-  return board.type == BoardType::kCharuco ? DetectCharuco(gray, board) : DetectChessboard(gray, board);
+  return charuco_ ? DetectCharuco(gray, charuco_) : DetectChessboard(gray, board_);
 }
 
 cv::Ptr<cv::aruco::CharucoBoard> MakeCharucoBoard(const CalibrationBoard& board) {

@@ -6,10 +6,10 @@
 
 #include <opencv2/features2d.hpp>
 
+#include "core/angles.h"
+
 namespace uwsfm {
 namespace {
-
-constexpr float kDegToRad = static_cast<float>(M_PI / 180.0);
 
 // Rows of float descriptors -> COLMAP's uint8 (L2-normalized values x 512, saturated).
 FeatureDescriptors ToUnsignedByte(const cv::Mat& descriptors, bool root_sift) {
@@ -156,7 +156,7 @@ void ExtractSift(const cv::Mat& gray, const cv::Mat& mask, const SiftOptions& op
   keypoints->reserve(selected.size());
   for (const cv::KeyPoint& keypoint : selected) {
     // OpenCV's size is the diameter, twice the sigma; its angle is in degrees.
-    const float scale = keypoint.size / 2.0f, angle = keypoint.angle * kDegToRad;
+    const float scale = keypoint.size / 2.0f, angle = keypoint.angle * static_cast<float>(kDegToRad);
     keypoints->push_back({keypoint.pt.x + 0.5f, keypoint.pt.y + 0.5f, scale * std::cos(angle), -scale * std::sin(angle),
                           scale * std::sin(angle), scale * std::cos(angle)});
   }

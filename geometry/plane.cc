@@ -7,6 +7,7 @@
 #include <Eigen/Eigenvalues>
 #include <opencv2/calib3d.hpp>
 
+#include "core/angles.h"
 #include "core/median.h"
 #include "geometry/normalized_plane.h"
 
@@ -91,7 +92,7 @@ std::optional<PlanePose> PoseFromScenePlane(const std::vector<Eigen::Vector3d>& 
       t[r] = translations[k].at<double>(r);
       n[r] = normals[k].at<double>(r);
     }
-    const double angle_deg = std::acos(std::clamp(n.normalized().dot(normal), -1.0, 1.0)) * 180 / M_PI;
+    const double angle_deg = std::acos(std::clamp(n.normalized().dot(normal), -1.0, 1.0)) * kRadToDeg;
     if (angle_deg > options.max_normal_angle_deg || (best && angle_deg >= best->normal_angle_deg)) continue;
     // The decomposition's translation is t / d: the scene's distance makes it metric.
     best = PlanePose{Rigid3d(Eigen::Quaterniond(R), t * distance), static_cast<std::size_t>(inliers), angle_deg};

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/angles.h"
 #include "core/median.h"
 #include "geometry/normalized_plane.h"
 #include "geometry/relative_pose_refinement.h"
@@ -122,7 +123,7 @@ TwoViewGeometry EstimateTwoViewGeometry(const Camera& camera1, const FeatureKeyp
     std::vector<double> angles;
     const Eigen::Vector3d c2_in_1 = cam1_from_cam2.col(3).normalized();
     for (const int i : inliers) angles.push_back(TriangulationAngle(bearings1[i], R12 * bearings2[i], c2_in_1));
-    const double median_deg = Median(angles) * 180.0 / M_PI;
+    const double median_deg = Median(angles) * kRadToDeg;
     geometry.config = median_deg < options.min_parallax_deg ? TwoViewGeometry::kPanoramic : TwoViewGeometry::kPlanar;
   }
   return geometry;

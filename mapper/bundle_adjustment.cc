@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "core/angles.h"
 #include "core/logging.h"
 #include "core/median.h"
 #include "core/thread_pool.h"
@@ -18,7 +19,7 @@
 namespace uwsfm {
 
 bool InAltimeterFootprint(const Eigen::Vector3d& ray, double altitude_m, double cone_deg) {
-  const double radius = altitude_m * std::tan(cone_deg * M_PI / 180.0);
+  const double radius = altitude_m * std::tan(cone_deg * kDegToRad);
   return ray.z() < 0 && ray.head<2>().squaredNorm() <= radius * radius;
 }
 
@@ -473,7 +474,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
                    knot(start.knot));
     }
     add_residual(DeadReckoningPriorCost::Create(options.navigation_error.dvl_scale_std,
-                                                options.navigation_error.dvl_heading_std_deg * M_PI / 180.0),
+                                                options.navigation_error.dvl_heading_std_deg * kDegToRad),
                  &prior_loss, dead_reckoning);
     if (altimeter_readings < options.navigation_error.min_images) {
       // Without an altimeter the model's scale is the navigation's: a DVL scale error would take
@@ -494,7 +495,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
       PosePrior drawing;
       drawing.cam_from_world = rig->nominal;
       drawing.covariance.setZero();
-      drawing.covariance.diagonal().head<3>().setConstant(std::pow(options.rig_rotation_std_deg * M_PI / 180.0, 2));
+      drawing.covariance.diagonal().head<3>().setConstant(std::pow(options.rig_rotation_std_deg * kDegToRad, 2));
       drawing.covariance.diagonal().tail<3>().setConstant(std::pow(options.rig_translation_std_m, 2));
       add_residual(PosePriorCost::Create(drawing), &prior_loss, packed.RigRotation(), packed.RigTranslation());
     }
@@ -580,7 +581,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   if (report.drift) {
     const DriftParameters& p = *report.drift;
     report.dvl_scale_error = dead_reckoning[0];
-    report.dvl_heading_bias_deg = dead_reckoning[1] * 180.0 / M_PI;
+    report.dvl_heading_bias_deg = dead_reckoning[1] * kRadToDeg;
     report.message += fmt::format(
         "; navigation drift{}: white {:.3f} m, {:.4f} m/sqrt(m), correlation length {}, {} jumps, dead reckoning's "
         "scale error {:+.2f}%, heading bias {:+.2f} deg",

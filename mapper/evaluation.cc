@@ -6,14 +6,13 @@
 
 #include <fmt/format.h>
 
+#include "core/angles.h"
 #include "core/median.h"
 #include "core/natural_order.h"
 #include "geometry/alignment.h"
 
 namespace uwsfm {
 namespace {
-
-constexpr double kRadToDeg = 180.0 / M_PI;
 
 struct Correspondence {
   std::string name;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/angles.h"
 #include "geometry/triangulation.h"
 #include "mapper/weak_areas.h"
 
@@ -144,7 +145,7 @@ void TriangulateTracks(const std::vector<std::vector<TrackElement>>& tracks, con
         centres.push_back(image.CentreInWorld());
       }
       if (fitting.size() == track.size()) {
-        if (MaxTriangulationAngle(centres, *xyz) >= options.min_triangulation_angle_deg * M_PI / 180.0) {
+        if (MaxTriangulationAngle(centres, *xyz) >= options.min_triangulation_angle_deg * kDegToRad) {
           model->AddPoint3D(*xyz, track);
           counted.kept += track.size();
         }

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/angles.h"
 #include "geometry/triangulation.h"
 
 namespace uwsfm {
@@ -18,7 +19,7 @@ std::size_t FilterObservations(double max_error_px, double min_angle_deg, const 
       }
     }
   }
-  const double min_angle = min_angle_deg * M_PI / 180.0;
+  const double min_angle = min_angle_deg * kDegToRad;
   std::size_t removed = 0;
   for (const point3D_t id : points) {
     if (!reconstruction->HasPoint3D(id)) continue;

@@ -29,7 +29,8 @@ struct DetectedFolder {
 
 // The board's corners in every image of a folder, in parallel; an image where it is not found
 // (or that cannot be read) is listed, not fatal.
-DetectedFolder DetectFolder(const std::filesystem::path& folder, const CalibrateOptions& options) {
+DetectedFolder DetectFolder(const std::filesystem::path& folder, const BoardDetector& detector,
+                            const CalibrateOptions& options) {
   if (!std::filesystem::is_directory(folder)) throw InputError(folder.string() + ": no such folder of board images");
   const std::vector<std::string> names = ListImages(folder);
   if (names.empty()) throw InputError(folder.string() + ": no images found");
@@ -40,7 +41,7 @@ DetectedFolder DetectFolder(const std::filesystem::path& folder, const Calibrate
     const cv::Mat image = cv::imread((folder / names[i]).string(), cv::IMREAD_GRAYSCALE);
     if (!image.empty()) {
       sizes[i] = image.size();
-      corners[i] = DetectBoard(image, options.board);
+      corners[i] = detector.Detect(image);
     }
     progress.Advance();
   });
@@ -108,13 +109,13 @@ void PlotResiduals(const std::vector<Eigen::Vector3d>& board, const std::vector<
 
 CalibrateSummary RunCalibrate(const CalibrateOptions& options) {
   if (const std::string error = BoardError(options.board); !error.empty()) throw InputError("calibrate: --board: " + error);
-  if (options.board.type == BoardType::kCharuco) {
+  const BoardDetector detector = [&] {
     try {
-      MakeCharucoBoard(options.board);
+      return BoardDetector(options.board);
     } catch (const std::invalid_argument& error) {
       throw InputError(std::string("calibrate: --dictionary: ") + error.what());
     }
-  }
+  }();
   const std::vector<Eigen::Vector3d> board = BoardCorners(options.board);
   if (options.housing.IsRefractive() && options.water_images.empty()) {
     throw InputError("calibrate: a " + std::string(PortTypeName(options.housing.type)) +
@@ -124,7 +125,7 @@ CalibrateSummary RunCalibrate(const CalibrateOptions& options) {
     throw InputError("calibrate: housing: " + error);
   }
   CalibrateSummary summary;
-  const DetectedFolder air = DetectFolder(options.air_images, options);
+  const DetectedFolder air = DetectFolder(options.air_images, detector, options);
   const CameraCalibration in_air = CalibrateInAir(options.model, air.width, air.height, board, air.views);
   summary.camera = in_air.camera;
   summary.air_views = std::count(in_air.used.begin(), in_air.used.end(), true);
@@ -143,7 +144,7 @@ CalibrateSummary RunCalibrate(const CalibrateOptions& options) {
                            {"in_air", {{"rms_px", in_air.total_rms_px}, {"views", ViewsJson(air.views, in_air)}}}};
   PlotResiduals(board, air.views, in_air, "calibration residuals in air", 100, stem.string() + "_residuals_air");
   if (options.housing.IsRefractive()) {
-    const DetectedFolder water = DetectFolder(options.water_images, options);
+    const DetectedFolder water = DetectFolder(options.water_images, detector, options);
     if (water.width != air.width || water.height != air.height) {
       throw InputError(options.water_images.string() + ": images of " + std::to_string(water.width) + "x" +
                        std::to_string(water.height) + ", those in air are " + std::to_string(air.width) + "x" +

@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 
+#include "core/angles.h"
 #include "features/board_detection.h"
 #include "sim/noise.h"
 
@@ -107,8 +108,8 @@ std::vector<Rigid3d> BoardPoses(const Camera& camera, const CalibrationBoard& bo
     const double distance = min_distance_m + (max_distance_m - min_distance_m) * unit(random);
     const double reach = partial ? 0.7 : 0.45;
     const Eigen::Vector2d across = reach * distance * Eigen::Vector2d(symmetric(random), symmetric(random));
-    const Eigen::Quaterniond tilt(Eigen::AngleAxisd(35 * M_PI / 180 * symmetric(random), Eigen::Vector3d::UnitX()) *
-                                  Eigen::AngleAxisd(35 * M_PI / 180 * symmetric(random), Eigen::Vector3d::UnitY()) *
+    const Eigen::Quaterniond tilt(Eigen::AngleAxisd(35 * kDegToRad * symmetric(random), Eigen::Vector3d::UnitX()) *
+                                  Eigen::AngleAxisd(35 * kDegToRad * symmetric(random), Eigen::Vector3d::UnitY()) *
                                   Eigen::AngleAxisd(M_PI * symmetric(random), Eigen::Vector3d::UnitZ()));
     // The board's centre at (across, distance) in the camera, its face turned towards the camera.
     const Eigen::Quaterniond rotation = tilt;

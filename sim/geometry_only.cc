@@ -4,6 +4,7 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "core/angles.h"
 #include "core/progress.h"
 #include "core/thread_pool.h"
 #include "geometry/triangulation.h"
@@ -56,7 +57,7 @@ TwoViewGeometry TrueTwoViewGeometry(const Camera& camera, const FeatureKeypoints
   geometry.config = TwoViewGeometry::kCalibrated;
   geometry.cam2_from_cam1 = Rigid3d(cam2_from_cam1.rotation, cam2_from_cam1.translation.normalized());
   geometry.E = EssentialMatrix(cam2_from_cam1);
-  const double max_error = std::sin(max_error_deg * M_PI / 180);
+  const double max_error = std::sin(max_error_deg * kDegToRad);
   for (const FeatureMatch& match : matches) {
     const FeatureKeypoint& k1 = keypoints1[match.point2D_idx1];
     const FeatureKeypoint& k2 = keypoints2[match.point2D_idx2];
@@ -69,7 +70,7 @@ TwoViewGeometry TrueTwoViewGeometry(const Camera& camera, const FeatureKeypoints
                                                  {cam2_from_cam1, ray2->direction, ray2->origin}};
       const std::optional<Eigen::Vector3d> point = TriangulatePoint(rays);
       if (point && IsInFront(rays[0], *point) && IsInFront(rays[1], *point) &&
-          std::max(AngularError(rays[0], *point), AngularError(rays[1], *point)) <= max_error_deg * M_PI / 180) {
+          std::max(AngularError(rays[0], *point), AngularError(rays[1], *point)) <= max_error_deg * kDegToRad) {
         geometry.inlier_matches.push_back(match);
       }
       continue;

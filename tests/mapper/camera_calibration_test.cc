@@ -20,10 +20,11 @@ namespace {
 std::vector<BoardView> DetectedViews(const Camera& camera, const CalibrationBoard& board,
                                      const std::vector<Rigid3d>& poses) {
   const sim::BoardRenderer renderer(camera, board);
+  const BoardDetector detector(board);
   std::vector<BoardView> views;
   for (std::size_t v = 0; v < poses.size(); ++v) {
     const cv::Mat image = renderer.Render(poses[v], 1.0, v + 1);
-    const std::optional<BoardDetection> found = DetectBoard(image, board);
+    const std::optional<BoardDetection> found = detector.Detect(image);
     if (found) views.push_back({"view" + std::to_string(v), found->corner_ids, found->pixels});
   }
   return views;
@@ -44,12 +45,13 @@ Camera TrueCamera() {
 
 TEST(BoardDetection, FindsNothingWhereThereIsNoBoard) {
   for (const CalibrationBoard& board : {CalibrationBoard{}, Charuco()}) {
-    EXPECT_FALSE(DetectBoard(cv::Mat(480, 640, CV_8UC1, cv::Scalar(128)), board));
-    EXPECT_FALSE(DetectBoard(cv::Mat(), board));
+    const BoardDetector detector(board);
+    EXPECT_FALSE(detector.Detect(cv::Mat(480, 640, CV_8UC1, cv::Scalar(128))));
+    EXPECT_FALSE(detector.Detect(cv::Mat()));
   }
   CalibrationBoard unknown = Charuco();
   unknown.dictionary = "DICT_9X9_1";
-  EXPECT_THROW(MakeCharucoBoard(unknown), std::invalid_argument);
+  EXPECT_THROW(BoardDetector{unknown}, std::invalid_argument);
 }
 
 // A ChArUco board half out of view: the corners it shows, each named by its id and found where
@@ -61,10 +63,11 @@ TEST(BoardDetection, NamesTheCornersOfAChArUcoBoardPartlyOutOfView) {
   const Camera camera = TrueCamera();
   const std::vector<Rigid3d> poses = sim::BoardPoses(camera, board, 10, 0.4, 1.0, 3);
   const sim::BoardRenderer renderer(camera, board);
+  const BoardDetector detector(board);
   std::size_t views = 0, partial = 0, found = 0;
   double squared = 0, worst = 0;
   for (std::size_t v = 0; v < poses.size(); ++v) {
-    const std::optional<BoardDetection> detection = DetectBoard(renderer.Render(poses[v], 1.0, v + 1), board);
+    const std::optional<BoardDetection> detection = detector.Detect(renderer.Render(poses[v], 1.0, v + 1));
     if (!detection) continue;
     ++views;
     if (detection->corner_ids.size() < corners.size()) ++partial;

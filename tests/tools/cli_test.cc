@@ -408,34 +408,60 @@ TEST(CliEval, OurModelAndColmapsOfTheSameSurveyInOneTable) {
   EXPECT_NE(json.find("\"alignment\": \"similarity\""), std::string::npos) << json;
 }
 
-// A calibration session as the simulator renders it (the survey's fisheye behind a flat port):
+// A calibration session as the simulator renders it: a 20-image survey of its fisheye behind a
+// flat port, with 20 images of a `board` ("chessboard" or "charuco") in air and 20 in water.
+void SimulateCalibrationSession(const std::string& ws, const std::string& board) {
+  const auto simulated = RunCommand(kUwsfm + " simulate --geometry-only --images 20 --port flat --calibration-boards 20 " +
+                                    "--calibration-board " + board + " --out " + ws);
+  ASSERT_EQ(simulated.exit_code, 0) << simulated.output;
+}
+
+// The `uwsfm calibrate` command of such a session in air (OPENCV_FISHEYE, the board's 9x6 inner
+// corners of 4 cm and `board_options`), written to WS/fitted/camera.yaml.
+std::string CalibrateInAirCommand(const std::string& ws, const std::string& board_options) {
+  return kUwsfm + " calibrate --air " + ws + "/calibration/air --board 9x6 --square 0.04 " + board_options +
+         " --model OPENCV_FISHEYE --out " + ws + "/fitted/camera.yaml";
+}
+
+struct FittedPort {
+  testing::CommandResult result;
+  Camera truth, fitted;
+};
+
+// `calibrate` (a CalibrateInAirCommand) with the water images through the flat port, its
+// interface distance started at 10 mm; the true camera and the one fitted where it succeeded.
+FittedPort CalibrateFlatPort(const std::string& ws, const std::string& calibrate) {
+  FittedPort port;
+  port.result = RunCommand(calibrate + " --water " + ws + "/calibration/water --port flat --glass-thickness 0.015 " +
+                           "--interface-distance 0.01");
+  if (port.result.exit_code != 0) return port;
+  port.truth = ReadCameraYaml(ws + "/camera.yaml");
+  port.fitted = ReadCameraYaml(ws + "/fitted/camera.yaml");
+  std::printf("calibrated: f %.2f (true %.2f), c %.2f %.2f (%.2f %.2f), interface distance %.4f m (%.4f)\n",
+              port.fitted.params[0], port.truth.params[0], port.fitted.params[2], port.fitted.params[3],
+              port.truth.params[2], port.truth.params[3], port.fitted.housing.interface_distance,
+              port.truth.housing.interface_distance);
+  return port;
+}
+
 // `uwsfm calibrate` finds the camera in air and the port in water against the survey's own
 // camera.yaml, lists an image without the board, and names a missing folder of water images.
 TEST(CliCalibrate, FindsTheSimulatedCameraAndItsFlatPortAndListsAnImageWithoutTheBoard) {
   TempDir dir;
   const std::string ws = dir.path().string();
-  const auto simulated =
-      RunCommand(kUwsfm + " simulate --geometry-only --images 20 --port flat --calibration-boards 20 --out " + ws);
-  ASSERT_EQ(simulated.exit_code, 0) << simulated.output;
+  ASSERT_NO_FATAL_FAILURE(SimulateCalibrationSession(ws, "chessboard"));
   cv::imwrite((dir / "calibration" / "air" / "lens_cap.png").string(), cv::Mat(480, 640, CV_8UC1, cv::Scalar(20)));
-  const std::string calibrate = kUwsfm + " calibrate --air " + ws + "/calibration/air --board 9x6 --square 0.04 " +
-                                "--model OPENCV_FISHEYE --out " + ws + "/fitted/camera.yaml";
-  const auto result = RunCommand(calibrate + " --water " + ws + "/calibration/water --port flat --glass-thickness 0.015 " +
-                                 "--interface-distance 0.01");
-  ASSERT_EQ(result.exit_code, 0) << result.output;
-  EXPECT_NE(result.output.find("1 images without the board"), std::string::npos) << result.output;
-  const Camera truth = ReadCameraYaml(ws + "/camera.yaml");
-  const Camera fitted = ReadCameraYaml(ws + "/fitted/camera.yaml");
-  ASSERT_EQ(fitted.model_id, CameraModelId::kOpenCVFisheye);
-  ASSERT_EQ(fitted.housing.type, PortType::kFlat);
-  std::printf("calibrated: f %.2f (true %.2f), c %.2f %.2f (%.2f %.2f), interface distance %.4f m (%.4f)\n",
-              fitted.params[0], truth.params[0], fitted.params[2], fitted.params[3], truth.params[2], truth.params[3],
-              fitted.housing.interface_distance, truth.housing.interface_distance);
+  const std::string calibrate = CalibrateInAirCommand(ws, "");
+  const FittedPort port = CalibrateFlatPort(ws, calibrate);
+  ASSERT_EQ(port.result.exit_code, 0) << port.result.output;
+  EXPECT_NE(port.result.output.find("1 images without the board"), std::string::npos) << port.result.output;
+  ASSERT_EQ(port.fitted.model_id, CameraModelId::kOpenCVFisheye);
+  ASSERT_EQ(port.fitted.housing.type, PortType::kFlat);
   // Achieved on the survey's 640x480 fisheye: f 0.25% off, the principal point 0.9 px off, the
   // port's distance 4.9 mm off from a start 10 mm off (CameraCalibration's 800x600 camera: 0.7 mm).
-  EXPECT_NEAR(fitted.params[0], truth.params[0], 0.005 * truth.params[0]);
-  EXPECT_NEAR(fitted.params[2], truth.params[2], 1.5);
-  EXPECT_LT(std::abs(fitted.housing.interface_distance - truth.housing.interface_distance), 0.007);
+  EXPECT_NEAR(port.fitted.params[0], port.truth.params[0], 0.005 * port.truth.params[0]);
+  EXPECT_NEAR(port.fitted.params[2], port.truth.params[2], 1.5);
+  EXPECT_LT(std::abs(port.fitted.housing.interface_distance - port.truth.housing.interface_distance), 0.007);
   const nlohmann::json report = nlohmann::json::parse(ReadText(dir / "fitted" / "camera.json"));
   EXPECT_LT(report["in_air"]["rms_px"].get<double>(), 0.15);
   EXPECT_LT(report["in_water"]["rms_px"].get<double>(), 0.2);
@@ -457,23 +483,14 @@ TEST(CliCalibrate, FindsTheSimulatedCameraAndItsFlatPortAndListsAnImageWithoutTh
 TEST(CliCalibrate, FindsTheFlatPortFromAChArUcoBoardPartlyOutOfView) {
   TempDir dir;
   const std::string ws = dir.path().string();
-  const auto simulated = RunCommand(kUwsfm + " simulate --geometry-only --images 20 --port flat --calibration-boards 20 " +
-                                    "--calibration-board charuco --out " + ws);
-  ASSERT_EQ(simulated.exit_code, 0) << simulated.output;
-  const std::string calibrate = kUwsfm + " calibrate --air " + ws + "/calibration/air --board 9x6 --square 0.04 " +
-                                "--board-type charuco --marker 0.03 --model OPENCV_FISHEYE --out " + ws + "/fitted/camera.yaml";
-  const auto result = RunCommand(calibrate + " --water " + ws + "/calibration/water --port flat --glass-thickness 0.015 " +
-                                 "--interface-distance 0.01");
-  ASSERT_EQ(result.exit_code, 0) << result.output;
-  const Camera truth = ReadCameraYaml(ws + "/camera.yaml");
-  const Camera fitted = ReadCameraYaml(ws + "/fitted/camera.yaml");
-  ASSERT_EQ(fitted.housing.type, PortType::kFlat);
-  std::printf("calibrated: f %.2f (true %.2f), c %.2f %.2f (%.2f %.2f), interface distance %.4f m (%.4f)\n",
-              fitted.params[0], truth.params[0], fitted.params[2], fitted.params[3], truth.params[2], truth.params[3],
-              fitted.housing.interface_distance, truth.housing.interface_distance);
-  EXPECT_NEAR(fitted.params[0], truth.params[0], 0.0025 * truth.params[0]);
-  EXPECT_NEAR(fitted.params[2], truth.params[2], 1.0);
-  EXPECT_LT(std::abs(fitted.housing.interface_distance - truth.housing.interface_distance), 0.001);  // the target
+  ASSERT_NO_FATAL_FAILURE(SimulateCalibrationSession(ws, "charuco"));
+  const std::string calibrate = CalibrateInAirCommand(ws, "--board-type charuco --marker 0.03");
+  const FittedPort port = CalibrateFlatPort(ws, calibrate);
+  ASSERT_EQ(port.result.exit_code, 0) << port.result.output;
+  ASSERT_EQ(port.fitted.housing.type, PortType::kFlat);
+  EXPECT_NEAR(port.fitted.params[0], port.truth.params[0], 0.0025 * port.truth.params[0]);
+  EXPECT_NEAR(port.fitted.params[2], port.truth.params[2], 1.0);
+  EXPECT_LT(std::abs(port.fitted.housing.interface_distance - port.truth.housing.interface_distance), 0.001);  // the target
   const nlohmann::json report = nlohmann::json::parse(ReadText(dir / "fitted" / "camera.json"));
   EXPECT_LT(report["in_water"]["rms_px"].get<double>(), 0.2);
 
