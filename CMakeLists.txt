@@ -21,8 +21,9 @@ option(UWSFM_FUZZ "Build the libFuzzer targets under fuzz/ (clang; scripts/fuzz.
 
 # Unity builds: each target's files are compiled eight to a file, so the template code they share
 # (Eigen, Ceres, spdlog, the standard library) is instantiated once a batch, not once a file: a cold
-# build on CI's 2 cores takes 6.0 instead of 10.0 minutes. The price: two files of one target must
-# not define the same name in their anonymous namespaces (shared constants live in core/).
+# build on 2 cores takes 6-7 instead of 10 minutes (358 / 600 s here, 418 / 603 s in CI's fresh
+# clone). The price: two files of one target must not define the same name in their anonymous
+# namespaces (shared constants live in core/).
 option(UWSFM_UNITY_BUILD "Compile each target's files in batches (faster cold builds)" ON)
 set(CMAKE_UNITY_BUILD ${UWSFM_UNITY_BUILD})
 
