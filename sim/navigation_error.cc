@@ -1,7 +1,6 @@
 #include "sim/navigation_error.h"
 
 #include <cmath>
-#include <numbers>
 
 #include "core/angles.h"
 #include "core/error.h"
