@@ -20,6 +20,7 @@
 #include "core/median.h"
 #include "core/view_graph.h"
 #include "dense/patch_match.h"
+#include "dense/undistortion.h"
 #include "features/descriptor_matching.h"
 #include "features/sift.h"
 #include "geometry/absolute_pose.h"
@@ -425,22 +426,37 @@ BENCHMARK(BM_SpectralClustering)->Arg(10000)->Unit(benchmark::kSecond)->UseRealT
 // PatchMatch stereo per image: a depth map of a rendered seafloor view (the `easy` preset's
 // terrain and appearance, a pinhole camera of the given size looking down from 3 m) against the
 // four views 0.4 m along and across the line, on two threads; the search range that of the
-// terrain below; on one level and coarse to fine from half the size. Figures: s per image and per megapixel, the pixels with a depth and their
-// relative depth error (median, 90th percentile) against the terrain.
+// terrain below; on one level and coarse to fine from half the size. With port 1 the camera is
+// behind the simulator's flat port, its images undistorted for 3 m, matched along the rays in
+// water. Figures: s per image and per megapixel, the pixels with a depth and their relative
+// depth error (median, 90th percentile) against the terrain along each pixel's ray.
 void BM_PatchMatchPerImage(benchmark::State& state) {
   const int width = static_cast<int>(state.range(0)), height = static_cast<int>(state.range(1));
   const sim::SimulationOptions options = sim::PresetOptions("easy");
   const sim::Terrain terrain(options.terrain, Eigen::Vector2d(-4, -4), Eigen::Vector2d(4, 4), 0.0, 1);
-  const Camera camera = MakeDefaultCamera(CameraModelId::kPinhole, width, height, 0.8 * width);
+  Camera camera = MakeDefaultCamera(CameraModelId::kPinhole, width, height, 0.8 * width);
+  Eigen::Matrix3d K;
+  K << camera.params[0], 0, camera.params[2], 0, camera.params[1], camera.params[3], 0, 0, 1;
+  StereoCamera stereo_camera(K);
+  std::optional<Undistorter> undistorter;
+  if (state.range(3) != 0) {
+    camera.housing = sim::SimulatedPort(PortType::kFlat);
+    // The undistorted pinhole of the camera in water (UndistortedCamera scales it to the image).
+    const Camera pinhole = UndistortedCamera(camera, 0.0);
+    K << pinhole.params[0], 0, pinhole.params[2], 0, pinhole.params[1], pinhole.params[3], 0, 0, 1;
+    undistorter.emplace(camera, pinhole, 3.0);
+    stereo_camera = StereoCamera::Refractive(K, width, height, camera.housing, 3.0, 1.5, 6.0, 2);
+  }
   const sim::Renderer renderer(terrain, camera, options.appearance, 1);
   const Eigen::Quaterniond looking_down(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
   const auto view = [&](double x, double y) {
     StereoView stereo;
     const Eigen::Vector3d centre(x, y, terrain.Height(x, y) + 3.0);
     stereo.cam_from_world = Rigid3d(looking_down, -(looking_down * centre));
-    stereo.K << camera.params[0], 0, camera.params[2], 0, camera.params[1], camera.params[3], 0, 0, 1;
-    cv::Mat grey;
-    cv::cvtColor(renderer.Render(stereo.cam_from_world, 1), grey, cv::COLOR_BGR2GRAY);
+    stereo.camera = stereo_camera;
+    cv::Mat rendered = renderer.Render(stereo.cam_from_world, 1), grey;
+    if (undistorter) rendered = undistorter->Apply(rendered);
+    cv::cvtColor(rendered, grey, cv::COLOR_BGR2GRAY);
     grey.convertTo(stereo.image, CV_32F, 1.0 / 255);
     return stereo;
   };
@@ -457,14 +473,16 @@ void BM_PatchMatchPerImage(benchmark::State& state) {
   for (auto _ : state) map = ComputeDepthMap(reference, sources, initialization, patch_match);
   // Against the terrain's depth along each pixel's ray.
   const Rigid3d world_from_cam = reference.cam_from_world.Inverse();
-  const Eigen::Matrix3d K_inv = reference.K.inverse();
   std::vector<double> errors;
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
       const float depth = map.DepthAt(x, y);
       Eigen::Vector3d hit;
-      const Eigen::Vector3d ray = world_from_cam.rotation * (K_inv * Eigen::Vector3d(x + 0.5, y + 0.5, 1));
-      if (!(depth > 0) || !terrain.Intersect(world_from_cam.translation, ray, &hit)) continue;
+      const std::optional<PixelRay> ray = reference.camera.RayAt(x + 0.5, y + 0.5);
+      if (!(depth > 0) || !ray ||
+          !terrain.Intersect(world_from_cam * ray->origin, world_from_cam.rotation * ray->direction, &hit)) {
+        continue;
+      }
       const double truth = (reference.cam_from_world * hit).z();
       errors.push_back(std::abs(depth - truth) / truth);
     }
@@ -476,13 +494,15 @@ void BM_PatchMatchPerImage(benchmark::State& state) {
                                                    benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_PatchMatchPerImage)
-    ->ArgNames({"width", "height", "levels"})
-    ->Args({640, 480, 1})
-    ->Args({640, 480, 2})
-    ->Args({640, 480, 3})
-    ->Args({1600, 1200, 1})
-    ->Args({1600, 1200, 2})
-    ->Args({1600, 1200, 3})
+    ->ArgNames({"width", "height", "levels", "port"})
+    ->Args({640, 480, 1, 0})
+    ->Args({640, 480, 2, 0})
+    ->Args({640, 480, 3, 0})
+    ->Args({640, 480, 2, 1})
+    ->Args({1600, 1200, 1, 0})
+    ->Args({1600, 1200, 2, 0})
+    ->Args({1600, 1200, 3, 0})
+    ->Args({1600, 1200, 3, 1})
     ->Unit(benchmark::kSecond)
     ->UseRealTime()
     ->Iterations(1);

@@ -40,13 +40,25 @@ struct ViewImages {
 struct DenseCamera {
   Camera pinhole;
   Undistorter undistorter;
-  Eigen::Matrix3d K;
+  StereoCamera stereo;
 };
 
 Eigen::Matrix3d Intrinsics(const Camera& pinhole) {
   Eigen::Matrix3d K;
   K << pinhole.params[0], 0, pinhole.params[2], 0, pinhole.params[1], pinhole.params[3], 0, 0, 1;
   return K;
+}
+
+// The undistorted pinhole of a camera and, behind a port, its images undistorted at the median
+// range of the points it sees and the refraction about it sampled over a range wider than theirs.
+DenseCamera MakeDenseCamera(const Reconstruction& model, const Camera& camera, const DenseOptions& options,
+                            int threads) {
+  const Camera pinhole = ScaledPinhole(UndistortedCamera(camera, options.fisheye_balance), options.max_image_size);
+  if (!camera.housing.IsRefractive()) return {pinhole, Undistorter(camera, pinhole), Intrinsics(pinhole)};
+  const PointRanges ranges = MeasurePointRanges(model, camera.camera_id);
+  return {pinhole, Undistorter(camera, pinhole, ranges.median),
+          StereoCamera::Refractive(Intrinsics(pinhole), pinhole.width, pinhole.height, camera.housing, ranges.median,
+                                   0.5 * ranges.low, 2.0 * ranges.high, threads)};
 }
 
 bool SameCamera(const StoredDepthMap& stored, const Eigen::Matrix3d& K, const Rigid3d& cam_from_world) {
@@ -93,9 +105,7 @@ class DenseStage {
         images_(static_cast<std::size_t>(2 * options.sources.max_sources + 2),
                 [this](image_t image_id) { return LoadImages(image_id); }) {
     for (const auto& [camera_id, camera] : model_.Cameras()) {
-      const Camera pinhole = ScaledPinhole(UndistortedCamera(camera, options.fisheye_balance), options.max_image_size);
-      const double range_m = camera.housing.IsRefractive() ? MedianPointRange(model_, camera_id) : 0.0;
-      cameras_.emplace(camera_id, DenseCamera{pinhole, Undistorter(camera, pinhole, range_m), Intrinsics(pinhole)});
+      cameras_.emplace(camera_id, MakeDenseCamera(model_, camera, options, threads_));
     }
     if (const std::optional<GeodeticOrigin> origin = ReadWorkspaceOrigin(workspace_)) frame_.emplace(*origin);
   }
@@ -171,7 +181,7 @@ class DenseStage {
       std::string error;
       if (!options_.overwrite && std::filesystem::exists(path)) {
         const std::optional<StoredDepthMap> stored = ReadDepthMapFile(path, &error);
-        if (stored && SameCamera(*stored, camera.K, image.cam_from_world)) {
+        if (stored && SameCamera(*stored, camera.stereo.K(), image.cam_from_world)) {
           ++summary_.already_done;
           valid.push_back(static_cast<double>(stored->map.ValidPixels()) / stored->map.depth.size());
           progress.Advance();
@@ -183,14 +193,14 @@ class DenseStage {
         fail(reference_images->error);
         continue;
       }
-      const StereoView reference{reference_images->grey, camera.K, image.cam_from_world};
+      const StereoView reference{reference_images->grey, camera.stereo, image.cam_from_world};
       std::vector<std::shared_ptr<const ViewImages>> held;  // the sources' images while in use
       std::vector<StereoView> source_views;
       for (const image_t source_id : sources) {
         held.push_back(images_.Get(source_id));
         if (!held.back()->error.empty()) continue;
         const Image& source = model_.GetImage(source_id);
-        source_views.push_back({held.back()->grey, cameras_.at(source.camera_id).K, source.cam_from_world});
+        source_views.push_back({held.back()->grey, cameras_.at(source.camera_id).stereo, source.cam_from_world});
       }
       if (source_views.empty()) {
         fail("none of its source views could be read");
@@ -199,7 +209,7 @@ class DenseStage {
       PatchMatchOptions patch_match = options_.patch_match;
       patch_match.threads = threads_;
       const auto start = std::chrono::steady_clock::now();
-      const StoredDepthMap stored{camera.K, image.cam_from_world,
+      const StoredDepthMap stored{camera.stereo.K(), image.cam_from_world,
                                   ComputeDepthMap(reference, source_views, *initialization, patch_match)};
       compute_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       std::filesystem::create_directories(path.parent_path());
@@ -258,7 +268,8 @@ class DenseStage {
       std::optional<StoredDepthMap> stored = ReadDepthMapFile(DepthMapPath(image_id), &error);
       if (!stored) throw std::runtime_error("dense fusion: " + error);
       auto view = std::make_shared<DepthView>();
-      view->K = stored->K;
+      // The stage's camera: a map kept from an earlier run is of the same pinhole (SameCamera).
+      view->camera = cameras_.at(model_.GetImage(image_id).camera_id).stereo;
       view->cam_from_world = stored->cam_from_world;
       view->depth = std::move(stored->map);
       view->colour = LoadImages(image_id)->colour;

@@ -1,6 +1,7 @@
 #include "dense/fusion.h"
 
 #include <cmath>
+#include <optional>
 
 #include "core/angles.h"
 #include "core/thread_pool.h"
@@ -14,10 +15,12 @@ struct Surfel {
   Eigen::Vector3d normal;
 };
 
-Surfel SurfelOf(const DepthView& view, const Eigen::Matrix3d& K_inv, const Rigid3d& world_from_cam, int x, int y) {
+std::optional<Surfel> SurfelOf(const DepthView& view, const Rigid3d& world_from_cam, int x, int y) {
   const std::size_t index = static_cast<std::size_t>(y) * view.depth.width + x;
-  const Eigen::Vector3d in_camera = view.depth.depth[index] * (K_inv * Eigen::Vector3d(x + 0.5, y + 0.5, 1.0));
-  return {world_from_cam * in_camera, world_from_cam.rotation * view.depth.normal[index].cast<double>()};
+  const std::optional<PixelRay> ray = view.camera.RayAt(x + 0.5, y + 0.5);
+  if (!ray) return std::nullopt;
+  return Surfel{world_from_cam * ray->PointAtDepth(view.depth.depth[index]),
+                world_from_cam.rotation * view.depth.normal[index].cast<double>()};
 }
 
 }  // namespace
@@ -25,14 +28,9 @@ Surfel SurfelOf(const DepthView& view, const Eigen::Matrix3d& K_inv, const Rigid
 std::vector<FusedPoint> FuseView(const DepthView& view, std::size_t index,
                                  const std::vector<std::pair<std::size_t, const DepthView*>>& neighbours,
                                  const FusionOptions& options) {
-  const Eigen::Matrix3d K_inv = view.K.inverse();
   const Rigid3d world_from_cam = view.cam_from_world.Inverse();
-  std::vector<Eigen::Matrix3d> neighbour_K_inv;
   std::vector<Rigid3d> neighbour_world_from_cam;
-  for (const auto& [j, other] : neighbours) {
-    neighbour_K_inv.push_back(other->K.inverse());
-    neighbour_world_from_cam.push_back(other->cam_from_world.Inverse());
-  }
+  for (const auto& [j, other] : neighbours) neighbour_world_from_cam.push_back(other->cam_from_world.Inverse());
   const double cos_normal = std::cos(options.max_normal_angle_deg * kDegToRad);
   const DepthMap& map = view.depth;
   const bool coloured = view.colour.type() == CV_8UC3 && view.colour.cols == map.width && view.colour.rows == map.height;
@@ -40,23 +38,25 @@ std::vector<FusedPoint> FuseView(const DepthView& view, std::size_t index,
   for (int y = 0; y < map.height; ++y) {
     for (int x = 0; x < map.width; ++x) {
       if (!(map.DepthAt(x, y) > 0)) continue;
-      const Surfel surfel = SurfelOf(view, K_inv, world_from_cam, x, y);
+      const std::optional<Surfel> own = SurfelOf(view, world_from_cam, x, y);
+      if (!own) continue;
+      const Surfel& surfel = *own;
       Eigen::Vector3d sum_xyz = surfel.xyz, sum_normal = surfel.normal;
       int agreeing = 1;
       bool owned = true;  // no lower-numbered view agrees
       for (std::size_t k = 0; k < neighbours.size(); ++k) {
         const DepthView& other = *neighbours[k].second;
         const Eigen::Vector3d in_other = other.cam_from_world * surfel.xyz;
-        if (!(in_other.z() > 0)) continue;
-        const Eigen::Vector3d pixel = other.K * (in_other / in_other.z());
-        const int u = static_cast<int>(std::floor(pixel.x())), v = static_cast<int>(std::floor(pixel.y()));
+        const std::optional<Eigen::Vector2d> pixel = other.camera.Project(in_other);
+        if (!pixel) continue;
+        const int u = static_cast<int>(std::floor(pixel->x())), v = static_cast<int>(std::floor(pixel->y()));
         if (u < 0 || v < 0 || u >= other.depth.width || v >= other.depth.height) continue;
         const float depth = other.depth.DepthAt(u, v);
         if (!(depth > 0) || std::abs(depth - in_other.z()) > options.max_depth_difference * in_other.z()) continue;
-        const Surfel seen = SurfelOf(other, neighbour_K_inv[k], neighbour_world_from_cam[k], u, v);
-        if (seen.normal.dot(surfel.normal) < cos_normal) continue;
-        sum_xyz += seen.xyz;
-        sum_normal += seen.normal;
+        const std::optional<Surfel> seen = SurfelOf(other, neighbour_world_from_cam[k], u, v);
+        if (!seen || seen->normal.dot(surfel.normal) < cos_normal) continue;
+        sum_xyz += seen->xyz;
+        sum_normal += seen->normal;
         ++agreeing;
         if (neighbours[k].first < index) owned = false;
       }

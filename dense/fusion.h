@@ -10,11 +10,11 @@
 
 namespace uwsfm {
 
-// A view's depth map with what fusion needs of it: the camera it was computed in (K, pose),
+// A view's depth map with what fusion needs of it: the camera it was computed in (and its pose),
 // and optionally its colour image (CV_8UC3, BGR, the depth map's size; another is not used) for
 // the points' colours.
 struct DepthView {
-  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
+  StereoCamera camera;
   Rigid3d cam_from_world;
   DepthMap depth;
   cv::Mat colour;

@@ -45,12 +45,20 @@ struct Hypothesis {
 };
 
 // A source as the reference sees it: the homography a plane n^T X = delta (reference frame)
-// induces is K_s (R + t n^T / delta) K_r^-1.
+// induces is K_s (R + t n^T / delta) K_r^-1 between central cameras.
 struct SourceGeometry {
   const cv::Mat* image = nullptr;
+  const StereoCamera* camera = nullptr;
   Eigen::Matrix3d K;
   Eigen::Matrix3d R;
   Eigen::Vector3d t;
+};
+
+// Where a window's samples lie in a source: origin + dx along_x + dy along_y for the sample at
+// offset (dx, dy) from the window's centre (source pixel coordinates, centres at 0).
+struct WindowInSource {
+  Eigen::Vector2f origin, along_x, along_y;
+  bool visible = false;  // every sample in front of the source and inside its image
 };
 
 // At (x, y) >= 0, inside the image by a pixel.
@@ -65,15 +73,20 @@ float Bilinear(const cv::Mat& image, float x, float y) {
 
 constexpr std::size_t kMaxWindowSamples = 1024;
 
+// The ray of pixel (x, y) of a view (its centre); a pixel whose ray misses the port (none
+// inside an undistorted image) takes the pinhole's.
+PixelRay RayOfPixel(const StereoCamera& camera, int x, int y) {
+  const std::optional<PixelRay> ray = camera.RayAt(x + 0.5, y + 0.5);
+  return ray ? *ray : PixelRay{Eigen::Vector3d::Zero(), camera.K().inverse() * Eigen::Vector3d(x + 0.5, y + 0.5, 1.0)};
+}
+
 // A level's planes, for the next finer level to start from (and, at the finest, the map).
 struct LevelPlanes {
   int width = 0, height = 0;
-  Eigen::Matrix3d K_inv;
+  StereoCamera camera;
   std::vector<Hypothesis> hypotheses;
   std::vector<std::uint8_t> textured;
   int iterations_done = 0;  // the sweeps of this level and the coarser ones
-
-  Eigen::Vector3d Ray(int x, int y) const { return K_inv * Eigen::Vector3d(x + 0.5, y + 0.5, 1.0); }  // z = 1
 };
 
 class PatchMatcher {
@@ -81,11 +94,12 @@ class PatchMatcher {
   PatchMatcher(const StereoView& reference, const std::vector<StereoView>& sources,
                const DepthInitialization& initialization, const PatchMatchOptions& options)
       : reference_(reference), initialization_(initialization), options_(options), width_(reference.image.cols),
-        height_(reference.image.rows), K_inv_(reference.K.inverse()) {
+        height_(reference.image.rows), K_inv_(reference.camera.K().inverse()), central_(reference.camera.IsCentral()) {
     for (const StereoView& source : sources) {
       const Rigid3d source_from_reference = source.cam_from_world * reference.cam_from_world.Inverse();
-      sources_.push_back({&source.image, source.K, source_from_reference.rotation.toRotationMatrix(),
-                          source_from_reference.translation});
+      sources_.push_back({&source.image, &source.camera, source.camera.K(),
+                          source_from_reference.rotation.toRotationMatrix(), source_from_reference.translation});
+      central_ = central_ && source.camera.IsCentral();
     }
     for (int dy = -options.window_radius; dy <= options.window_radius; dy += options.window_step) {
       for (int dx = -options.window_radius; dx <= options.window_radius; dx += options.window_step) {
@@ -121,11 +135,14 @@ class PatchMatcher {
   }
 
   LevelPlanes TakePlanes(int iterations_done) {
-    return {width_, height_, K_inv_, std::move(hypotheses_), std::move(textured_), iterations_done};
+    return {width_, height_, reference_.camera, std::move(hypotheses_), std::move(textured_), iterations_done};
   }
 
  private:
-  Eigen::Vector3d Ray(int x, int y) const { return K_inv_ * Eigen::Vector3d(x + 0.5, y + 0.5, 1.0); }  // z = 1
+  PixelRay Ray(int x, int y) const {
+    if (central_) return {Eigen::Vector3d::Zero(), K_inv_ * Eigen::Vector3d(x + 0.5, y + 0.5, 1.0)};
+    return RayOfPixel(reference_.camera, x, y);
+  }
 
   bool InRange(double depth) const { return depth >= initialization_.min_depth && depth <= initialization_.max_depth; }
 
@@ -134,11 +151,14 @@ class PatchMatcher {
   // The depth at (x, y) of the plane through `point` (reference frame) with `normal`; 0 where
   // the ray misses it or the depth is out of range.
   float DepthOnPlane(int x, int y, const Eigen::Vector3f& normal, const Eigen::Vector3d& point) const {
-    const Eigen::Vector3d n = normal.cast<double>();
-    const double along = n.dot(Ray(x, y));
-    if (std::abs(along) < 1e-9) return 0;
-    const double depth = n.dot(point) / along;
+    const double depth = DepthOnPlane(Ray(x, y), normal.cast<double>(), point);
     return InRange(depth) ? static_cast<float>(depth) : 0.0f;
+  }
+
+  static double DepthOnPlane(const PixelRay& ray, const Eigen::Vector3d& normal, const Eigen::Vector3d& point) {
+    const double along = normal.dot(ray.direction);
+    if (std::abs(along) < 1e-9) return 0;
+    return ray.origin.z() + normal.dot(point - ray.origin) / along;
   }
 
   // A unit normal facing the camera along the ray, within about 80 degrees of it.
@@ -174,9 +194,9 @@ class PatchMatcher {
     cv::Mat not_a_point(height_, width_, CV_8U, cv::Scalar(1));
     std::vector<std::pair<int, int>> pixel_of(points.size(), {-1, -1});
     for (std::size_t k = 0; k < points.size(); ++k) {
-      if (!(points[k].z() > 0)) continue;
-      const Eigen::Vector3d projected = reference_.K * points[k];
-      const double u = projected.x() / projected.z(), v = projected.y() / projected.z();
+      const std::optional<Eigen::Vector2d> projected = reference_.camera.Project(points[k]);
+      if (!projected) continue;
+      const double u = projected->x(), v = projected->y();
       if (!(u >= 0 && v >= 0 && u < width_ && v < height_)) continue;
       pixel_of[k] = {static_cast<int>(u), static_cast<int>(v)};
       not_a_point.at<std::uint8_t>(pixel_of[k].second, pixel_of[k].first) = 0;
@@ -207,7 +227,7 @@ class PatchMatcher {
     const std::size_t coarse_index = static_cast<std::size_t>(cy) * coarse.width + cx;
     const Hypothesis& h = coarse.hypotheses[coarse_index];
     if (!coarse.textured[coarse_index] || !(h.depth > 0)) return std::nullopt;
-    const float depth = DepthOnPlane(x, y, h.normal, h.depth * coarse.Ray(cx, cy));
+    const float depth = DepthOnPlane(x, y, h.normal, RayOfPixel(coarse.camera, cx, cy).PointAtDepth(h.depth));
     if (!(depth > 0)) return std::nullopt;
     return Hypothesis{depth, h.normal, kNoCost};
   }
@@ -226,19 +246,14 @@ class PatchMatcher {
         }
       }
       PixelRandom random(options_.seed, index, -1);
-      const Eigen::Vector3d ray = Ray(x, y);
+      const Eigen::Vector3d ray = Ray(x, y).direction;
       h.depth = 0;
       if (initialization_.plane_in_camera) {
         const Eigen::Hyperplane<double, 3>& plane = *initialization_.plane_in_camera;
-        const double along = plane.normal().dot(ray);
-        if (std::abs(along) > 1e-9) {
-          const double depth = -plane.offset() / along;
-          if (InRange(depth)) {
-            h.depth = static_cast<float>(depth);
-            const Eigen::Vector3d normal = plane.normal();
-            h.normal = (along > 0 ? Eigen::Vector3d(-normal) : normal).cast<float>();
-          }
-        }
+        const Eigen::Vector3d normal = plane.normal();
+        const Eigen::Vector3f facing = (normal.dot(ray) > 0 ? Eigen::Vector3d(-normal) : normal).cast<float>();
+        h.depth = DepthOnPlane(x, y, facing, -plane.offset() * plane.normal());
+        if (h.depth > 0) h.normal = facing;
       }
       const Eigen::Vector3f seafloor_normal = h.depth > 0 ? h.normal : Eigen::Vector3f(0, 0, -1);
       if (h.depth == 0) {
@@ -269,14 +284,78 @@ class PatchMatcher {
     return window_variance_[pixel] / n > options_.min_patch_std * options_.min_patch_std;
   }
 
+  // Where the window at (x, y) on the plane n^T X = delta lies in a source, between central
+  // cameras: the plane's homography H (x + dx + 0.5, y + dy + 0.5, 1) to first order in (dx, dy)
+  // about the window's centre (its second-order term is (dz/z)^2 of a pixel's coordinate across
+  // a window, under 0.01 px for planes within 80 degrees of the view, and it saves a division a
+  // sample).
+  WindowInSource MapWindow(const SourceGeometry& source, int x, int y, const Eigen::Vector3d& n, double delta) const {
+    WindowInSource window;
+    const Eigen::Matrix3d H = source.K * (source.R + source.t * n.transpose() / delta) * K_inv_;
+    const Eigen::Vector3d centre = H * Eigen::Vector3d(x + 0.5, y + 0.5, 1.0);
+    if (!(centre.z() > 0)) return window;
+    const Eigen::Vector2d projected = centre.head<2>() / centre.z();
+    window.along_x = ((H.col(0).head<2>() - projected * H(2, 0)) / centre.z()).cast<float>();
+    window.along_y = ((H.col(1).head<2>() - projected * H(2, 1)) / centre.z()).cast<float>();
+    window.origin = (projected - Eigen::Vector2d(0.5, 0.5)).cast<float>();  // pixel centres at +0.5
+    window.visible = true;
+    for (const float dy : {window_low_, window_high_}) {
+      for (const float dx : {window_low_, window_high_}) window.visible &= centre.z() + dx * H(2, 0) + dy * H(2, 1) > 0;
+    }
+    return window;
+  }
+
+  // Behind a port: the plane's points on the rays of the window's centre and of the pixels half
+  // a window to each side of it (reference frame), for every source.
+  struct WindowOnPlane {
+    std::array<Eigen::Vector3d, 5> points;  // centre, left, right, up, down
+    bool valid = false;
+  };
+
+  WindowOnPlane PlaneUnderWindow(int x, int y, const Eigen::Vector3d& n, const Eigen::Vector3d& point) const {
+    WindowOnPlane window;
+    const int half = std::max(1, options_.window_radius);
+    const std::array<std::pair<int, int>, 5> pixels = {
+        {{x, y}, {x - half, y}, {x + half, y}, {x, y - half}, {x, y + half}}};
+    for (std::size_t i = 0; i < pixels.size(); ++i) {
+      const PixelRay ray = Ray(pixels[i].first, pixels[i].second);
+      const double depth = DepthOnPlane(ray, n, point);
+      if (!(depth > 0)) return window;
+      window.points[i] = ray.PointAtDepth(depth);
+    }
+    window.valid = true;
+    return window;
+  }
+
+  // Those points seen in the source through its port: the map to first order by central
+  // differences (the rays bend smoothly: their second-order term across a window is as small
+  // as the homography's).
+  WindowInSource MapWindowThroughPorts(const SourceGeometry& source, const WindowOnPlane& on_plane) const {
+    WindowInSource window;
+    if (!on_plane.valid) return window;
+    std::array<Eigen::Vector2d, 5> seen;
+    for (std::size_t i = 0; i < seen.size(); ++i) {
+      const std::optional<Eigen::Vector2d> pixel = source.camera->Project(source.R * on_plane.points[i] + source.t);
+      if (!pixel) return window;
+      seen[i] = *pixel;
+    }
+    const double half = std::max(1, options_.window_radius);
+    window.origin = (seen[0] - Eigen::Vector2d(0.5, 0.5)).cast<float>();
+    window.along_x = ((seen[2] - seen[1]) / (2.0 * half)).cast<float>();
+    window.along_y = ((seen[4] - seen[3]) / (2.0 * half)).cast<float>();
+    window.visible = true;
+    return window;
+  }
+
   // The photo-consistency of the plane (depth, normal) at (x, y): the mean of the best sources'
   // 1 - NCC over the window. The window's samples in float: a pixel coordinate of a few
   // thousand keeps 1e-3 px there.
   float Cost(int x, int y, float depth, const Eigen::Vector3f& normal) const {
     const Eigen::Vector3d n = normal.cast<double>();
-    const Eigen::Vector3d point = depth * Ray(x, y);
+    const Eigen::Vector3d point = Ray(x, y).PointAtDepth(depth);
     const double delta = n.dot(point);
     if (!(depth > 0) || std::abs(delta) < 1e-12) return kNoCost;
+    const WindowOnPlane on_plane = central_ ? WindowOnPlane() : PlaneUnderWindow(x, y, n, point);
     std::array<float, 16> costs;
     const std::size_t count = std::min<std::size_t>(sources_.size(), costs.size());
     const std::size_t samples = window_.size();
@@ -288,41 +367,31 @@ class PatchMatcher {
     for (std::size_t k = 0; k < samples; ++k) reference[k] = reference_.image.at<float>(y + window_[k].second, x + window_[k].first);
     for (std::size_t s = 0; s < count; ++s) {
       const SourceGeometry& source = sources_[s];
-      const Eigen::Matrix3d H = source.K * (source.R + source.t * n.transpose() / delta) * K_inv_;
-      // H (x + dx + 0.5, y + dy + 0.5, 1), to first order in (dx, dy) about the window's centre:
-      // the homography's second-order term is (dz/z)^2 of a pixel's coordinate across a window,
-      // under 0.01 px for planes within 80 degrees of the view, and it saves a division a sample.
-      const Eigen::Vector3d centre = H * Eigen::Vector3d(x + 0.5, y + 0.5, 1.0);
-      if (!(centre.z() > 0)) {
-        costs[s] = kNoCost;
-        continue;
-      }
-      const Eigen::Vector2d projected = centre.head<2>() / centre.z();
-      const Eigen::Vector2f along_x = ((H.col(0).head<2>() - projected * H(2, 0)) / centre.z()).cast<float>();
-      const Eigen::Vector2f along_y = ((H.col(1).head<2>() - projected * H(2, 1)) / centre.z()).cast<float>();
-      const Eigen::Vector2f origin = (projected - Eigen::Vector2d(0.5, 0.5)).cast<float>();  // pixel centres at +0.5
+      const WindowInSource window =
+          central_ ? MapWindow(source, x, y, n, delta) : MapWindowThroughPorts(source, on_plane);
+      costs[s] = kNoCost;
+      if (!window.visible) continue;
       const cv::Mat& image = *source.image;
       const float max_u = static_cast<float>(image.cols - 1), max_v = static_cast<float>(image.rows - 1);
-      // The samples lie in the parallelogram of the window's corners: where those are in front of
-      // the source and inside it, so is every sample.
-      bool visible = true;
+      // The samples lie in the parallelogram of the window's corners: where those are inside
+      // the image, so is every sample.
+      bool inside = true;
       for (const float dy : {window_low_, window_high_}) {
         for (const float dx : {window_low_, window_high_}) {
-          const Eigen::Vector2f uv = origin + dx * along_x + dy * along_y;
-          visible &= centre.z() + dx * H(2, 0) + dy * H(2, 1) > 0 && uv.x() >= 0 && uv.y() >= 0 && uv.x() < max_u &&
-                     uv.y() < max_v;
+          const Eigen::Vector2f uv = window.origin + dx * window.along_x + dy * window.along_y;
+          inside &= uv.x() >= 0 && uv.y() >= 0 && uv.x() < max_u && uv.y() < max_v;
         }
       }
+      if (!inside) continue;
       float sum_s = 0, sum_ss = 0, sum_rs = 0;
-      for (std::size_t k = 0; visible && k < samples; ++k) {
-        const Eigen::Vector2f uv = origin + window_offsets_[k].x() * along_x + window_offsets_[k].y() * along_y;
+      for (std::size_t k = 0; k < samples; ++k) {
+        const Eigen::Vector2f uv =
+            window.origin + window_offsets_[k].x() * window.along_x + window_offsets_[k].y() * window.along_y;
         const float s_value = Bilinear(image, uv.x(), uv.y());
         sum_s += s_value;
         sum_ss += s_value * s_value;
         sum_rs += reference[k] * s_value;
       }
-      costs[s] = kNoCost;
-      if (!visible) continue;
       const float var_s = sum_ss - sum_s * sum_s / count_in_window;
       if (var_s <= 1e-10f || var_r <= 1e-10f) continue;
       const float ncc = (sum_rs - sum_r * sum_s / count_in_window) / std::sqrt(var_r * var_s);
@@ -369,7 +438,7 @@ class PatchMatcher {
         // then are worth a cost.
         if (half_sweep >= 2 && changed_in_[neighbour_index] < half_sweep - 1) continue;
         const Hypothesis& neighbour = hypotheses_[neighbour_index];
-        const float depth = DepthOnPlane(x, y, neighbour.normal, neighbour.depth * Ray(nx, ny));
+        const float depth = DepthOnPlane(x, y, neighbour.normal, Ray(nx, ny).PointAtDepth(neighbour.depth));
         const bool seen = std::any_of(tried.begin(), tried.begin() + num_tried, [&](const auto& plane) {
           return plane.first == neighbour.normal && std::abs(plane.second - depth) <= 1e-6f * depth;
         });
@@ -378,7 +447,7 @@ class PatchMatcher {
         Try(x, y, depth, neighbour.normal, &best);
       }
       PixelRandom random(options_.seed, index, half_sweep);
-      const Eigen::Vector3d ray = Ray(x, y);
+      const Eigen::Vector3d ray = Ray(x, y).direction;
       const double size = std::pow(0.5, iteration);
       if (iteration == 0) Try(x, y, RandomDepth(random), RandomNormal(ray, random), &best);
       const float depth = best.depth * static_cast<float>(1.0 + 0.05 * size * random.Symmetric());
@@ -398,6 +467,7 @@ class PatchMatcher {
   const PatchMatchOptions& options_;
   const int width_, height_;
   const Eigen::Matrix3d K_inv_;
+  bool central_;  // the reference and every source: the homographies hold
   std::vector<SourceGeometry> sources_;
   std::vector<std::pair<int, int>> window_;
   std::vector<Eigen::Vector2f> window_offsets_;  // the same, as floats
@@ -417,7 +487,7 @@ StereoView HalfSize(const StereoView& view) {
   cv::resize(view.image, half.image, cv::Size(view.image.cols / 2, view.image.rows / 2), 0, 0, cv::INTER_AREA);
   const double sx = static_cast<double>(half.image.cols) / view.image.cols;
   const double sy = static_cast<double>(half.image.rows) / view.image.rows;
-  half.K = Eigen::DiagonalMatrix<double, 3>(sx, sy, 1.0) * view.K;
+  half.camera = view.camera.Scaled(sx, sy);
   half.cam_from_world = view.cam_from_world;
   return half;
 }

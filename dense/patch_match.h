@@ -9,14 +9,16 @@
 #include <opencv2/core.hpp>
 
 #include "core/rigid3.h"
+#include "dense/stereo_camera.h"
 
 namespace uwsfm {
 
-// One view as PatchMatch stereo sees it: an undistorted grey image (CV_32F, 0..1) of a pinhole
-// camera with intrinsics K (pixel centres at +0.5, as everywhere in uwsfm) at its pose.
+// One view as PatchMatch stereo sees it: an undistorted grey image (CV_32F, 0..1), its camera
+// (a pinhole K, pixel centres at +0.5 as everywhere in uwsfm, and behind a port its refraction)
+// and its pose.
 struct StereoView {
   cv::Mat image;
-  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
+  StereoCamera camera;
   Rigid3d cam_from_world;
 };
 
@@ -71,7 +73,8 @@ struct DepthInitialization {
 
 // PatchMatch stereo with a slanted plane per pixel (Bleyer et al. 2011) against the source
 // views, by photo-consistency (normalized cross-correlation, which a change of lighting between
-// views leaves alone), each plane mapped into a source by the homography it induces. The sweeps
+// views leaves alone), each plane mapped into a source by the homography it induces (behind a
+// port, by the map the pixels' rays in water give, to first order over the window). The sweeps
 // are red-black (Galliani et al. 2015): a pixel takes the best of its own plane, its
 // neighbours' at 1 and 3 pixels of the other colour, and random perturbations of decreasing
 // size, so every pixel of a colour updates in parallel from the other colour's planes, and the

@@ -80,7 +80,7 @@ Camera ScaledPinhole(const Camera& pinhole, int max_side) {
   return scaled;
 }
 
-double MedianPointRange(const Reconstruction& model, camera_t camera_id) {
+PointRanges MeasurePointRanges(const Reconstruction& model, camera_t camera_id) {
   std::vector<double> ranges;
   for (const image_t image_id : model.RegisteredImageIds()) {
     const Image& image = model.GetImage(image_id);
@@ -89,7 +89,9 @@ double MedianPointRange(const Reconstruction& model, camera_t camera_id) {
       if (point.HasPoint3D()) ranges.push_back((image.cam_from_world * model.GetPoint3D(point.point3D_id).xyz).norm());
     }
   }
-  return ranges.empty() ? 3.0 : Median(ranges);
+  if (ranges.empty()) return {};
+  std::sort(ranges.begin(), ranges.end());
+  return {Median(ranges), ranges[ranges.size() / 100], ranges[ranges.size() - 1 - ranges.size() / 100]};
 }
 
 Undistorter::Undistorter(const Camera& camera, const Camera& pinhole, double range_m) {

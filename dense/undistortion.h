@@ -22,9 +22,13 @@ Camera UndistortedCamera(const Camera& camera, double balance);
 // The same pinhole camera with its longer side at most `max_side` pixels (0 or larger: itself).
 Camera ScaledPinhole(const Camera& pinhole, int max_side);
 
-// The median distance from `camera_id`'s registered images to the points they see (3 m where
-// none): where a port's refraction is undistorted exactly.
-double MedianPointRange(const Reconstruction& model, camera_t camera_id);
+// The distances from `camera_id`'s registered images to the points they see: the median (where a
+// port's refraction is undistorted exactly) and the 1st and 99th percentiles; 3, 1.5 and 6 m
+// where there are none.
+struct PointRanges {
+  double median = 3.0, low = 1.5, high = 6.0;
+};
+PointRanges MeasurePointRanges(const Reconstruction& model, camera_t camera_id);
 
 // Renders the images of `camera` as `pinhole` (UndistortedCamera, possibly scaled) sees them.
 // Behind a port the camera is not central: each pinhole pixel shows what the port shows along

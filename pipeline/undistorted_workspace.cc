@@ -29,7 +29,7 @@ std::size_t ExportUndistortedWorkspace(const Reconstruction& model, const std::f
     const Camera pinhole = UndistortedCamera(camera, balance);
     double range_m = 0;  // unused without a port
     if (camera.housing.IsRefractive()) {
-      range_m = MedianPointRange(model, camera_id);
+      range_m = MeasurePointRanges(model, camera_id).median;
       spdlog::info("export openmvs: camera {} behind a {}: undistorted as a central camera in water, exact at {:.2f} m "
                    "(the points' median distance)",
                    camera_id, PortTypeName(camera.housing.type), range_m);

@@ -38,6 +38,7 @@ uwsfm_add_test(geometry_test
 
 uwsfm_add_test(dense_test
   SOURCES dense/depth_map_file_test.cc dense/fusion_test.cc dense/patch_match_test.cc dense/source_views_test.cc
+    dense/stereo_camera_test.cc
   LIBS uwsfm_dense uwsfm_core opencv_core)
 
 uwsfm_add_test(io_test

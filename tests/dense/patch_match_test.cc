@@ -9,6 +9,8 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <map>
+#include <memory>
 #include <vector>
 
 #include "core/median.h"
@@ -33,13 +35,16 @@ struct Plane {
   double offset;           // normal . X = offset
 };
 
-// A camera 3 m above the origin's plane at `centre`, looking straight down (image x east, y south).
-StereoView LookingDown(const Eigen::Vector3d& centre, const Eigen::Matrix3d& K) {
+// A camera at `centre`, looking straight down (image x east, y south).
+StereoView LookingDown(const Eigen::Vector3d& centre, const StereoCamera& camera) {
   StereoView view;
-  view.K = K;
+  view.camera = camera;
   view.cam_from_world = testing::LookingDownFrom(centre, 0.0);
   return view;
 }
+
+// The ray (camera frame) a view's pixel (u, v) really sees along, by which it is rendered.
+using TrueRay = std::function<PixelRay(double u, double v)>;
 
 // Where a ray from `centre` along `ray` (world frame) meets a plane: the distance in units of
 // `ray` (the depth, for a ray of camera z 1).
@@ -55,17 +60,16 @@ Scene PlaneScene(const Plane& plane) {
 }
 
 // The view's image of the scene (3x3 samples per pixel), and the true depth per pixel.
-std::vector<double> Render(const Scene& scene, int width, int height, StereoView* view) {
+std::vector<double> Render(const Scene& scene, int width, int height, const TrueRay& true_ray, StereoView* view) {
   view->image = cv::Mat(height, width, CV_32F);
   std::vector<double> depths(static_cast<std::size_t>(width) * height);
-  const Eigen::Matrix3d K_inv = view->K.inverse();
   const Rigid3d world_from_cam = view->cam_from_world.Inverse();
-  const Eigen::Vector3d centre = world_from_cam.translation;
   const auto depth_at = [&](double u, double v, Eigen::Vector3d* point) {
-    const Eigen::Vector3d ray = world_from_cam.rotation * (K_inv * Eigen::Vector3d(u, v, 1));
-    const double depth = scene(centre, ray);
-    *point = centre + depth * ray;
-    return depth;
+    const PixelRay ray = true_ray(u, v);
+    const Eigen::Vector3d origin = world_from_cam * ray.origin, direction = world_from_cam.rotation * ray.direction;
+    const double along = scene(origin, direction);
+    *point = origin + along * direction;
+    return ray.origin.z() + along;  // direction.z is 1
   };
   Eigen::Vector3d point;
   for (int y = 0; y < height; ++y) {
@@ -111,22 +115,39 @@ struct Outcome {
 // `measured(depths, x, y)`: whether pixel (x, y) of the true depth map counts.
 using MeasuredPixel = std::function<bool(const std::vector<double>& depths, int x, int y)>;
 
-// The reference view 3 m above the floor and four sources 0.35-0.45 m beside it, of `width` x
-// 0.75 `width` pixels (a 58-degree field of view), against the scene's true depths and `normal`
-// (world frame) over the pixels inside the window's border that `measured` picks.
-
-Outcome MatchScene(const Scene& scene, const Eigen::Vector3d& normal, const DepthInitialization& initialization,
-                   int threads, int width, PatchMatchOptions options, const MeasuredPixel& measured) {
-  const int height = width * 3 / 4;
+// The views' pinhole: `width` x 0.75 `width` pixels, a 58-degree field of view.
+Eigen::Matrix3d Intrinsics(int width) {
   Eigen::Matrix3d K;
-  K << 0.9 * width, 0, width / 2.0, 0, 0.9 * width, height / 2.0, 0, 0, 1;
-  StereoView reference = LookingDown({0, 0, 3}, K);
-  const std::vector<double> truth = Render(scene, width, height, &reference);
+  K << 0.9 * width, 0, width / 2.0, 0, 0.9 * width, (width * 3 / 4) / 2.0, 0, 0, 1;
+  return K;
+}
+
+// How the views see: by default central pinholes; behind a port, rendered along the rays traced
+// through it and matched with the camera given (its tables, or the pinhole alone).
+struct Optics {
+  std::function<StereoCamera(int width)> matched;
+  std::function<TrueRay(int width)> rendered;
+};
+
+// The reference view at `altitude` m above the origin and four sources 0.35-0.45 m beside it,
+// of `width` pixels across, against the scene's true depths and `normal` (world frame) over the
+// pixels inside the window's border that `measured` picks.
+Outcome MatchScene(const Scene& scene, const Eigen::Vector3d& normal, const DepthInitialization& initialization,
+                   int threads, int width, PatchMatchOptions options, const MeasuredPixel& measured,
+                   const Optics& optics = {}, double altitude = 3.0) {
+  const int height = width * 3 / 4;
+  const Eigen::Matrix3d K = Intrinsics(width);
+  const StereoCamera camera = optics.matched ? optics.matched(width) : StereoCamera(K);
+  const TrueRay true_ray = optics.rendered ? optics.rendered(width) : [K_inv = K.inverse()](double u, double v) {
+    return PixelRay{Eigen::Vector3d::Zero(), K_inv * Eigen::Vector3d(u, v, 1)};
+  };
+  StereoView reference = LookingDown({0, 0, altitude}, camera);
+  const std::vector<double> truth = Render(scene, width, height, true_ray, &reference);
   std::vector<StereoView> sources;
-  for (const Eigen::Vector3d& centre : {Eigen::Vector3d(0.45, 0, 3), Eigen::Vector3d(-0.45, 0, 3),
-                                        Eigen::Vector3d(0, 0.35, 3), Eigen::Vector3d(0, -0.35, 3)}) {
-    sources.push_back(LookingDown(centre, K));
-    Render(scene, width, height, &sources.back());
+  for (const Eigen::Vector3d& centre : {Eigen::Vector3d(0.45, 0, altitude), Eigen::Vector3d(-0.45, 0, altitude),
+                                        Eigen::Vector3d(0, 0.35, altitude), Eigen::Vector3d(0, -0.35, altitude)}) {
+    sources.push_back(LookingDown(centre, camera));
+    Render(scene, width, height, true_ray, &sources.back());
   }
   options.threads = threads;
   const DepthMap map = ComputeDepthMap(reference, sources, initialization, options);
@@ -284,6 +305,55 @@ TEST(PatchMatch, StartsReliefThePlaneMissesOnTheSparsePointsNearestInTheImage) {
   const Outcome unseeded = MatchScene(BlockScene(side, block_height), Eigen::Vector3d::UnitZ(), initialization, 2, width, options, on_top);
   EXPECT_GT(seeded.accurate_fraction, 0.95);
   EXPECT_LT(unseeded.accurate_fraction, 0.5);
+}
+
+// Behind the simulator's flat port (its normal tilted 2 degrees), views undistorted to the pinhole
+// that is exact at 3 m (a survey's median range) of a 20-degree slope 1.5 m below them, matched
+// in four sweeps: each pixel sees along its ray in water, up to a pixel or two off the
+// pinhole's, and the views' offsets differ with the depth. Matched along those rays, the depths
+// are as accurate as a central camera's; with the pinhole alone, the refraction left out biases
+// them. Achieved: along the rays (median / p90) 0.021% / 0.075% of the depth, with the pinhole
+// alone 0.21% / 0.37% (bounds about 2x, and the pinhole's at least five times the rays').
+TEST(PatchMatch, BehindAFlatPortMatchesAlongTheRaysInWater) {
+  PortHousing port;
+  port.type = PortType::kFlat;
+  port.interface_normal = Eigen::Vector3d(std::sin(0.035), 0, std::cos(0.035));
+  port.interface_distance = 0.02;
+  port.glass_thickness = 0.015;
+  const double undistorted_at = 3.0, altitude = 1.5;
+  Optics through_port;
+  through_port.rendered = [&](int width) -> TrueRay {
+    const Eigen::Matrix3d K_inv = Intrinsics(width).inverse();
+    // Traced once for the five views (rendering is one view at a time).
+    auto traced = std::make_shared<std::map<std::pair<double, double>, PixelRay>>();
+    return [port, K_inv, undistorted_at, traced](double u, double v) {
+      const auto [at, fresh] = traced->try_emplace({u, v});
+      if (fresh) {
+        const Eigen::Vector3d seen = undistorted_at * (K_inv * Eigen::Vector3d(u, v, 1)).normalized();
+        const Ray3d water = *WaterRayOfAirDirection(port, *AirDirectionToPoint(port, seen));
+        at->second = PixelRay{water.origin, water.direction / water.direction.z()};
+      }
+      return at->second;
+    };
+  };
+  through_port.matched = [&](int width) {
+    return StereoCamera::Refractive(Intrinsics(width), width, width * 3 / 4, port, undistorted_at, 1.0, 6.0, 2);
+  };
+  Optics pinhole_alone = through_port;
+  pinhole_alone.matched = nullptr;
+  DepthInitialization initialization;
+  initialization.min_depth = 0.9;
+  initialization.max_depth = 2.8;
+  initialization.plane_in_camera = Eigen::Hyperplane<double, 3>(Eigen::Vector3d(0, 0, -1), altitude);
+  const auto all = [](const std::vector<double>&, int, int) { return true; };
+  PatchMatchOptions options;
+  options.iterations = 4;
+  const Outcome rays = MatchScene(PlaneScene(Slope()), Slope().normal, initialization, 2, 200, options, all, through_port, altitude);
+  const Outcome pinhole = MatchScene(PlaneScene(Slope()), Slope().normal, initialization, 2, 200, options, all, pinhole_alone, altitude);
+  EXPECT_GT(rays.valid_fraction, 0.95);
+  EXPECT_LT(rays.median_depth_error, 0.0004);
+  EXPECT_LT(rays.p90_depth_error, 0.0015);
+  EXPECT_GT(pinhole.median_depth_error, 5 * rays.median_depth_error);
 }
 
 }  // namespace
