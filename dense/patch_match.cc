@@ -124,6 +124,9 @@ class PatchMatcher {
     window_sum_.assign(pixels, 0.0f);
     window_variance_.assign(pixels, 0.0f);
     if (!coarse) FindNearestSparsePoints();
+    // The coarsest level converges from its starts by small steps, every one of them offered;
+    // a finer level starts on planes already found.
+    min_propagated_gain_ = coarse ? static_cast<float>(options_.min_propagated_gain) : 0.0f;
     ParallelFor(height_, options_.threads, [&](std::size_t y) { InitializeRow(static_cast<int>(y), coarse); });
     for (int sweep = 0; sweep < sweeps; ++sweep) {
       for (int colour = 0; colour < 2; ++colour) {
@@ -305,45 +308,16 @@ class PatchMatcher {
     return window;
   }
 
-  // Behind a port: the plane's points on the rays of the window's centre and of the pixels half
-  // a window to each side of it (reference frame), for every source.
-  struct WindowOnPlane {
-    std::array<Eigen::Vector3d, 5> points;  // centre, left, right, up, down
-    bool valid = false;
-  };
-
-  WindowOnPlane PlaneUnderWindow(int x, int y, const Eigen::Vector3d& n, const Eigen::Vector3d& point) const {
-    WindowOnPlane window;
-    const int half = std::max(1, options_.window_radius);
-    const std::array<std::pair<int, int>, 5> pixels = {
-        {{x, y}, {x - half, y}, {x + half, y}, {x, y - half}, {x, y + half}}};
-    for (std::size_t i = 0; i < pixels.size(); ++i) {
-      const PixelRay ray = Ray(pixels[i].first, pixels[i].second);
-      const double depth = DepthOnPlane(ray, n, point);
-      if (!(depth > 0)) return window;
-      window.points[i] = ray.PointAtDepth(depth);
-    }
-    window.valid = true;
-    return window;
-  }
-
-  // Those points seen in the source through its port: the map to first order by central
-  // differences (the rays bend smoothly: their second-order term across a window is as small
-  // as the homography's).
-  WindowInSource MapWindowThroughPorts(const SourceGeometry& source, const WindowOnPlane& on_plane) const {
-    WindowInSource window;
-    if (!on_plane.valid) return window;
-    std::array<Eigen::Vector2d, 5> seen;
-    for (std::size_t i = 0; i < seen.size(); ++i) {
-      const std::optional<Eigen::Vector2d> pixel = source.camera->Project(source.R * on_plane.points[i] + source.t);
-      if (!pixel) return window;
-      seen[i] = *pixel;
-    }
-    const double half = std::max(1, options_.window_radius);
-    window.origin = (seen[0] - Eigen::Vector2d(0.5, 0.5)).cast<float>();
-    window.along_x = ((seen[2] - seen[1]) / (2.0 * half)).cast<float>();
-    window.along_y = ((seen[4] - seen[3]) / (2.0 * half)).cast<float>();
-    window.visible = true;
+  // Behind a port: the window's centre on the plane seen through the source's port, the
+  // window's shape about it the pinholes' homography's. The refraction's offsets change by
+  // hundredths of a pixel across a window (StereoCamera), so its first-order map is the
+  // homography's to that; one projection a source instead of the five of central differences.
+  WindowInSource MapWindowThroughPorts(const SourceGeometry& source, int x, int y, const Eigen::Vector3d& n,
+                                       const Eigen::Vector3d& point) const {
+    WindowInSource window = MapWindow(source, x, y, n, n.dot(point));
+    const std::optional<Eigen::Vector2d> centre = source.camera->Project(source.R * point + source.t);
+    if (!window.visible || !centre) return WindowInSource();
+    window.origin = (*centre - Eigen::Vector2d(0.5, 0.5)).cast<float>();
     return window;
   }
 
@@ -355,7 +329,6 @@ class PatchMatcher {
     const Eigen::Vector3d point = Ray(x, y).PointAtDepth(depth);
     const double delta = n.dot(point);
     if (!(depth > 0) || std::abs(delta) < 1e-12) return kNoCost;
-    const WindowOnPlane on_plane = central_ ? WindowOnPlane() : PlaneUnderWindow(x, y, n, point);
     std::array<float, 16> costs;
     const std::size_t count = std::min<std::size_t>(sources_.size(), costs.size());
     const std::size_t samples = window_.size();
@@ -368,7 +341,7 @@ class PatchMatcher {
     for (std::size_t s = 0; s < count; ++s) {
       const SourceGeometry& source = sources_[s];
       const WindowInSource window =
-          central_ ? MapWindow(source, x, y, n, delta) : MapWindowThroughPorts(source, on_plane);
+          central_ ? MapWindow(source, x, y, n, delta) : MapWindowThroughPorts(source, x, y, n, point);
       costs[s] = kNoCost;
       if (!window.visible) continue;
       const cv::Mat& image = *source.image;
@@ -435,7 +408,8 @@ class PatchMatcher {
         if (!textured_[neighbour_index]) continue;
         // A neighbour that kept its plane since this pixel's last turn (from its second on) was
         // tried then, against a best that can only have improved since: only planes new since
-        // then are worth a cost.
+        // then are worth a cost (and at a finer level, those that gained their pixel more than
+        // min_propagated_gain: a refinement is nearly the plane tried before).
         if (half_sweep >= 2 && changed_in_[neighbour_index] < half_sweep - 1) continue;
         const Hypothesis& neighbour = hypotheses_[neighbour_index];
         const float depth = DepthOnPlane(x, y, neighbour.normal, Ray(nx, ny).PointAtDepth(neighbour.depth));
@@ -456,8 +430,8 @@ class PatchMatcher {
       Try(x, y, best.depth, normal, &best);
       Try(x, y, depth, normal, &best);
       if (best.cost < hypotheses_[index].cost) {
+        if (hypotheses_[index].cost - best.cost > min_propagated_gain_) changed_in_[index] = half_sweep;
         hypotheses_[index] = best;
-        changed_in_[index] = half_sweep;
       }
     }
   }
@@ -475,7 +449,8 @@ class PatchMatcher {
   float window_low_ = 0, window_high_ = 0;  // the outermost samples' offsets, px
   std::vector<Hypothesis> hypotheses_;
   std::vector<std::uint8_t> textured_;
-  std::vector<int> changed_in_;  // the half-sweep a pixel last took a new plane in
+  std::vector<int> changed_in_;  // the half-sweep a pixel last took a new plane in (by min_propagated_gain_)
+  float min_propagated_gain_ = 0;
   std::vector<int> nearest_point_;  // FindNearestSparsePoints
   std::vector<float> window_sum_, window_variance_;  // the reference windows' (MeasureWindow)
 };

@@ -35,7 +35,16 @@ struct PatchMatchOptions {
   // random restarts: the perturbations go on shrinking). 0: the full size only. 640x480: two
   // levels, 1.6x faster and more accurate; 1600x1200: three (RESULTS.md).
   int coarsest_side = 400;
-  int fine_iterations = 1;
+  int fine_iterations = 2;
+  // At the finer levels, a pixel's new plane is offered to its neighbours again (in the sweeps
+  // after the level's first) only where it lowered the pixel's cost, 1 - NCC, by more than this.
+  // The perturbations refine nearly every pixel a little in every sweep, and each of those
+  // offers costs its neighbours a score each; left out, a second fine sweep costs a fraction of
+  // the first, while a plane that is new where it matters (a boulder's top reached) still
+  // spreads. The coarsest level, which converges by such small steps, offers every change.
+  // 0: every change everywhere. 640x480: two sweeps find 6 of 6 boulders' tops within 2 cm
+  // (one: 5) at 1.3x one sweep's time, against 1.6x with 0 (RESULTS.md).
+  double min_propagated_gain = 0.01;
   // A pixel's cost is the mean of its best `best_sources` sources' 1 - NCC: a point hidden
   // from some sources (behind a boulder, outside their frame) is still matched in the others.
   int best_sources = 2;
@@ -74,7 +83,8 @@ struct DepthInitialization {
 // PatchMatch stereo with a slanted plane per pixel (Bleyer et al. 2011) against the source
 // views, by photo-consistency (normalized cross-correlation, which a change of lighting between
 // views leaves alone), each plane mapped into a source by the homography it induces (behind a
-// port, by the map the pixels' rays in water give, to first order over the window). The sweeps
+// port, the window's centre by its ray in water and the source's port, its shape by the
+// homography about it). The sweeps
 // are red-black (Galliani et al. 2015): a pixel takes the best of its own plane, its
 // neighbours' at 1 and 3 pixels of the other colour, and random perturbations of decreasing
 // size, so every pixel of a colour updates in parallel from the other colour's planes, and the

@@ -25,7 +25,8 @@ struct PixelRay {
 // misses the pinhole's centre: at 3 m behind a flat port that is a few tenths of a pixel per
 // metre of range (tests). Lookup tables over the image, built once per camera by tracing
 // through the port, give every pixel's ray and every point's pixel to about 1e-3 px, at a
-// small fraction of a trace's cost, so that PatchMatch and fusion can afford them per sample.
+// small fraction of a trace's cost, so that PatchMatch can afford them for every window it
+// scores and fusion for every pixel.
 class StereoCamera {
  public:
   StereoCamera() = default;

@@ -168,8 +168,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SourceViewOptions, max_sources, 
                                                 min_triangulation_angle_deg, full_triangulation_angle_deg)
 // Not threads: the stage's.
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PatchMatchOptions, window_radius, window_step, iterations,
-                                                coarsest_side, fine_iterations, best_sources, max_cost,
-                                                min_patch_std, seed)
+                                                coarsest_side, fine_iterations, min_propagated_gain, best_sources,
+                                                max_cost, min_patch_std, seed)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(FusionOptions, min_consistent_views, max_depth_difference,
                                                 max_normal_angle_deg)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(OrthomosaicOptions, cell_m, max_raster_side, blend_views, blend_band,

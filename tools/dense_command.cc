@@ -23,6 +23,10 @@ CommandRunner AddDenseCommand(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str();
   app.add_option("--fine-iterations", options->patch_match.fine_iterations,
                  "PatchMatch sweeps at each finer level")->capture_default_str();
+  app.add_option("--min-propagated-gain", options->patch_match.min_propagated_gain,
+                 "PatchMatch: a pixel's new plane is tried by its neighbours again only where it lowered its cost "
+                 "(1 - NCC) by more than this (0: every change)")
+      ->capture_default_str();
   app.add_option("--window-radius", options->patch_match.window_radius,
                  "PatchMatch window's half side, px (sampled every second pixel)")->capture_default_str();
   app.add_option("--max-cost", options->patch_match.max_cost,

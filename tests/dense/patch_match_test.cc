@@ -248,10 +248,10 @@ TEST(PatchMatch, TurnsTheSeafloorsPlaneToASlope) {
 }
 
 // On views of 400x300 a pyramid of two levels matches at 200x150 first (windows spanning twice the
-// floor, planes spreading twice as far a sweep), then refines each pixel in one sweep at the
+// floor, planes spreading twice as far a sweep), then refines each pixel in two sweeps at the
 // full size: the 20-degree slope started flat, more accurately than three sweeps on one level.
-// Achieved: 98.9% of the pixels, depth error median 0.020% and 90th percentile 0.072%, normals
-// 1.3 degrees off, against 0.047%, 0.172% and 4.2 degrees on one level (bounds about 2x).
+// Achieved: 100% of the pixels, depth error median 0.018% and 90th percentile 0.059%, normals
+// 1.2 degrees off, against 0.047%, 0.172% and 4.2 degrees on one level (bounds about 2x).
 TEST(PatchMatch, CoarseToFineMatchesASlopeBetterThanOneLevel) {
   PatchMatchOptions two_levels, one_level;
   two_levels.coarsest_side = 200;
@@ -259,9 +259,9 @@ TEST(PatchMatch, CoarseToFineMatchesASlopeBetterThanOneLevel) {
   const Outcome pyramid = MatchPlane(Slope(), StartedOnTheFlatFloor(), 2, 400, two_levels);
   const Outcome single = MatchPlane(Slope(), StartedOnTheFlatFloor(), 2, 400, one_level);
   EXPECT_GT(pyramid.valid_fraction, 0.95);
-  EXPECT_LT(pyramid.median_depth_error, 0.0004);
-  EXPECT_LT(pyramid.p90_depth_error, 0.0015);
-  EXPECT_LT(pyramid.median_normal_error_deg, 2.6);
+  EXPECT_LT(pyramid.median_depth_error, 0.00036);
+  EXPECT_LT(pyramid.p90_depth_error, 0.0012);
+  EXPECT_LT(pyramid.median_normal_error_deg, 2.4);
   EXPECT_LT(pyramid.median_depth_error, single.median_depth_error);
 }
 

@@ -184,7 +184,7 @@ TEST(RealData, LundPhoneImagesGiveAGeoreferencedMetricModel) {
 // all 15 here). 3, 4, 5 and 6 share points; 1-2 and 2-3 only verified matches that no third
 // frame sees, so P3P leaves 1 and 2 out. Posed across the seafloor's plane from 3, then 2, all
 // 6 are in the model (the target). At 2,400 and 3,200 px the same run registers 4.
-// The dense stage then fuses 338,000 points of the six 640 px depth maps (asserted: 170,000)
+// The dense stage then fuses 345,000 points of the six 640 px depth maps (asserted: 170,000)
 // into a DEM in the seafloor's own frame (no navigation), its relief in the report.
 TEST(RealData, MosaicExample5SeafloorFramesGiveAModelOfAllAndADenseDem) {
   const std::filesystem::path frames = DataSet("mosaic-example5");
