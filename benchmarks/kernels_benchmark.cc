@@ -435,17 +435,15 @@ void BM_PatchMatchPerImage(benchmark::State& state) {
   const sim::SimulationOptions options = sim::PresetOptions("easy");
   const sim::Terrain terrain(options.terrain, Eigen::Vector2d(-4, -4), Eigen::Vector2d(4, 4), 0.0, 1);
   Camera camera = MakeDefaultCamera(CameraModelId::kPinhole, width, height, 0.8 * width);
-  Eigen::Matrix3d K;
-  K << camera.params[0], 0, camera.params[2], 0, camera.params[1], camera.params[3], 0, 0, 1;
-  StereoCamera stereo_camera(K);
+  StereoCamera stereo_camera(PinholeIntrinsics(camera));
   std::optional<Undistorter> undistorter;
   if (state.range(3) != 0) {
     camera.housing = sim::SimulatedPort(PortType::kFlat);
     // The undistorted pinhole of the camera in water (UndistortedCamera scales it to the image).
     const Camera pinhole = UndistortedCamera(camera, 0.0);
-    K << pinhole.params[0], 0, pinhole.params[2], 0, pinhole.params[1], pinhole.params[3], 0, 0, 1;
     undistorter.emplace(camera, pinhole, 3.0);
-    stereo_camera = StereoCamera::Refractive(K, width, height, camera.housing, 3.0, 1.5, 6.0, 2);
+    stereo_camera =
+        StereoCamera::Refractive(PinholeIntrinsics(pinhole), width, height, camera.housing, 3.0, 1.5, 6.0, 2);
   }
   const sim::Renderer renderer(terrain, camera, options.appearance, 1);
   const Eigen::Quaterniond looking_down(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));

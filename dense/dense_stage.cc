@@ -43,21 +43,15 @@ struct DenseCamera {
   StereoCamera stereo;
 };
 
-Eigen::Matrix3d Intrinsics(const Camera& pinhole) {
-  Eigen::Matrix3d K;
-  K << pinhole.params[0], 0, pinhole.params[2], 0, pinhole.params[1], pinhole.params[3], 0, 0, 1;
-  return K;
-}
-
 // The undistorted pinhole of a camera and, behind a port, its images undistorted at the median
 // range of the points it sees and the refraction about it sampled over a range wider than theirs.
 DenseCamera MakeDenseCamera(const Reconstruction& model, const Camera& camera, const DenseOptions& options,
                             int threads) {
   const Camera pinhole = ScaledPinhole(UndistortedCamera(camera, options.fisheye_balance), options.max_image_size);
-  if (!camera.housing.IsRefractive()) return {pinhole, Undistorter(camera, pinhole), Intrinsics(pinhole)};
+  if (!camera.housing.IsRefractive()) return {pinhole, Undistorter(camera, pinhole), PinholeIntrinsics(pinhole)};
   const PointRanges ranges = MeasurePointRanges(model, camera.camera_id);
   return {pinhole, Undistorter(camera, pinhole, ranges.median),
-          StereoCamera::Refractive(Intrinsics(pinhole), pinhole.width, pinhole.height, camera.housing, ranges.median,
+          StereoCamera::Refractive(PinholeIntrinsics(pinhole), pinhole.width, pinhole.height, camera.housing, ranges.median,
                                    0.5 * ranges.low, 2.0 * ranges.high, threads)};
 }
 

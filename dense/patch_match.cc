@@ -255,7 +255,7 @@ class PatchMatcher {
         const Eigen::Hyperplane<double, 3>& plane = *initialization_.plane_in_camera;
         const Eigen::Vector3d normal = plane.normal();
         const Eigen::Vector3f facing = (normal.dot(ray) > 0 ? Eigen::Vector3d(-normal) : normal).cast<float>();
-        h.depth = DepthOnPlane(x, y, facing, -plane.offset() * plane.normal());
+        h.depth = DepthOnPlane(x, y, facing, -plane.offset() * normal);
         if (h.depth > 0) h.normal = facing;
       }
       const Eigen::Vector3f seafloor_normal = h.depth > 0 ? h.normal : Eigen::Vector3f(0, 0, -1);
@@ -313,8 +313,8 @@ class PatchMatcher {
   // hundredths of a pixel across a window (StereoCamera), so its first-order map is the
   // homography's to that; one projection a source instead of the five of central differences.
   WindowInSource MapWindowThroughPorts(const SourceGeometry& source, int x, int y, const Eigen::Vector3d& n,
-                                       const Eigen::Vector3d& point) const {
-    WindowInSource window = MapWindow(source, x, y, n, n.dot(point));
+                                       double delta, const Eigen::Vector3d& point) const {
+    WindowInSource window = MapWindow(source, x, y, n, delta);
     const std::optional<Eigen::Vector2d> centre = source.camera->Project(source.R * point + source.t);
     if (!window.visible || !centre) return WindowInSource();
     window.origin = (*centre - Eigen::Vector2d(0.5, 0.5)).cast<float>();
@@ -341,7 +341,7 @@ class PatchMatcher {
     for (std::size_t s = 0; s < count; ++s) {
       const SourceGeometry& source = sources_[s];
       const WindowInSource window =
-          central_ ? MapWindow(source, x, y, n, delta) : MapWindowThroughPorts(source, x, y, n, point);
+          central_ ? MapWindow(source, x, y, n, delta) : MapWindowThroughPorts(source, x, y, n, delta, point);
       costs[s] = kNoCost;
       if (!window.visible) continue;
       const cv::Mat& image = *source.image;

@@ -17,6 +17,12 @@ constexpr double kMarginFraction = 0.25;
 constexpr int kNodesAlongLongerSide = 96;
 constexpr int kRangeSamples = 8;
 
+// The ray in water that passes through a point of the camera frame.
+std::optional<Ray3d> WaterRayThrough(const PortHousing& housing, const Eigen::Vector3d& point) {
+  const std::optional<Eigen::Vector3d> air = AirDirectionToPoint(housing, point);
+  return air ? WaterRayOfAirDirection(housing, *air) : std::nullopt;
+}
+
 // The point at `range` from the camera centre on a ray that starts inside that sphere.
 Eigen::Vector3d AtRange(const Ray3d& ray, double range) {
   const double along = ray.origin.dot(ray.direction);
@@ -79,8 +85,7 @@ StereoCamera StereoCamera::Refractive(const Eigen::Matrix3d& K, int width, int h
   // The pixel of the undistorted image that shows a point: the water ray through it, at range_m
   // (where the pinhole is exact), seen by the pinhole.
   const auto exact_pixel = [&](const Eigen::Vector3d& point) -> std::optional<Eigen::Vector2d> {
-    const std::optional<Eigen::Vector3d> air = AirDirectionToPoint(housing, point);
-    const std::optional<Ray3d> water = air ? WaterRayOfAirDirection(housing, *air) : std::nullopt;
+    const std::optional<Ray3d> water = WaterRayThrough(housing, point);
     if (!water) return std::nullopt;
     const Eigen::Vector3d seen = AtRange(*water, range_m);
     if (!(seen.z() > 0)) return std::nullopt;
@@ -91,8 +96,7 @@ StereoCamera StereoCamera::Refractive(const Eigen::Matrix3d& K, int width, int h
       const std::size_t node = j * r.cols + i;
       const Eigen::Vector2d pixel(r.left + i * r.step, r.top + static_cast<double>(j) * r.step);
       const Eigen::Vector3d pinhole_direction = (K_inv * pixel.homogeneous()).normalized();
-      const std::optional<Eigen::Vector3d> air = AirDirectionToPoint(housing, range_m * pinhole_direction);
-      const std::optional<Ray3d> water = air ? WaterRayOfAirDirection(housing, *air) : std::nullopt;
+      const std::optional<Ray3d> water = WaterRayThrough(housing, range_m * pinhole_direction);
       if (!water || !(water->direction.z() > 1e-3)) continue;
       r.rays[node] = {water->origin, water->direction / water->direction.z()};
       bool traced = true;

@@ -67,6 +67,12 @@ Camera UndistortedCamera(const Camera& camera, double balance) {
   return pinhole;
 }
 
+Eigen::Matrix3d PinholeIntrinsics(const Camera& pinhole) {
+  Eigen::Matrix3d K;
+  K << pinhole.params[0], 0, pinhole.params[2], 0, pinhole.params[1], pinhole.params[3], 0, 0, 1;
+  return K;
+}
+
 Camera ScaledPinhole(const Camera& pinhole, int max_side) {
   const int side = std::max(pinhole.width, pinhole.height);
   if (max_side <= 0 || side <= max_side) return pinhole;

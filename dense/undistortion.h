@@ -19,6 +19,9 @@ std::optional<Eigen::Vector3d> ViewDirection(const Camera& camera, const Eigen::
 // bounding box (balance 1), capped at 70 degrees off the axis for fisheyes.
 Camera UndistortedCamera(const Camera& camera, double balance);
 
+// The intrinsic matrix of a PINHOLE camera (fx, fy, cx, cy).
+Eigen::Matrix3d PinholeIntrinsics(const Camera& pinhole);
+
 // The same pinhole camera with its longer side at most `max_side` pixels (0 or larger: itself).
 Camera ScaledPinhole(const Camera& pinhole, int max_side);
 

@@ -312,7 +312,7 @@ TEST(PatchMatch, StartsReliefThePlaneMissesOnTheSparsePointsNearestInTheImage) {
 // in four sweeps: each pixel sees along its ray in water, up to a pixel or two off the
 // pinhole's, and the views' offsets differ with the depth. Matched along those rays, the depths
 // are as accurate as a central camera's; with the pinhole alone, the refraction left out biases
-// them. Achieved: along the rays (median / p90) 0.021% / 0.075% of the depth, with the pinhole
+// them. Achieved: along the rays (median / p90) 0.020% / 0.075% of the depth, with the pinhole
 // alone 0.21% / 0.37% (bounds about 2x, and the pinhole's at least five times the rays').
 TEST(PatchMatch, BehindAFlatPortMatchesAlongTheRaysInWater) {
   PortHousing port;
