@@ -16,7 +16,6 @@ add_library(uwsfm_mapper
   local_solver.cc
   map_stage.cc
   model_merging.cc
-  navigation_drift.cc
   observation_filter.cc
   packed_parameters.cc
   prior_alignment.cc

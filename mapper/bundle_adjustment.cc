@@ -34,29 +34,6 @@ ceres::LossFunction* MakeLoss(const BundleAdjustmentOptions& options) {
   return nullptr;
 }
 
-// The parameters of the navigation's drift for this adjustment: as given, or estimated from the
-// model against the priors (navigation_drift.h).
-DriftParameters DriftFor(const BundleAdjustmentOptions& options, const std::map<image_t, PosePrior>& priors,
-                         const Reconstruction& reconstruction, const std::vector<image_t>& images,
-                         const std::map<image_t, double>& along_track) {
-  const NavigationErrorModel& model = options.navigation_error;
-  DriftParameters parameters;
-  if (model.white_std_m > 0 && model.random_walk_m_per_sqrt_m > 0 && model.correlation_length_m > 0) {
-    parameters.white_std_m = model.white_std_m;
-    parameters.random_walk_m_per_sqrt_m = model.random_walk_m_per_sqrt_m;
-    parameters.correlation_length_m = model.correlation_length_m;
-    parameters.images = static_cast<int>(images.size());
-  } else {
-    parameters = EstimateDriftParameters(reconstruction, priors, along_track);
-  }
-  // A navigation the model agrees with to the millimetre still has a floor of noise, and a drift
-  // that did not show still may wander: both bounded away from zero.
-  parameters.white_std_m = std::max(parameters.white_std_m, 0.005);
-  parameters.random_walk_m_per_sqrt_m = std::max(parameters.random_walk_m_per_sqrt_m, 1e-4);
-  if (!(parameters.correlation_length_m > 0)) parameters.correlation_length_m = std::numeric_limits<double>::infinity();
-  return parameters;
-}
-
 // The points an image sees in its altimeter's footprint (InAltimeterFootprint), where the
 // beams hit, and their depths below the camera.
 struct NadirView {
@@ -338,8 +315,10 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
       std::map<image_t, PosePrior> own_priors;
       for (const image_t image_id : with_priors) own_priors.emplace(image_id, priors.at(image_id));
       const std::map<image_t, double> along_track = AlongTrackDistances(own_priors);
-      drift_parameters = DriftFor(options, own_priors, *reconstruction, with_priors, along_track);
-      const std::set<image_t> jumps = NavigationJumps(*reconstruction, priors, with_priors, along_track);
+      CameraCentres centres;
+      for (const image_t image_id : with_priors) centres.emplace(image_id, reconstruction->GetImage(image_id).CentreInWorld());
+      drift_parameters = DriftParametersFor(options.navigation_error, centres, own_priors, along_track);
+      const std::set<image_t> jumps = NavigationJumps(centres, priors, with_priors, along_track);
       drift.emplace(with_priors, priors, along_track, options.navigation_error.knot_spacing_m, jumps);
       report.navigation_jumps = jumps.size();
       if (options.use_altitude_priors) altimeter_std = AltimeterStd(nadirs, priors, options, altimeter_scale);
@@ -579,15 +558,10 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   report.converged = summary.termination_type == ceres::CONVERGENCE;
   report.message = summary.BriefReport();
   if (report.drift) {
-    const DriftParameters& p = *report.drift;
     report.dvl_scale_error = dead_reckoning[0];
     report.dvl_heading_bias_deg = dead_reckoning[1] * kRadToDeg;
-    report.message += fmt::format(
-        "; navigation drift{}: white {:.3f} m, {:.4f} m/sqrt(m), correlation length {}, {} jumps, dead reckoning's "
-        "scale error {:+.2f}%, heading bias {:+.2f} deg",
-        p.estimated ? fmt::format(" (from {} images)", p.images) : std::string(), p.white_std_m, p.random_walk_m_per_sqrt_m,
-        std::isinf(p.correlation_length_m) ? std::string("infinite") : fmt::format("{:.0f} m", p.correlation_length_m),
-        report.navigation_jumps, 100 * report.dvl_scale_error, report.dvl_heading_bias_deg);
+    report.message += "; " + DescribeDrift(*report.drift, report.navigation_jumps, report.dvl_scale_error,
+                                           report.dvl_heading_bias_deg);
   }
   if (report.altimeter_std_m) report.message += fmt::format("; altimeter std {:.3f} m", *report.altimeter_std_m);
   if (report.rescaled_by != 1.0) report.message += fmt::format(" (started at its scale: x{:.4f})", report.rescaled_by);

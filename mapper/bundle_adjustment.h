@@ -8,7 +8,7 @@
 
 #include "core/pose_prior.h"
 #include "core/reconstruction.h"
-#include "mapper/navigation_drift.h"
+#include "pgo/navigation_drift.h"
 
 namespace uwsfm {
 

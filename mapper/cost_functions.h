@@ -19,7 +19,8 @@
 #include "core/port_housing.h"
 #include "core/pose_error.h"
 #include "core/pose_prior.h"
-#include "mapper/navigation_drift.h"
+#include "pgo/drift_costs.h"
+#include "pgo/navigation_drift.h"
 
 namespace uwsfm {
 
@@ -307,24 +308,6 @@ class RigPosePriorCost {
   const Matrix6d sqrt_information_;
 };
 
-// The navigation's drift at an image (mapper/navigation_drift.h): interpolated between two knots
-// (east, north), b = (1 - w) a + w b, plus dead reckoning's own error since the
-// segment began, (k I + psi J) d with d the navigation's displacement since then, k the DVL's
-// scale error and psi its heading bias (J turns by 90 degrees). The prior's centre without it
-// is c' - b, so its translation t' = -R' c' becomes t' + R' [b; 0].
-template <typename T>
-Eigen::Matrix<T, 3, 1> WithoutDrift(const Eigen::Quaternion<T>& q_prior, const Eigen::Matrix<T, 3, 1>& t_prior,
-                                    const T* knot_a, const T* knot_b, const T* dead_reckoning,
-                                    const DriftKnots::Place& place) {
-  const double w = place.weight;
-  const Eigen::Vector2d& d = place.displacement;
-  const T& k = dead_reckoning[0];
-  const T& psi = dead_reckoning[1];
-  const Eigen::Matrix<T, 3, 1> drift(T(1 - w) * knot_a[0] + T(w) * knot_b[0] + k * d.x() - psi * d.y(),
-                                     T(1 - w) * knot_a[1] + T(w) * knot_b[1] + k * d.y() + psi * d.x(), T(0));
-  return t_prior + q_prior * drift;
-}
-
 // The pose prior of PosePriorCost less the navigation's drift at the image, with the white
 // covariance of the prior (navigation_drift.h's WhiteCovariance).
 class PosePriorDriftCost {
@@ -384,66 +367,6 @@ class RigPosePriorDriftCost {
   const Rigid3d body_from_world_;
   const Matrix6d sqrt_information_;
   const DriftKnots::Place place_;
-};
-
-// The dead reckoning's scale error and heading bias against what a DVL and compass are good to:
-// (k / k_std, psi / psi_std).
-class DeadReckoningPriorCost {
- public:
-  DeadReckoningPriorCost(double scale_std, double heading_std_rad) : scale_std_(scale_std), heading_std_(heading_std_rad) {}
-
-  static ceres::CostFunction* Create(double scale_std, double heading_std_rad) {
-    return new ceres::AutoDiffCostFunction<DeadReckoningPriorCost, 2, 2>(new DeadReckoningPriorCost(scale_std, heading_std_rad));
-  }
-
-  template <typename T>
-  bool operator()(const T* dead_reckoning, T* residuals) const {
-    residuals[0] = dead_reckoning[0] / T(scale_std_);
-    residuals[1] = dead_reckoning[1] / T(heading_std_);
-    return true;
-  }
-
- private:
-  const double scale_std_, heading_std_;
-};
-
-// One step of the drift's first-order Gauss-Markov process between consecutive knots:
-// (b_to - phi b_from) / std, with phi = exp(-spacing / L) (1 for a random walk).
-class DriftStepCost {
- public:
-  DriftStepCost(double phi, double std_m) : phi_(phi), std_m_(std_m) {}
-
-  static ceres::CostFunction* Create(double phi, double std_m) {
-    return new ceres::AutoDiffCostFunction<DriftStepCost, 2, 2, 2>(new DriftStepCost(phi, std_m));
-  }
-
-  template <typename T>
-  bool operator()(const T* from, const T* to, T* residuals) const {
-    for (int k = 0; k < 2; ++k) residuals[k] = (to[k] - T(phi_) * from[k]) / T(std_m_);
-    return true;
-  }
-
- private:
-  const double phi_, std_m_;
-};
-
-// Where the drift starts (the launch, or a fix that resets it): b / std.
-class DriftStartCost {
- public:
-  explicit DriftStartCost(double std_m) : std_m_(std_m) {}
-
-  static ceres::CostFunction* Create(double std_m) {
-    return new ceres::AutoDiffCostFunction<DriftStartCost, 2, 2>(new DriftStartCost(std_m));
-  }
-
-  template <typename T>
-  bool operator()(const T* knot, T* residuals) const {
-    for (int k = 0; k < 2; ++k) residuals[k] = knot[k] / T(std_m_);
-    return true;
-  }
-
- private:
-  const double std_m_;
 };
 
 // The height of a camera above a point it sees near its nadir, against the altimeter:

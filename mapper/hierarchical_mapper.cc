@@ -250,6 +250,7 @@ PoseGraph OptimizeSurveyPoseGraph(const Survey& survey, const std::map<image_t, 
   }
   PoseGraphOptions pose_graph_options = options.pose_graph;
   pose_graph_options.threads = options.threads;
+  pose_graph_options.navigation_error = options.global_ba.navigation_error;
   report->pose_graph = Timed(report->seconds, "pose_graph", [&] { return OptimizePoseGraph(pose_graph_options, &pose_graph); });
   spdlog::info("map: pose graph of {} vertices, {} relative edges ({} rejected as wrong), {} smooth-motion terms: {}",
                report->pose_graph.vertices, report->pose_graph.relative_edges, report->pose_graph.rejected_edges,

@@ -1,4 +1,5 @@
 add_library(uwsfm_pgo
+  navigation_drift.cc
   pose_graph.cc
   global_positioning.cc
   rotation_averaging.cc)

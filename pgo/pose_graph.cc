@@ -3,21 +3,47 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <set>
 
+#include "core/angles.h"
 #include "core/thread_pool.h"
 #include "pgo/pose_graph_costs.h"
 
 namespace uwsfm {
 
-PoseGraphReport OptimizePoseGraph(const PoseGraphOptions& options, PoseGraph* graph) {
-  const auto start = std::chrono::steady_clock::now();
-  PoseGraphReport report;
-  // The vertices posed by vision (a sub-model) on entry. One without a relative edge (it shares
-  // too few points with any other image) keeps its pose: only a vertex without one is isolated.
-  std::set<image_t> vision_posed;
-  for (const auto& [image_id, pose] : graph->cams_from_world) vision_posed.insert(image_id);
-  // Every vertex needs a start: its sub-model pose, else its prior, else its predecessor's.
+namespace {
+
+// The navigation's drift over a pose graph's weighed priors (navigation_drift.h).
+struct GraphDrift {
+  DriftParameters parameters;
+  DriftKnots knots;
+  double white_std_m = 0;  // a vertex's horizontal std without the drift (WhiteCovariance's)
+  std::size_t jumps = 0;
+};
+
+// The drift model over the weighed priors, its parameters from the vertices with relative edges
+// in `solved` (an isolated vertex carries no offset from vision), at least min_images of them.
+std::optional<GraphDrift> GraphDriftFor(const NavigationErrorModel& model, const std::map<image_t, PosePrior>& priors,
+                                        const PoseGraph& solved, const std::set<image_t>& with_edges) {
+  CameraCentres centres;
+  std::vector<image_t> measured, images;
+  for (const auto& [image_id, prior] : priors) {
+    images.push_back(image_id);
+    if (!with_edges.count(image_id)) continue;
+    centres.emplace(image_id, solved.cams_from_world.at(image_id).InverseTranslation());
+    measured.push_back(image_id);
+  }
+  if (static_cast<int>(measured.size()) < model.min_images) return std::nullopt;
+  const std::map<image_t, double> along_track = AlongTrackDistances(priors);
+  const DriftParameters parameters = DriftParametersFor(model, centres, priors, along_track);
+  const std::set<image_t> jumps = NavigationJumps(centres, priors, measured, along_track);
+  return GraphDrift{parameters, DriftKnots(images, priors, along_track, model.knot_spacing_m, jumps),
+                    WhiteHorizontalStd(parameters, model.knot_spacing_m), jumps.size()};
+}
+
+// Every vertex needs a start: its sub-model pose, else its prior, else its predecessor's.
+void StartVertices(PoseGraph* graph) {
   const Rigid3d* previous = nullptr;
   for (const image_t image_id : graph->capture_order) {
     if (!graph->cams_from_world.count(image_id)) {
@@ -31,7 +57,36 @@ PoseGraphReport OptimizePoseGraph(const PoseGraphOptions& options, PoseGraph* gr
     }
     previous = &graph->cams_from_world.at(image_id);
   }
+}
 
+// The vertices some relative edge reaches.
+std::set<image_t> WithEdges(const PoseGraph& graph) {
+  std::set<image_t> with_edges;
+  for (const RelativePoseEdge& edge : graph.edges) {
+    if (!graph.cams_from_world.count(edge.image_id1) || !graph.cams_from_world.count(edge.image_id2)) continue;
+    with_edges.insert(edge.image_id1);
+    with_edges.insert(edge.image_id2);
+  }
+  return with_edges;
+}
+
+// The priors that enter: every vertex's with a start but a vision pose that nothing else moves.
+std::map<image_t, PosePrior> WeighedPriors(const PoseGraph& graph, const std::set<image_t>& vision_posed,
+                                           const std::set<image_t>& with_edges) {
+  std::map<image_t, PosePrior> weighed;
+  for (const auto& [image_id, prior] : graph.priors) {
+    if (!graph.cams_from_world.count(image_id)) continue;
+    if (vision_posed.count(image_id) && !with_edges.count(image_id)) continue;
+    weighed.emplace(image_id, prior);
+  }
+  return weighed;
+}
+
+// The graph's cost built and solved once, its priors independent or under `drift`; the
+// vertices posed by vision on entry are `vision_posed`.
+PoseGraphReport SolveGraph(const PoseGraphOptions& options, const std::set<image_t>& vision_posed,
+                           const std::optional<GraphDrift>& drift, PoseGraph* graph) {
+  PoseGraphReport report;
   const std::unique_ptr<ceres::LossFunction> loss(new ceres::CauchyLoss(options.loss_scale));
   ceres::Problem::Options problem_options;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -41,7 +96,7 @@ PoseGraphReport OptimizePoseGraph(const PoseGraphOptions& options, PoseGraph* gr
     return std::pair{pose.rotation.coeffs().data(), pose.translation.data()};
   };
 
-  std::set<image_t> with_edges;
+  const std::set<image_t> with_edges = WithEdges(*graph);
   std::vector<ceres::ResidualBlockId> relative_blocks;
   for (const RelativePoseEdge& edge : graph->edges) {
     if (!graph->cams_from_world.count(edge.image_id1) || !graph->cams_from_world.count(edge.image_id2)) continue;
@@ -49,18 +104,44 @@ PoseGraphReport OptimizePoseGraph(const PoseGraphOptions& options, PoseGraph* gr
     const auto [q2, t2] = blocks(edge.image_id2);
     relative_blocks.push_back(problem.AddResidualBlock(
         RelativePoseCost::Create(edge.cam2_from_cam1, std::sqrt(options.rho_rel)), loss.get(), q1, t1, q2, t2));
-    with_edges.insert(edge.image_id1);
-    with_edges.insert(edge.image_id2);
     ++report.relative_edges;
   }
-  bool any_prior = false;
-  for (const auto& [image_id, prior] : graph->priors) {
-    if (!graph->cams_from_world.count(image_id)) continue;
-    if (vision_posed.count(image_id) && !with_edges.count(image_id)) continue;  // nothing else moves it
+  const std::map<image_t, PosePrior> weighed_priors = WeighedPriors(*graph, vision_posed, with_edges);
+  // Knots (east, north) then dead reckoning's scale error and heading bias: sized once, since
+  // the problem holds pointers into it.
+  std::vector<double> drift_values(drift ? 2 * drift->knots.size() + 2 : 0, 0.0);
+  const auto knot = [&](int k) { return drift_values.data() + 2 * k; };
+  const double prior_weight = std::sqrt(options.rho_abs);
+  for (const auto& [image_id, prior] : weighed_priors) {
     const auto [q, t] = blocks(image_id);
-    problem.AddResidualBlock(AbsolutePoseCost::Create(prior.cam_from_world, prior.HasRotation(), std::sqrt(options.rho_abs)),
-                             nullptr, q, t);
-    any_prior = true;
+    if (drift) {
+      const DriftKnots::Place& place = drift->knots.PlaceOf(image_id);
+      problem.AddResidualBlock(
+          AbsolutePoseDriftCost::Create(prior.cam_from_world, prior.HasRotation(), prior_weight, place), nullptr, q, t,
+          knot(place.knot), knot(place.knot + 1), knot(drift->knots.size()));
+    } else {
+      problem.AddResidualBlock(AbsolutePoseCost::Create(prior.cam_from_world, prior.HasRotation(), prior_weight), nullptr,
+                               q, t);
+    }
+  }
+  const bool any_prior = !weighed_priors.empty();
+  if (drift) {
+    // The process's terms whitened, then scaled as a vertex's white error is: an independent
+    // prior of std sigma weighs rho_abs per metre squared, so 1 / std becomes sqrt(rho_abs) sigma / std.
+    const double scale = prior_weight * drift->white_std_m;
+    for (const DriftKnots::Step& step : drift->knots.Steps()) {
+      const auto [phi, std_m] = DriftStep(drift->parameters, step.length_m);
+      problem.AddResidualBlock(DriftStepCost::Create(phi, std_m / scale), nullptr, knot(step.from), knot(step.from + 1));
+    }
+    for (const DriftKnots::Start& start : drift->knots.Starts()) {
+      const double std_m = std::max(HorizontalStd(graph->priors.at(start.image_id)), 1e-3);
+      problem.AddResidualBlock(DriftStartCost::Create(std_m / scale), nullptr, knot(start.knot));
+    }
+    problem.AddResidualBlock(DeadReckoningPriorCost::Create(options.navigation_error.dvl_scale_std / scale,
+                                                            options.navigation_error.dvl_heading_std_deg * kDegToRad / scale),
+                             nullptr, knot(drift->knots.size()));
+    report.drift = drift->parameters;
+    report.navigation_jumps = drift->jumps;
   }
   const std::vector<image_t>& order = graph->capture_order;
   for (std::size_t k = 0; k < order.size(); ++k) {
@@ -106,6 +187,14 @@ PoseGraphReport OptimizePoseGraph(const PoseGraphOptions& options, PoseGraph* gr
   solver.max_num_iterations = options.max_iterations;
   solver.num_threads = EffectiveNumThreads(options.threads);
   solver.logging_type = ceres::SILENT;
+  if (drift) {
+    // The frame is then held by the launch and the fixes alone, at rho_abs times their weight: a
+    // direction of tiny curvature beside the edges' that Levenberg-Marquardt's damping crawls
+    // along. At the default tolerances it stopped with the model 0.2-0.7 m from its optimum.
+    solver.function_tolerance = 1e-12;
+    solver.parameter_tolerance = 1e-12;
+    solver.gradient_tolerance = 1e-16;
+  }
   const std::map<image_t, Rigid3d> initial_poses = graph->cams_from_world;
   ceres::Solver::Summary summary;
   ceres::Solve(solver, &problem, &summary);
@@ -129,6 +218,33 @@ PoseGraphReport OptimizePoseGraph(const PoseGraphOptions& options, PoseGraph* gr
   report.final_cost = summary.final_cost;
   report.iterations = static_cast<int>(summary.iterations.size());
   report.message = summary.BriefReport();
+  if (drift) {
+    const double* dead_reckoning = knot(drift->knots.size());
+    report.message += "; " + DescribeDrift(drift->parameters, drift->jumps, dead_reckoning[0], dead_reckoning[1] * kRadToDeg);
+  }
+  return report;
+}
+
+}  // namespace
+
+PoseGraphReport OptimizePoseGraph(const PoseGraphOptions& options, PoseGraph* graph) {
+  const auto start = std::chrono::steady_clock::now();
+  // The vertices posed by vision (a sub-model) on entry. One without a relative edge (it shares
+  // too few points with any other image) keeps its pose: only a vertex without one is isolated.
+  std::set<image_t> vision_posed;
+  for (const auto& [image_id, pose] : graph->cams_from_world) vision_posed.insert(image_id);
+  StartVertices(graph);
+  // Under the drift model its parameters come from a first solve with independent priors: the
+  // sub-models, each placed by its own priors, do not show the drift between them.
+  std::optional<GraphDrift> drift;
+  if (options.navigation_error.kind == NavigationErrorModel::Kind::kDrift) {
+    PoseGraph first = *graph;
+    if (SolveGraph(options, vision_posed, std::nullopt, &first).relative_edges > 0) {
+      drift = GraphDriftFor(options.navigation_error, WeighedPriors(*graph, vision_posed, WithEdges(*graph)), first,
+                            WithEdges(*graph));
+    }
+  }
+  PoseGraphReport report = SolveGraph(options, vision_posed, drift, graph);
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;
 }

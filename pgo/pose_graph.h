@@ -1,12 +1,14 @@
 #pragma once
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "core/pose_prior.h"
 #include "core/rigid3.h"
 #include "core/types.h"
+#include "pgo/navigation_drift.h"
 
 namespace uwsfm {
 
@@ -19,7 +21,9 @@ struct RelativePoseEdge {
 
 // The global pose graph of the hierarchical mapper (DESIGN.md): every image a vertex, every
 // pair sharing points in a sub-model an edge, a weak absolute prior on every vertex, and a
-// smooth-motion term through vertices no edge reaches.
+// smooth-motion term through vertices no edge reaches. Under the drift model (issue #29) a
+// vertex's prior is its navigation less the drift there, held to its process as in the bundle
+// adjustments (navigation_drift.h), the whole of it weighted by rho_abs.
 struct PoseGraph {
   std::map<image_t, Rigid3d> cams_from_world;  // initial values in, optimized poses out
   std::map<image_t, PosePrior> priors;
@@ -40,6 +44,10 @@ struct PoseGraphOptions {
   double outlier_threshold = 0.3;
   int max_iterations = 200;
   int threads = 0;
+  // How the navigation errs (navigation_drift.h): the hierarchical mapper passes its global
+  // BA's, so that one setting rules both. The drift's terms are whitened and scaled so that a
+  // vertex's white error weighs rho_abs per metre squared, as an independent prior does.
+  NavigationErrorModel navigation_error;
 };
 
 struct PoseGraphReport {
@@ -48,6 +56,10 @@ struct PoseGraphReport {
   // Vertices without a pose from vision on entry: posed by smooth motion and their prior. (A
   // vertex with a pose but no relative edge keeps its pose.)
   std::vector<image_t> isolated;
+  // The drift as the graph took it (estimated from the vision-posed vertices or given), where
+  // it did; the jumps where it started again.
+  std::optional<DriftParameters> drift;
+  std::size_t navigation_jumps = 0;
   double initial_cost = 0, final_cost = 0;
   int iterations = 0;
   double seconds = 0;

@@ -7,6 +7,7 @@
 
 #include "core/pose_error.h"
 #include "core/rigid3.h"
+#include "pgo/drift_costs.h"
 
 namespace uwsfm {
 
@@ -70,6 +71,43 @@ class AbsolutePoseCost {
   const Rigid3d prior_;
   const bool with_rotation_;
   const double weight_;
+};
+
+// AbsolutePoseCost against the prior less the navigation's drift at the vertex (WithoutDrift).
+class AbsolutePoseDriftCost {
+ public:
+  AbsolutePoseDriftCost(const Rigid3d& prior, bool with_rotation, double weight, const DriftKnots::Place& place)
+      : prior_(prior), with_rotation_(with_rotation), weight_(weight), place_(place) {}
+
+  static ceres::CostFunction* Create(const Rigid3d& prior, bool with_rotation, double weight,
+                                     const DriftKnots::Place& place) {
+    return new ceres::AutoDiffCostFunction<AbsolutePoseDriftCost, 6, 4, 3, 2, 2, 2>(
+        new AbsolutePoseDriftCost(prior, with_rotation, weight, place));
+  }
+
+  template <typename T>
+  bool operator()(const T* rotation, const T* translation, const T* knot_a, const T* knot_b, const T* dead_reckoning,
+                  T* residuals) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> q(rotation);
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t(translation);
+    const Eigen::Quaternion<T> q_prior = prior_.rotation.cast<T>();
+    const Eigen::Matrix<T, 3, 1> t_prior =
+        WithoutDrift<T>(q_prior, prior_.translation.cast<T>(), knot_a, knot_b, dead_reckoning, place_);
+    Eigen::Map<Eigen::Matrix<T, 6, 1>> out(residuals);
+    if (with_rotation_) {
+      out = T(weight_) * PoseError<T>(q, t, q_prior, t_prior);
+    } else {
+      out.template head<3>().setZero();
+      out.template tail<3>() = T(weight_) * (q_prior.conjugate() * t_prior - q.conjugate() * t);
+    }
+    return true;
+  }
+
+ private:
+  const Rigid3d prior_;
+  const bool with_rotation_;
+  const double weight_;
+  const DriftKnots::Place place_;
 };
 
 // Constant velocity through a vertex: the motion into it, T_i * inverse(T_(i-1)), against the

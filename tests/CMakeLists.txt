@@ -63,13 +63,13 @@ uwsfm_add_test(features_test
   LIBS uwsfm_features uwsfm_sim uwsfm_geometry uwsfm_io uwsfm_core opencv_core opencv_imgproc opencv_imgcodecs)
 
 uwsfm_add_test(pgo_test
-  SOURCES pgo/pose_graph_test.cc pgo/rotation_averaging_test.cc pgo/global_positioning_test.cc
+  SOURCES pgo/pose_graph_test.cc pgo/rotation_averaging_test.cc pgo/global_positioning_test.cc pgo/navigation_drift_test.cc
   LIBS uwsfm_pgo uwsfm_core)
 
 uwsfm_add_test(mapper_test
   SOURCES mapper/bundle_adjustment_test.cc mapper/clustering_test.cc mapper/cost_functions_test.cc mapper/incremental_mapper_test.cc
           mapper/hierarchical_mapper_test.cc mapper/global_mapper_test.cc mapper/model_merging_test.cc mapper/prior_alignment_test.cc
-          mapper/evaluation_test.cc mapper/track_completion_test.cc mapper/navigation_drift_test.cc
+          mapper/evaluation_test.cc mapper/track_completion_test.cc
           mapper/navigation_priors_test.cc mapper/refractive_survey_test.cc mapper/camera_calibration_test.cc
   LIBS uwsfm_mapper uwsfm_features uwsfm_sim uwsfm_io uwsfm_core Ceres::ceres opencv_core)
 

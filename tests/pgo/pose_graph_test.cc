@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <functional>
+#include <random>
 
 #include <Eigen/Dense>
 
@@ -215,6 +216,135 @@ TEST(OptimizePoseGraph, EachWeightMovesTheOptimumToTheNormalEquationsSolution) {
     }
     EXPECT_LT(RotationErrorDeg(graph.cams_from_world.at(2), down), 0.01);
   }
+}
+
+// A lawnmower of 4 lines of 80 downward images 0.5 m apart, 6 m between lines, posed by vision
+// (sub-models good to millimetres: relative edges to the next two images and across to the
+// neighbouring line, 3 mm and 0.02 degrees of noise), with a navigation that is the truth plus
+// a random walk of 0.02 m/sqrt(m) (the simulator's `random-walk`: 0.2 m over the survey) and
+// 1 cm of white noise, stated at 0.5 m and 2 degrees. Each line is a sub-model, placed where the
+// navigation has it on average.
+struct DriftingSurvey {
+  PoseGraph graph;
+  std::map<image_t, Rigid3d> truth;
+  double navigation_rmse_m = 0;
+};
+
+DriftingSurvey LawnmowerWithDriftingNavigation(unsigned seed) {
+  std::mt19937 random(seed);
+  std::normal_distribution<double> normal;
+  const auto noise = [&](double std) { return Eigen::Vector3d(std * normal(random), std * normal(random), std * normal(random)); };
+  DriftingSurvey survey;
+  Eigen::Vector3d drift = Eigen::Vector3d::Zero();
+  const int lines = 4, per_line = 80;
+  for (int i = 0; i < lines * per_line; ++i) {
+    const int line = i / per_line, along = i % per_line;
+    const Eigen::Vector3d centre(6.0 * line, 0.5 * (line % 2 ? per_line - 1 - along : along), -47.0);
+    const Eigen::Quaterniond world_from_cam(Eigen::AngleAxisd(line % 2 ? M_PI : 0.0, Eigen::Vector3d::UnitZ()) *
+                                            Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
+    const image_t id = static_cast<image_t>(i + 1);
+    const Rigid3d pose(world_from_cam.inverse(), -(world_from_cam.inverse() * centre));
+    survey.truth[id] = pose;
+    // 0.5 m a step, 6 m at a turn.
+    const double step = along == 0 && line > 0 ? 6.0 : 0.5;
+    if (i > 0) drift += 0.02 * std::sqrt(step) * Eigen::Vector3d(normal(random), normal(random), 0);
+    const Eigen::Vector3d navigated = centre + drift + Eigen::Vector3d(0.01 * normal(random), 0.01 * normal(random), 0);
+    survey.navigation_rmse_m += (navigated - centre).squaredNorm();
+    const Eigen::Vector3d tilt = noise(0.2 * M_PI / 180);
+    const Eigen::Quaterniond attitude = Eigen::Quaterniond(Eigen::AngleAxisd(tilt.norm(), tilt.normalized())) * world_from_cam;
+    PosePrior prior;
+    prior.cam_from_world = Rigid3d(attitude.inverse(), -(attitude.inverse() * navigated));
+    prior.covariance = Matrix6d::Identity();
+    prior.covariance.diagonal().head<3>().setConstant(std::pow(2 * M_PI / 180, 2));
+    prior.covariance.diagonal().tail<3>().setConstant(0.25);
+    prior.time_s = i;
+    survey.graph.priors[id] = prior;
+    survey.graph.capture_order.push_back(id);
+  }
+  // Each line a sub-model: its shape the truth's, its place the navigation's over the line.
+  for (int line = 0; line < lines; ++line) {
+    Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+    for (int along = 0; along < per_line; ++along) {
+      const image_t id = static_cast<image_t>(line * per_line + along + 1);
+      offset += survey.graph.priors.at(id).CentreInWorld() - survey.truth.at(id).InverseTranslation();
+    }
+    offset /= per_line;
+    for (int along = 0; along < per_line; ++along) {
+      const image_t id = static_cast<image_t>(line * per_line + along + 1);
+      const Rigid3d& pose = survey.truth.at(id);
+      survey.graph.cams_from_world[id] = Rigid3d(pose.rotation, pose.translation - pose.rotation * offset);
+    }
+  }
+  survey.navigation_rmse_m = std::sqrt(survey.navigation_rmse_m / (lines * per_line));
+  const auto add_edge = [&](image_t a, image_t b) {
+    Rigid3d measured = survey.truth.at(b) * survey.truth.at(a).Inverse();
+    const Eigen::Vector3d turn = noise(0.02 * M_PI / 180);
+    measured.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(turn.norm(), turn.normalized())) * measured.rotation;
+    measured.translation += noise(0.003);
+    survey.graph.edges.push_back({a, b, measured, 100});
+  };
+  for (int i = 0; i < lines * per_line; ++i) {
+    const int line = i / per_line, along = i % per_line;
+    for (int next = 1; next <= 2; ++next) {
+      if (along + next < per_line) add_edge(i + 1, i + next + 1);
+    }
+    // The image beside it on the next line, which runs the other way.
+    if (line + 1 < lines) add_edge(i + 1, (line + 1) * per_line + (per_line - 1 - along) + 1);
+  }
+  return survey;
+}
+
+// The centres' RMSE against the truth: as they are (metric), and after the best similarity (shape).
+std::pair<double, double> CentreErrors(const PoseGraph& graph, const std::map<image_t, Rigid3d>& truth) {
+  Eigen::Matrix3Xd estimated(3, truth.size()), reference(3, truth.size());
+  int column = 0;
+  for (const auto& [id, pose] : truth) {
+    estimated.col(column) = graph.cams_from_world.at(id).InverseTranslation();
+    reference.col(column++) = pose.InverseTranslation();
+  }
+  const double metric = std::sqrt((estimated - reference).colwise().squaredNorm().mean());
+  const Eigen::Matrix4d similarity = Eigen::umeyama(estimated, reference, true);
+  const Eigen::Matrix3Xd aligned = (similarity.topLeftCorner<3, 3>() * estimated).colwise() + similarity.topRightCorner<3, 1>();
+  return {metric, std::sqrt((aligned - reference).colwise().squaredNorm().mean())};
+}
+
+// The navigation's drift pulls a pose graph of independent priors along it; under the drift
+// model the shape is the edges' own (issue #29), and the metric frame still the navigation's.
+TEST(OptimizePoseGraph, UnderTheDriftModelANavigationsRandomWalkDoesNotBendTheGraph) {
+  double independent_sum = 0, drift_sum = 0, edges_sum = 0;
+  for (const unsigned seed : {1u, 2u, 3u}) {
+    const DriftingSurvey survey = LawnmowerWithDriftingNavigation(seed);
+    PoseGraphOptions options;
+    options.navigation_error.kind = NavigationErrorModel::Kind::kIndependent;
+    PoseGraph independent = survey.graph;
+    OptimizePoseGraph(options, &independent);
+    options.navigation_error.kind = NavigationErrorModel::Kind::kDrift;
+    PoseGraph drift = survey.graph;
+    const PoseGraphReport report = OptimizePoseGraph(options, &drift);
+    ASSERT_TRUE(report.drift.has_value()) << report.message;
+    // The edges alone: their shape, the gauge at the first vertex's true pose.
+    PoseGraph edges_only = survey.graph;
+    edges_only.priors.clear();
+    edges_only.cams_from_world.begin()->second = survey.truth.begin()->second;
+    OptimizePoseGraph(options, &edges_only);
+    const auto [independent_metric, independent_shape] = CentreErrors(independent, survey.truth);
+    const auto [drift_metric, drift_shape] = CentreErrors(drift, survey.truth);
+    const double edges_shape = CentreErrors(edges_only, survey.truth).second;
+    std::printf("seed %u: navigation %.3f m; shape: independent %.2f mm, drift %.2f mm, edges alone %.2f mm; metric: "
+                "independent %.3f m, drift %.3f m; %s\n",
+                seed, survey.navigation_rmse_m, 1e3 * independent_shape, 1e3 * drift_shape, 1e3 * edges_shape,
+                independent_metric, drift_metric, report.message.c_str());
+    independent_sum += independent_shape;
+    drift_sum += drift_shape;
+    edges_sum += edges_shape;
+    // The frame from the launch through the walk: 0.06-0.16x the navigation's error (independent
+    // priors: 0.8x, the drift's mean).
+    EXPECT_LT(drift_metric, 0.25 * survey.navigation_rmse_m) << seed;
+  }
+  // Achieved: 0.84x the edges' own shape (16.4 against 19.6 mm over the three), 0.66x the
+  // independent priors' (24.7 mm).
+  EXPECT_LT(drift_sum, 1.05 * edges_sum);
+  EXPECT_LT(drift_sum, 0.8 * independent_sum);
 }
 
 }  // namespace

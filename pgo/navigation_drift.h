@@ -14,10 +14,11 @@
 //
 // b is sampled at knots every `knot_spacing_m` along the track, starting again at every fix and
 // jump, and interpolated linearly; a bundle adjustment holds the knots, k and psi as parameters
-// (mapper/bundle_adjustment.cc).
+// (mapper/bundle_adjustment.cc), and so does the pose graph (pose_graph.h).
 
 #include <map>
 #include <set>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -64,11 +65,23 @@ struct DriftParameters {
 // or in id order where any prior has no time).
 std::map<image_t, double> AlongTrackDistances(const std::map<image_t, PosePrior>& priors);
 
-// The drift's parameters from the registered images' centres against their priors: the
-// empirical semivariogram of the horizontal offsets over along-track lags, fitted by
+// The camera centres (world) the navigation is compared with: a model's registered images, or
+// a pose graph's vertices.
+using CameraCentres = std::map<image_t, Eigen::Vector3d>;
+CameraCentres RegisteredCentres(const Reconstruction& reconstruction);
+
+// The drift's parameters from the images' centres against their priors: the empirical
+// semivariogram of the horizontal offsets over along-track lags, fitted by
 // white^2 + sigma^2 (1 - exp(-d / L)) (or white^2 + q^2 d / 2 for a random walk).
-DriftParameters EstimateDriftParameters(const Reconstruction& reconstruction, const std::map<image_t, PosePrior>& priors,
+DriftParameters EstimateDriftParameters(const CameraCentres& centres, const std::map<image_t, PosePrior>& priors,
                                         const std::map<image_t, double>& along_track);
+
+// The parameters an adjustment takes: the model's where it gives all three, else estimated from
+// the centres; bounded away from zero either way (a navigation that agrees with the model to
+// the millimetre still has a floor of noise, and a drift that did not show still may wander).
+DriftParameters DriftParametersFor(const NavigationErrorModel& model, const CameraCentres& centres,
+                                   const std::map<image_t, PosePrior>& priors,
+                                   const std::map<image_t, double>& along_track);
 
 // The knots of b (east, north) over a set of images, and where each image sits between two.
 class DriftKnots {
@@ -111,7 +124,7 @@ class DriftKnots {
 // towards a fix it does not mark. Between consecutive images (track order) the navigation's
 // displacement and the model's differ by millimetres to centimetres; a jump differs by more than
 // `min_jump_m` and 8 times their robust spread.
-std::set<image_t> NavigationJumps(const Reconstruction& reconstruction, const std::map<image_t, PosePrior>& priors,
+std::set<image_t> NavigationJumps(const CameraCentres& centres, const std::map<image_t, PosePrior>& priors,
                                   const std::vector<image_t>& images, const std::map<image_t, double>& along_track,
                                   double min_jump_m = 0.05);
 
@@ -122,10 +135,19 @@ DriftParameters FitDrift(const std::vector<std::pair<double, Eigen::Vector2d>>& 
 // The step of a drift between knots `length_m` apart: phi and the std of b_to - phi b_from.
 std::pair<double, double> DriftStep(const DriftParameters& parameters, double length_m);
 
+// The horizontal std of an image's navigation without the drift: the white noise plus the
+// drift's own wander between two knots (q^2 spacing / 6 on average over a span).
+double WhiteHorizontalStd(const DriftParameters& parameters, double spacing_m);
+
 // The per-image prior without the drift: the stated covariance with its horizontal position
 // part replaced by the white noise plus the drift's own wander between two knots (q^2 spacing / 6
 // on average over a span); rotation and vertical kept, their cross terms with it dropped.
 Matrix6d WhiteCovariance(const PosePrior& prior, const DriftParameters& parameters, double spacing_m);
+
+// For the logs: "navigation drift: white 0.012 m, 0.0200 m/sqrt(m), correlation length infinite
+// (from 394 images), 0 jumps, dead reckoning's scale error +0.41%, heading bias -0.20 deg".
+std::string DescribeDrift(const DriftParameters& parameters, std::size_t jumps, double dvl_scale_error,
+                          double dvl_heading_bias_deg);
 
 // The stated horizontal std of a prior's centre (m, the mean of east and north).
 double HorizontalStd(const PosePrior& prior);

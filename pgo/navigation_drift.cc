@@ -1,8 +1,10 @@
-#include "mapper/navigation_drift.h"
+#include "pgo/navigation_drift.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+
+#include <fmt/format.h>
 
 namespace uwsfm {
 namespace {
@@ -67,6 +69,17 @@ double DriftParameters::MarginalStd() const {
              : random_walk_m_per_sqrt_m * std::sqrt(correlation_length_m / 2.0);
 }
 
+std::string DescribeDrift(const DriftParameters& parameters, std::size_t jumps, double dvl_scale_error,
+                          double dvl_heading_bias_deg) {
+  const double length = parameters.correlation_length_m;
+  return fmt::format("navigation drift: white {:.3f} m, {:.4f} m/sqrt(m), correlation length {}{}, {} jumps, dead "
+                     "reckoning's scale error {:+.2f}%, heading bias {:+.2f} deg",
+                     parameters.white_std_m, parameters.random_walk_m_per_sqrt_m,
+                     std::isinf(length) ? std::string("infinite") : fmt::format("{:.0f} m", length),
+                     parameters.estimated ? fmt::format(" (from {} images)", parameters.images) : std::string(), jumps,
+                     100 * dvl_scale_error, dvl_heading_bias_deg);
+}
+
 double HorizontalStd(const PosePrior& prior) {
   const Eigen::Matrix3d world = prior.CentreCovarianceInWorld();
   return std::sqrt(0.5 * (world(0, 0) + world(1, 1)));
@@ -87,16 +100,42 @@ std::map<image_t, double> AlongTrackDistances(const std::map<image_t, PosePrior>
   return along_track;
 }
 
-DriftParameters EstimateDriftParameters(const Reconstruction& reconstruction, const std::map<image_t, PosePrior>& priors,
+CameraCentres RegisteredCentres(const Reconstruction& reconstruction) {
+  CameraCentres centres;
+  for (const image_t image_id : reconstruction.RegisteredImageIds()) {
+    centres.emplace(image_id, reconstruction.GetImage(image_id).CentreInWorld());
+  }
+  return centres;
+}
+
+DriftParameters EstimateDriftParameters(const CameraCentres& centres, const std::map<image_t, PosePrior>& priors,
                                         const std::map<image_t, double>& along_track) {
-  // The offsets p - c of the registered images, in track order.
+  // The offsets p - c of the images with a centre, in track order.
   std::vector<std::pair<double, Eigen::Vector2d>> offsets;
   for (const image_t image_id : TrackOrder(priors)) {
-    if (!reconstruction.HasImage(image_id) || !reconstruction.GetImage(image_id).registered) continue;
-    const Eigen::Vector3d centre = reconstruction.GetImage(image_id).CentreInWorld();
-    offsets.emplace_back(along_track.at(image_id), (priors.at(image_id).CentreInWorld() - centre).head<2>());
+    const auto centre = centres.find(image_id);
+    if (centre == centres.end()) continue;
+    offsets.emplace_back(along_track.at(image_id), (priors.at(image_id).CentreInWorld() - centre->second).head<2>());
   }
   return FitDrift(offsets);
+}
+
+DriftParameters DriftParametersFor(const NavigationErrorModel& model, const CameraCentres& centres,
+                                   const std::map<image_t, PosePrior>& priors,
+                                   const std::map<image_t, double>& along_track) {
+  DriftParameters parameters;
+  if (model.white_std_m > 0 && model.random_walk_m_per_sqrt_m > 0 && model.correlation_length_m > 0) {
+    parameters.white_std_m = model.white_std_m;
+    parameters.random_walk_m_per_sqrt_m = model.random_walk_m_per_sqrt_m;
+    parameters.correlation_length_m = model.correlation_length_m;
+    for (const auto& [image_id, centre] : centres) parameters.images += priors.count(image_id) ? 1 : 0;
+  } else {
+    parameters = EstimateDriftParameters(centres, priors, along_track);
+  }
+  parameters.white_std_m = std::max(parameters.white_std_m, 0.005);
+  parameters.random_walk_m_per_sqrt_m = std::max(parameters.random_walk_m_per_sqrt_m, 1e-4);
+  if (!(parameters.correlation_length_m > 0)) parameters.correlation_length_m = kInfinity;
+  return parameters;
 }
 
 DriftParameters FitDrift(const std::vector<std::pair<double, Eigen::Vector2d>>& samples) {
@@ -134,8 +173,13 @@ DriftParameters FitDrift(const std::vector<std::pair<double, Eigen::Vector2d>>& 
       parameters.correlation_length_m = length;
     }
   }
-  // Beyond the longest lag seen, a Gauss-Markov process cannot be told from a random walk.
-  if (parameters.correlation_length_m > 4 * longest) {
+  // A correlation length beyond the longest lag seen is a sill the data never reached: a random
+  // walk's semivariogram, linear in expectation, bends at the long lags of one short track, and a
+  // Gauss-Markov fit to it pulls the model towards the navigation's mean (on a 320-image random
+  // walk L came out at 212 m over 85 m of lags, and the pose graph put the model 0.72 m off where
+  // the random walk gives 0.04: tests/pgo/pose_graph_test.cc). The walk takes the frame from
+  // the starts and fixes instead.
+  if (parameters.correlation_length_m > longest) {
     parameters.correlation_length_m = kInfinity;
     FitBins(bins, kInfinity, &white2, &sill);
   }
@@ -155,7 +199,7 @@ std::pair<double, double> DriftStep(const DriftParameters& parameters, double le
   return {phi, parameters.MarginalStd() * std::sqrt(1.0 - phi * phi)};
 }
 
-std::set<image_t> NavigationJumps(const Reconstruction& reconstruction, const std::map<image_t, PosePrior>& priors,
+std::set<image_t> NavigationJumps(const CameraCentres& centres, const std::map<image_t, PosePrior>& priors,
                                   const std::vector<image_t>& images, const std::map<image_t, double>& along_track,
                                   double min_jump_m) {
   std::vector<image_t> sorted = images;
@@ -164,7 +208,7 @@ std::set<image_t> NavigationJumps(const Reconstruction& reconstruction, const st
   std::vector<double> differences;
   for (std::size_t i = 1; i < sorted.size(); ++i) {
     const auto offset = [&](image_t id) {
-      return (priors.at(id).CentreInWorld() - reconstruction.GetImage(id).CentreInWorld()).head<2>().eval();
+      return (priors.at(id).CentreInWorld() - centres.at(id)).head<2>().eval();
     };
     differences.push_back((offset(sorted[i]) - offset(sorted[i - 1])).norm());
   }
@@ -210,9 +254,13 @@ DriftKnots::DriftKnots(const std::vector<image_t>& images, const std::map<image_
   }
 }
 
-Matrix6d WhiteCovariance(const PosePrior& prior, const DriftParameters& parameters, double spacing_m) {
+double WhiteHorizontalStd(const DriftParameters& parameters, double spacing_m) {
   const double q = parameters.random_walk_m_per_sqrt_m;
-  const double horizontal = parameters.white_std_m * parameters.white_std_m + q * q * spacing_m / 6.0;
+  return std::sqrt(parameters.white_std_m * parameters.white_std_m + q * q * spacing_m / 6.0);
+}
+
+Matrix6d WhiteCovariance(const PosePrior& prior, const DriftParameters& parameters, double spacing_m) {
+  const double horizontal = std::pow(WhiteHorizontalStd(parameters, spacing_m), 2);
   const Eigen::Matrix3d prior_from_world = prior.cam_from_world.rotation.toRotationMatrix();
   const Eigen::Vector3d world_variance(horizontal, horizontal, prior.CentreCovarianceInWorld()(2, 2));
   Matrix6d covariance = Matrix6d::Zero();

@@ -1,4 +1,4 @@
-#include "mapper/navigation_drift.h"
+#include "pgo/navigation_drift.h"
 
 #include <random>
 
@@ -65,7 +65,7 @@ TEST(NavigationDrift, AlongTrackDistancesFollowTheTimesNotTheIds) {
 // The bound: the parameters recovered within a factor of 2 of the truth.
 TEST(NavigationDrift, ARandomWalksParametersAreRecoveredFromTheModelAgainstTheNavigation) {
   const DriftScene scene = MakeDriftScene(800, 0.02, std::numeric_limits<double>::infinity(), 0.01, 3);
-  const DriftParameters parameters = EstimateDriftParameters(scene.model, scene.priors, AlongTrackDistances(scene.priors));
+  const DriftParameters parameters = EstimateDriftParameters(RegisteredCentres(scene.model), scene.priors, AlongTrackDistances(scene.priors));
   std::printf("random walk: q %.4f m/sqrt(m) (0.02), white %.4f m (0.01), L %.0f m\n", parameters.random_walk_m_per_sqrt_m,
               parameters.white_std_m, parameters.correlation_length_m);
   EXPECT_TRUE(parameters.estimated);
@@ -83,7 +83,7 @@ TEST(NavigationDrift, AGaussMarkovDriftsCorrelationLengthAndStdAreRecovered) {
   // told from it (2 cm came out as 4.2).
   const double length = 20, q = 0.5 / std::sqrt(length / 2);
   const DriftScene scene = MakeDriftScene(1600, q, length, 0.05, 5);
-  const DriftParameters parameters = EstimateDriftParameters(scene.model, scene.priors, AlongTrackDistances(scene.priors));
+  const DriftParameters parameters = EstimateDriftParameters(RegisteredCentres(scene.model), scene.priors, AlongTrackDistances(scene.priors));
   std::printf("Gauss-Markov: L %.1f m (20), std %.3f m (0.5), white %.4f m (0.05)\n", parameters.correlation_length_m,
               parameters.MarginalStd(), parameters.white_std_m);
   EXPECT_GT(parameters.correlation_length_m, length / 2);
