@@ -235,11 +235,15 @@ PoseGraphReport OptimizePoseGraph(const PoseGraphOptions& options, PoseGraph* gr
   for (const auto& [image_id, pose] : graph->cams_from_world) vision_posed.insert(image_id);
   StartVertices(graph);
   // Under the drift model its parameters come from a first solve with independent priors: the
-  // sub-models, each placed by its own priors, do not show the drift between them.
+  // sub-models, each placed by its own priors, do not show the drift between them. The robust
+  // loss alone is enough for the offsets it measures; the wrong edges are removed in the solve
+  // that counts.
   std::optional<GraphDrift> drift;
   if (options.navigation_error.kind == NavigationErrorModel::Kind::kDrift) {
     PoseGraph first = *graph;
-    if (SolveGraph(options, vision_posed, std::nullopt, &first).relative_edges > 0) {
+    PoseGraphOptions first_options = options;
+    first_options.outlier_threshold = 0;
+    if (SolveGraph(first_options, vision_posed, std::nullopt, &first).relative_edges > 0) {
       drift = GraphDriftFor(options.navigation_error, WeighedPriors(*graph, vision_posed, WithEdges(*graph)), first,
                             WithEdges(*graph));
     }
