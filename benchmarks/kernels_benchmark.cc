@@ -368,7 +368,8 @@ BENCHMARK(BM_GlobalBundleAdjustment)
     ->Iterations(1);
 
 // The hierarchical mapper's pose graph: every image a vertex with a weak prior, an edge to every
-// image within 3 m (sub-model relative poses: 1 cm and 0.1 degree of noise).
+// image within 3 m (sub-model relative poses: 1 cm and 0.1 degree of noise); the navigation's
+// error independent (drift:0) or under the drift model (drift:1, the default).
 void BM_PoseGraph(benchmark::State& state) {
   const SyntheticSurvey survey = MakeSurvey(static_cast<int>(state.range(0)), false);
   std::mt19937 random(13);
@@ -392,6 +393,8 @@ void BM_PoseGraph(benchmark::State& state) {
   }
   PoseGraphOptions options;
   options.threads = 1;
+  options.navigation_error.kind =
+      state.range(1) ? NavigationErrorModel::Kind::kDrift : NavigationErrorModel::Kind::kIndependent;
   for (auto _ : state) {
     state.PauseTiming();
     PoseGraph solved = graph;
@@ -401,7 +404,12 @@ void BM_PoseGraph(benchmark::State& state) {
   state.counters["vertices"] = static_cast<double>(ids.size());
   state.counters["edges"] = static_cast<double>(graph.edges.size());
 }
-BENCHMARK(BM_PoseGraph)->Arg(10000)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(2);
+BENCHMARK(BM_PoseGraph)
+    ->ArgsProduct({{10000}, {0, 1}})
+    ->ArgNames({"", "drift"})
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(2);
 
 // Normalized-cut clustering of the view graph of a survey (edges to every image within 3 m,
 // weighted by a made-up inlier count that falls with distance).

@@ -187,10 +187,14 @@ PoseGraphReport SolveGraph(const PoseGraphOptions& options, const std::set<image
   solver.max_num_iterations = options.max_iterations;
   solver.num_threads = EffectiveNumThreads(options.threads);
   solver.logging_type = ceres::SILENT;
-  if (drift) {
-    // The frame is then held by the launch and the fixes alone, at rho_abs times their weight: a
-    // direction of tiny curvature beside the edges' that Levenberg-Marquardt's damping crawls
-    // along. At the default tolerances it stopped with the model 0.2-0.7 m from its optimum.
+  if (options.navigation_error.kind == NavigationErrorModel::Kind::kDrift) {
+    // Under the drift model the frame is held by the launch and the fixes alone, at rho_abs times
+    // their weight: a direction of tiny curvature beside the edges'. Levenberg-Marquardt's damping
+    // at its usual start (a trust region of 1e4) crawls along it and stopped with the model
+    // 0.2-0.7 m from its optimum at the default tolerances. The vertices start at their
+    // sub-model poses, near the optimum, where undamped steps converge: 7 iterations at 10,000
+    // vertices where the damped ones took 14 to the tolerances below.
+    solver.initial_trust_region_radius = 1e14;
     solver.function_tolerance = 1e-12;
     solver.parameter_tolerance = 1e-12;
     solver.gradient_tolerance = 1e-16;
