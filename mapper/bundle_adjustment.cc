@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <chrono>
-#include <limits>
 #include <memory>
 
 #include <fmt/format.h>

@@ -188,8 +188,9 @@ PoseGraphReport SolveGraph(const PoseGraphOptions& options, const std::set<image
   solver.num_threads = EffectiveNumThreads(options.threads);
   solver.logging_type = ceres::SILENT;
   if (options.navigation_error.kind == NavigationErrorModel::Kind::kDrift) {
-    // Under the drift model the frame is held by the launch and the fixes alone, at rho_abs times
-    // their weight: a direction of tiny curvature beside the edges'. Levenberg-Marquardt's damping
+    // Under the drift model (both its solves, and a graph too small for it alike) the frame is
+    // held by the launch and the fixes alone, at rho_abs times their weight: a direction of tiny
+    // curvature beside the edges'. Levenberg-Marquardt's damping
     // at its usual start (a trust region of 1e4) crawls along it and stopped with the model
     // 0.2-0.7 m from its optimum at the default tolerances. The vertices start at their
     // sub-model poses, near the optimum, where undamped steps converge: 7 iterations at 10,000
@@ -248,8 +249,8 @@ PoseGraphReport OptimizePoseGraph(const PoseGraphOptions& options, PoseGraph* gr
     PoseGraphOptions first_options = options;
     first_options.outlier_threshold = 0;
     if (SolveGraph(first_options, vision_posed, std::nullopt, &first).relative_edges > 0) {
-      drift = GraphDriftFor(options.navigation_error, WeighedPriors(*graph, vision_posed, WithEdges(*graph)), first,
-                            WithEdges(*graph));
+      const std::set<image_t> with_edges = WithEdges(*graph);
+      drift = GraphDriftFor(options.navigation_error, WeighedPriors(*graph, vision_posed, with_edges), first, with_edges);
     }
   }
   PoseGraphReport report = SolveGraph(options, vision_posed, drift, graph);
