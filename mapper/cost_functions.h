@@ -325,9 +325,7 @@ class PosePriorDriftCost {
                   T* residuals) const {
     const Eigen::Map<const Eigen::Quaternion<T>> q(rotation);
     const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t(translation);
-    const Eigen::Quaternion<T> q_prior = prior_.rotation.cast<T>();
-    const Eigen::Matrix<T, 3, 1> t_prior =
-        WithoutDrift<T>(q_prior, prior_.translation.cast<T>(), knot_a, knot_b, dead_reckoning, place_);
+    const auto [q_prior, t_prior] = PriorWithoutDrift<T>(prior_, knot_a, knot_b, dead_reckoning, place_);
     WhitenedPriorError<T>(q, t, q_prior, t_prior, sqrt_information_, residuals);
     return true;
   }

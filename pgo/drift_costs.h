@@ -6,9 +6,12 @@
 
 #include <ceres/ceres.h>
 
+#include <utility>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "core/rigid3.h"
 #include "pgo/navigation_drift.h"
 
 namespace uwsfm {
@@ -29,6 +32,15 @@ Eigen::Matrix<T, 3, 1> WithoutDrift(const Eigen::Quaternion<T>& q_prior, const E
   const Eigen::Matrix<T, 3, 1> drift(T(1 - w) * knot_a[0] + T(w) * knot_b[0] + k * d.x() - psi * d.y(),
                                      T(1 - w) * knot_a[1] + T(w) * knot_b[1] + k * d.y() + psi * d.x(), T(0));
   return t_prior + q_prior * drift;
+}
+
+// A prior's rotation, and its translation less the drift at the image (WithoutDrift).
+template <typename T>
+std::pair<Eigen::Quaternion<T>, Eigen::Matrix<T, 3, 1>> PriorWithoutDrift(const Rigid3d& prior, const T* knot_a,
+                                                                          const T* knot_b, const T* dead_reckoning,
+                                                                          const DriftKnots::Place& place) {
+  const Eigen::Quaternion<T> q_prior = prior.rotation.cast<T>();
+  return {q_prior, WithoutDrift<T>(q_prior, prior.translation.cast<T>(), knot_a, knot_b, dead_reckoning, place)};
 }
 
 // The dead reckoning's scale error and heading bias against what a DVL and compass are good to:

@@ -90,9 +90,7 @@ class AbsolutePoseDriftCost {
                   T* residuals) const {
     const Eigen::Map<const Eigen::Quaternion<T>> q(rotation);
     const Eigen::Map<const Eigen::Matrix<T, 3, 1>> t(translation);
-    const Eigen::Quaternion<T> q_prior = prior_.rotation.cast<T>();
-    const Eigen::Matrix<T, 3, 1> t_prior =
-        WithoutDrift<T>(q_prior, prior_.translation.cast<T>(), knot_a, knot_b, dead_reckoning, place_);
+    const auto [q_prior, t_prior] = PriorWithoutDrift<T>(prior_, knot_a, knot_b, dead_reckoning, place_);
     Eigen::Map<Eigen::Matrix<T, 6, 1>> out(residuals);
     if (with_rotation_) {
       out = T(weight_) * PoseError<T>(q, t, q_prior, t_prior);

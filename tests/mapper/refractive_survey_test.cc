@@ -152,9 +152,9 @@ MapOutcome MapWorkspace(const std::filesystem::path& root) {
 // From rendered images to model (issue #26's end-to-end test), on the same keypoints and
 // matches: the true housing against the best-fit central calibration. Achieved on one run: 1.07
 // against 5.22 mm after a similarity (0.20x), RE 0.10 px, all 55 registered either way; the
-// metric ATE is the navigation's (0.59 m: its 0.9 m error, one fix). Behind the 5 cm port of the
-// survey above, rendered images give no factor 3 (1.16 against 1.37 mm: SIFT's errors on
-// rendered texture outweigh the central model's), so this one is a viewport.
+// metric ATE is the navigation's (0.59 m: its 0.9 m error, one fix). Behind a 5 cm port a
+// rendered 640x480 survey gives no factor 3 (1.14 against 1.38 mm, benchmarks/RESULTS.md: SIFT's
+// errors on rendered texture outweigh the central model's), so this one is a viewport.
 TEST(MapperBehindAViewportOnRenderedSurvey, TheTrueHousingMapsAtLeastThreeTimesMoreAccuratelyThanTheBestFitCentralCalibration) {
   const std::filesystem::path survey = RenderedViewportSurvey();
   testing::TempDir refractive_dir, central_dir;
