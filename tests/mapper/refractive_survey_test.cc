@@ -155,7 +155,7 @@ MapOutcome MapWorkspace(const std::filesystem::path& root) {
 // metric ATE is the navigation's (0.59 m: its 0.9 m error, one fix). Behind a 5 cm port a
 // rendered 640x480 survey gives no factor 3 (1.14 against 1.38 mm, benchmarks/RESULTS.md: SIFT's
 // errors on rendered texture outweigh the central model's), so this one is a viewport.
-TEST(MapperBehindAViewportOnRenderedSurvey, TheTrueHousingMapsAtLeastThreeTimesMoreAccuratelyThanTheBestFitCentralCalibration) {
+TEST(MapperBehindAViewportOnSurvey, TheTrueHousingMapsAtLeastThreeTimesMoreAccuratelyThanTheBestFitCentralCalibration) {
   const std::filesystem::path survey = RenderedViewportSurvey();
   testing::TempDir refractive_dir, central_dir;
   for (const std::filesystem::path& dir : {refractive_dir.path(), central_dir.path()}) {
