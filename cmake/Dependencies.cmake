@@ -18,8 +18,8 @@ find_package(spdlog REQUIRED)
 find_package(Threads REQUIRED)
 find_package(GDAL CONFIG REQUIRED)  # GeoTIFF products (DEM, orthomosaic)
 find_package(yaml-cpp CONFIG REQUIRED)  # camera.yaml and rig.yaml (OpenCV's own reader hangs on some malformed files)
-find_package(exiv2 CONFIG REQUIRED)
-find_package(MPI COMPONENTS CXX)  # optional: the cluster jobs across the ranks of an MPI run  # EXIF focal length and GPS of images without calibration or navigation
+find_package(exiv2 CONFIG REQUIRED)  # EXIF focal length and GPS of images without calibration or navigation
+find_package(MPI COMPONENTS CXX)  # optional: the cluster jobs across the ranks of an MPI run
 
 # GeographicLib ships only an off-path Find module that sets variables: wrap them in a target.
 list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)

@@ -16,4 +16,4 @@ add_library(uwsfm_core
   view_graph.cc)
 target_include_directories(uwsfm_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(uwsfm_core PUBLIC Eigen3::Eigen spdlog::spdlog Threads::Threads)
-uwsfm_precompile_headers(uwsfm_core)
+uwsfm_use_library_headers(uwsfm_core)

@@ -11,4 +11,4 @@ add_library(uwsfm_dense
   undistortion.cc)
 target_link_libraries(uwsfm_dense PUBLIC uwsfm_geometry uwsfm_io uwsfm_core opencv_core nlohmann_json::nlohmann_json
   PRIVATE flann::flann_cpp opencv_imgproc opencv_imgcodecs spdlog::spdlog)
-uwsfm_precompile_headers(uwsfm_dense <opencv2/core.hpp> <opencv2/imgproc.hpp> <nlohmann/json.hpp>)
+uwsfm_use_library_headers(uwsfm_dense)

@@ -9,4 +9,4 @@ add_library(uwsfm_features
   sift.cc)
 target_link_libraries(uwsfm_features PUBLIC uwsfm_io uwsfm_geometry uwsfm_core opencv_core opencv_aruco
   PRIVATE OpenBLAS::OpenBLAS flann::flann_cpp opencv_imgproc opencv_imgcodecs opencv_features2d opencv_calib3d)
-uwsfm_precompile_headers(uwsfm_features <opencv2/core.hpp> <opencv2/imgproc.hpp>)
+uwsfm_use_library_headers(uwsfm_features)

@@ -6,4 +6,4 @@ add_library(uwsfm_geometry
   triangulation.cc
   two_view.cc)
 target_link_libraries(uwsfm_geometry PUBLIC uwsfm_core PRIVATE opengv opencv_core opencv_calib3d)
-uwsfm_precompile_headers(uwsfm_geometry <opencv2/core.hpp>)
+uwsfm_use_library_headers(uwsfm_geometry)

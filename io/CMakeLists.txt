@@ -22,4 +22,4 @@ add_library(uwsfm_io
   workspace_images.cc)
 target_link_libraries(uwsfm_io PUBLIC uwsfm_core
   PRIVATE SQLite::SQLite3 GeographicLib::GeographicLib GDAL::GDAL exiv2lib yaml-cpp nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_imgproc spdlog::spdlog)
-uwsfm_precompile_headers(uwsfm_io <opencv2/core.hpp> <nlohmann/json.hpp>)
+uwsfm_use_library_headers(uwsfm_io)

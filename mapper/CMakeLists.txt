@@ -24,4 +24,4 @@ add_library(uwsfm_mapper
   unposed_images.cc
   weak_areas.cc)
 target_link_libraries(uwsfm_mapper PUBLIC uwsfm_pgo uwsfm_geometry uwsfm_io uwsfm_core PRIVATE Ceres::ceres Spectra::Spectra opencv_calib3d OpenBLAS::OpenBLAS nlohmann_json::nlohmann_json)
-uwsfm_precompile_headers(uwsfm_mapper <nlohmann/json.hpp>)
+uwsfm_use_solver_headers(uwsfm_mapper)

@@ -4,4 +4,4 @@ add_library(uwsfm_pgo
   global_positioning.cc
   rotation_averaging.cc)
 target_link_libraries(uwsfm_pgo PUBLIC uwsfm_geometry uwsfm_core PRIVATE Ceres::ceres)
-uwsfm_precompile_headers(uwsfm_pgo <ceres/ceres.h>)
+uwsfm_use_solver_headers(uwsfm_pgo)

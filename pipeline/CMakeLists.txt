@@ -14,4 +14,4 @@ add_library(uwsfm_pipeline
   undistorted_workspace.cc)
 target_link_libraries(uwsfm_pipeline PUBLIC uwsfm_mapper uwsfm_dense uwsfm_features uwsfm_io uwsfm_core nlohmann_json::nlohmann_json
   PRIVATE GDAL::GDAL flann::flann_cpp opencv_imgproc opencv_imgcodecs spdlog::spdlog)
-uwsfm_precompile_headers(uwsfm_pipeline <opencv2/core.hpp> <opencv2/imgproc.hpp> <nlohmann/json.hpp>)
+uwsfm_use_library_headers(uwsfm_pipeline)

@@ -11,4 +11,4 @@ add_library(uwsfm_sim
   trajectory.cc)
 target_link_libraries(uwsfm_sim PUBLIC uwsfm_io uwsfm_geometry uwsfm_core opencv_core
   PRIVATE uwsfm_features Ceres::ceres GeographicLib::GeographicLib nlohmann_json::nlohmann_json opencv_imgcodecs)
-uwsfm_precompile_headers(uwsfm_sim <opencv2/core.hpp> <opencv2/imgproc.hpp>)
+uwsfm_use_solver_headers(uwsfm_sim)

@@ -6,12 +6,17 @@ target_link_libraries(uwsfm_test_utils PUBLIC uwsfm_core)
 target_compile_definitions(uwsfm_test_utils PRIVATE UWSFM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                      UWSFM_BINARY="$<TARGET_FILE:uwsfm>")
 
-# One test executable per library keeps link time down on a 2-core machine.
+# One test executable per library keeps link time down on a 2-core machine. All of them compile
+# against geometry_test's precompiled headers (the fewest dependencies): the macros they add
+# (glog's, through Ceres; UWSFM_HAVE_MPI) appear in none of those headers, so GCC takes the one
+# file for all, and a build holds 0.2 GB of precompiled test headers instead of 1.9 GB. They are
+# set at the end of this file, once the owner exists.
+set(UWSFM_TEST_PCH_OWNER geometry_test)
 function(uwsfm_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} uwsfm_test_utils GTest::gtest_main)
-  uwsfm_precompile_headers(${name} <gtest/gtest.h>)
+  set_property(GLOBAL APPEND PROPERTY UWSFM_TESTS ${name})
   target_compile_definitions(${name} PRIVATE UWSFM_BINARY="$<TARGET_FILE:uwsfm>"
                                              UWSFM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   # Each test is labelled with its executable, so scripts/sanitize.sh can pick the unit tests.
@@ -76,3 +81,10 @@ uwsfm_add_test(mapper_test
 uwsfm_add_test(fuzz_corpus_test
   SOURCES fuzz/fuzz_corpus_test.cc
   LIBS uwsfm_fuzz_targets)
+
+uwsfm_precompile_headers(${UWSFM_TEST_PCH_OWNER} <gtest/gtest.h>)
+get_property(tests GLOBAL PROPERTY UWSFM_TESTS)
+list(REMOVE_ITEM tests ${UWSFM_TEST_PCH_OWNER})
+foreach(name IN LISTS tests)
+  uwsfm_reuse_precompiled_headers(${name} ${UWSFM_TEST_PCH_OWNER})
+endforeach()
