@@ -442,18 +442,8 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
     return report;
   }
   if (drift) {
-    // The process between the knots: its steps, and where it starts (the launch, each fix).
-    for (const DriftKnots::Step& step : drift->Steps()) {
-      const auto [phi, std_m] = DriftStep(*drift_parameters, step.length_m);
-      add_residual(DriftStepCost::Create(phi, std_m), &drift_loss, knot(step.from), knot(step.from + 1));
-    }
-    for (const DriftKnots::Start& start : drift->Starts()) {
-      add_residual(DriftStartCost::Create(std::max(HorizontalStd(priors.at(start.image_id)), 1e-3)), &prior_loss,
-                   knot(start.knot));
-    }
-    add_residual(DeadReckoningPriorCost::Create(options.navigation_error.dvl_scale_std,
-                                                options.navigation_error.dvl_heading_std_deg * kDegToRad),
-                 &prior_loss, dead_reckoning);
+    AddDriftProcessTerms(*drift_parameters, *drift, priors, options.navigation_error, 1.0, knot(0), &drift_loss,
+                         &prior_loss, add_residual);
     if (altimeter_readings < options.navigation_error.min_images) {
       // Without an altimeter the model's scale is the navigation's: a DVL scale error would take
       // it (the scale drifted by 4% on the tests' random walk), so dead reckoning's scale is held.

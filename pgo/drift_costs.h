@@ -6,12 +6,17 @@
 
 #include <ceres/ceres.h>
 
+#include <algorithm>
+#include <map>
 #include <utility>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "core/angles.h"
+#include "core/pose_prior.h"
 #include "core/rigid3.h"
+#include "core/types.h"
 #include "pgo/navigation_drift.h"
 
 namespace uwsfm {
@@ -102,5 +107,29 @@ class DriftStartCost {
  private:
   const double std_m_;
 };
+
+// The drift process's own terms over `values`, knot k at values + 2 k and dead reckoning's
+// (k, psi) after the last knot: a step between each two consecutive knots, a start at the launch
+// and at each fix (the navigation's horizontal std there), and dead reckoning against what a DVL
+// and compass are good to. Every 1 / std is multiplied by `scale` (the pose graph weighs them as
+// its priors; the bundle adjustments pass 1 and weigh them through the losses). `add(cost, loss,
+// blocks...)` adds a residual block, so that a caller that keeps its costs can keep these.
+template <typename AddResidual>
+void AddDriftProcessTerms(const DriftParameters& parameters, const DriftKnots& knots,
+                          const std::map<image_t, PosePrior>& priors, const NavigationErrorModel& model, double scale,
+                          double* values, ceres::LossFunction* step_loss, ceres::LossFunction* prior_loss,
+                          AddResidual&& add) {
+  const auto knot = [values](int k) { return values + 2 * k; };
+  for (const DriftKnots::Step& step : knots.Steps()) {
+    const auto [phi, std_m] = DriftStep(parameters, step.length_m);
+    add(DriftStepCost::Create(phi, std_m / scale), step_loss, knot(step.from), knot(step.from + 1));
+  }
+  for (const DriftKnots::Start& start : knots.Starts()) {
+    const double std_m = std::max(HorizontalStd(priors.at(start.image_id)), 1e-3);
+    add(DriftStartCost::Create(std_m / scale), prior_loss, knot(start.knot));
+  }
+  add(DeadReckoningPriorCost::Create(model.dvl_scale_std / scale, model.dvl_heading_std_deg * kDegToRad / scale),
+      prior_loss, knot(knots.size()));
+}
 
 }  // namespace uwsfm

@@ -128,18 +128,11 @@ PoseGraphReport SolveGraph(const PoseGraphOptions& options, const std::set<image
   if (drift) {
     // The process's terms whitened, then scaled as a vertex's white error is: an independent
     // prior of std sigma weighs rho_abs per metre squared, so 1 / std becomes sqrt(rho_abs) sigma / std.
-    const double scale = prior_weight * drift->white_std_m;
-    for (const DriftKnots::Step& step : drift->knots.Steps()) {
-      const auto [phi, std_m] = DriftStep(drift->parameters, step.length_m);
-      problem.AddResidualBlock(DriftStepCost::Create(phi, std_m / scale), nullptr, knot(step.from), knot(step.from + 1));
-    }
-    for (const DriftKnots::Start& start : drift->knots.Starts()) {
-      const double std_m = std::max(HorizontalStd(graph->priors.at(start.image_id)), 1e-3);
-      problem.AddResidualBlock(DriftStartCost::Create(std_m / scale), nullptr, knot(start.knot));
-    }
-    problem.AddResidualBlock(DeadReckoningPriorCost::Create(options.navigation_error.dvl_scale_std / scale,
-                                                            options.navigation_error.dvl_heading_std_deg * kDegToRad / scale),
-                             nullptr, knot(drift->knots.size()));
+    AddDriftProcessTerms(drift->parameters, drift->knots, graph->priors, options.navigation_error,
+                         prior_weight * drift->white_std_m, drift_values.data(), nullptr, nullptr,
+                         [&](ceres::CostFunction* cost, ceres::LossFunction* loss_function, auto*... blocks) {
+                           problem.AddResidualBlock(cost, loss_function, blocks...);
+                         });
     report.drift = drift->parameters;
     report.navigation_jumps = drift->jumps;
   }
