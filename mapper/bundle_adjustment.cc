@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <chrono>
 #include <memory>
 
@@ -23,6 +24,26 @@ bool InAltimeterFootprint(const Eigen::Vector3d& ray, double altitude_m, double 
 }
 
 namespace {
+
+// Two images sharing this many points are tied by vision (as a pose-graph edge needs,
+// HierarchicalMapperOptions::min_shared_points).
+constexpr int kMinTiedPoints = 15;
+
+// The 3D points both images observe.
+int SharedPoints(const Reconstruction& reconstruction, image_t a, image_t b) {
+  const auto points_of = [&](image_t image_id) {
+    std::vector<point3D_t> points;
+    for (const Point2D& point : reconstruction.GetImage(image_id).points2D) {
+      if (point.HasPoint3D()) points.push_back(point.point3D_id);
+    }
+    std::sort(points.begin(), points.end());
+    return points;
+  };
+  const std::vector<point3D_t> in_a = points_of(a), in_b = points_of(b);
+  std::vector<point3D_t> both;
+  std::set_intersection(in_a.begin(), in_a.end(), in_b.begin(), in_b.end(), std::back_inserter(both));
+  return static_cast<int>(both.size());
+}
 
 ceres::LossFunction* MakeLoss(const BundleAdjustmentOptions& options) {
   switch (options.loss) {
@@ -317,7 +338,9 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
       CameraCentres centres;
       for (const image_t image_id : with_priors) centres.emplace(image_id, reconstruction->GetImage(image_id).CentreInWorld());
       drift_parameters = DriftParametersFor(options.navigation_error, centres, own_priors, along_track);
-      const std::set<image_t> jumps = NavigationJumps(centres, priors, with_priors, along_track);
+      const std::set<image_t> jumps = NavigationJumps(centres, priors, with_priors, along_track, [&](image_t a, image_t b) {
+        return SharedPoints(*reconstruction, a, b) >= kMinTiedPoints;
+      });
       drift.emplace(with_priors, priors, along_track, options.navigation_error.knot_spacing_m, jumps);
       report.navigation_jumps = jumps.size();
       if (options.use_altitude_priors) altimeter_std = AltimeterStd(nadirs, priors, options, altimeter_scale);

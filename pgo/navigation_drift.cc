@@ -201,7 +201,7 @@ std::pair<double, double> DriftStep(const DriftParameters& parameters, double le
 
 std::set<image_t> NavigationJumps(const CameraCentres& centres, const std::map<image_t, PosePrior>& priors,
                                   const std::vector<image_t>& images, const std::map<image_t, double>& along_track,
-                                  double min_jump_m) {
+                                  const std::function<bool(image_t, image_t)>& tied, double min_jump_m) {
   std::vector<image_t> sorted = images;
   std::stable_sort(sorted.begin(), sorted.end(),
                    [&](image_t a, image_t b) { return along_track.at(a) < along_track.at(b); });
@@ -219,7 +219,7 @@ std::set<image_t> NavigationJumps(const CameraCentres& centres, const std::map<i
                    sorted_differences.end());
   const double spread = 1.4826 * sorted_differences[sorted_differences.size() / 2];
   for (std::size_t i = 0; i < differences.size(); ++i) {
-    if (differences[i] > std::max(min_jump_m, 8 * spread)) jumps.insert(sorted[i + 1]);
+    if (differences[i] > std::max(min_jump_m, 8 * spread) && tied(sorted[i], sorted[i + 1])) jumps.insert(sorted[i + 1]);
   }
   return jumps;
 }

@@ -16,6 +16,7 @@
 // jump, and interpolated linearly; a bundle adjustment holds the knots, k and psi as parameters
 // (mapper/bundle_adjustment.cc), and so does the pose graph (pose_graph.h).
 
+#include <functional>
 #include <map>
 #include <set>
 #include <string>
@@ -123,10 +124,13 @@ class DriftKnots {
 // The images where the navigation jumps against the model: a filter that pulled its estimate
 // towards a fix it does not mark. Between consecutive images (track order) the navigation's
 // displacement and the model's differ by millimetres to centimetres; a jump differs by more than
-// `min_jump_m` and 8 times their robust spread.
+// `min_jump_m` and 8 times their robust spread. Only between images that vision ties together
+// (`tied`: they share points, or a relative edge): between two that it does not, the change may
+// be the model's own, a break not yet closed, which a jump there would keep open (a featureless
+// survey's two halves stayed 0.85 m apart so).
 std::set<image_t> NavigationJumps(const CameraCentres& centres, const std::map<image_t, PosePrior>& priors,
                                   const std::vector<image_t>& images, const std::map<image_t, double>& along_track,
-                                  double min_jump_m = 0.05);
+                                  const std::function<bool(image_t, image_t)>& tied, double min_jump_m = 0.05);
 
 // The parameters of a drift from samples (along-track distance, horizontal offset) in track
 // order: the semivariogram fit of EstimateDriftParameters.

@@ -1,5 +1,6 @@
 #include "pgo/pose_graph.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -37,7 +38,11 @@ std::optional<GraphDrift> GraphDriftFor(const NavigationErrorModel& model, const
   if (static_cast<int>(measured.size()) < model.min_images) return std::nullopt;
   const std::map<image_t, double> along_track = AlongTrackDistances(priors);
   const DriftParameters parameters = DriftParametersFor(model, centres, priors, along_track);
-  const std::set<image_t> jumps = NavigationJumps(centres, priors, measured, along_track);
+  std::set<std::pair<image_t, image_t>> edges;
+  for (const RelativePoseEdge& edge : solved.edges) edges.insert(std::minmax(edge.image_id1, edge.image_id2));
+  const std::set<image_t> jumps = NavigationJumps(centres, priors, measured, along_track, [&](image_t a, image_t b) {
+    return edges.count(std::minmax(a, b)) > 0;
+  });
   return GraphDrift{parameters, DriftKnots(images, priors, along_track, model.knot_spacing_m, jumps),
                     WhiteHorizontalStd(parameters, model.knot_spacing_m), jumps.size()};
 }

@@ -1,5 +1,6 @@
 #include "pgo/navigation_drift.h"
 
+#include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -92,6 +93,25 @@ TEST(NavigationDrift, AGaussMarkovDriftsCorrelationLengthAndStdAreRecovered) {
   EXPECT_LT(parameters.MarginalStd(), 1.0);
   EXPECT_GT(parameters.white_std_m, 0.025);
   EXPECT_LT(parameters.white_std_m, 0.1);
+}
+
+// A filter's unmarked fix moves the navigation 0.5 m between two images that vision ties: a jump.
+// The same change where the model itself breaks (a featureless gap, the two images untied) is
+// the model's: no jump there, so that the drift cannot hold the break open.
+TEST(NavigationDrift, AJumpIsFoundOnlyBetweenImagesThatVisionTies) {
+  DriftScene scene = MakeDriftScene(160, 0.0, std::numeric_limits<double>::infinity(), 0.003, 7);
+  const image_t after = 101;
+  for (auto& [image_id, prior] : scene.priors) {
+    if (image_id >= after) prior.cam_from_world.translation -= Eigen::Vector3d(0.5, 0, 0);  // centre +0.5 m east
+  }
+  const CameraCentres centres = RegisteredCentres(scene.model);
+  std::vector<image_t> images;
+  for (const auto& [image_id, prior] : scene.priors) images.push_back(image_id);
+  const auto along_track = AlongTrackDistances(scene.priors);
+  const auto all_tied = [](image_t, image_t) { return true; };
+  EXPECT_EQ(NavigationJumps(centres, scene.priors, images, along_track, all_tied), std::set<image_t>{after});
+  const auto broken_there = [&](image_t a, image_t b) { return std::max(a, b) != after; };
+  EXPECT_TRUE(NavigationJumps(centres, scene.priors, images, along_track, broken_there).empty());
 }
 
 TEST(NavigationDrift, KnotsSpanTheTrackAndStartAgainAtEveryFix) {
