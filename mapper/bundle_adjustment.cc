@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <iterator>
 #include <chrono>
 #include <memory>
 
@@ -15,6 +14,7 @@
 #include "mapper/cost_functions.h"
 #include "mapper/packed_parameters.h"
 #include "mapper/prior_alignment.h"
+#include "mapper/weak_areas.h"
 
 namespace uwsfm {
 
@@ -28,22 +28,6 @@ namespace {
 // Two images sharing this many points are tied by vision (as a pose-graph edge needs,
 // HierarchicalMapperOptions::min_shared_points).
 constexpr int kMinTiedPoints = 15;
-
-// The 3D points both images observe.
-int SharedPoints(const Reconstruction& reconstruction, image_t a, image_t b) {
-  const auto points_of = [&](image_t image_id) {
-    std::vector<point3D_t> points;
-    for (const Point2D& point : reconstruction.GetImage(image_id).points2D) {
-      if (point.HasPoint3D()) points.push_back(point.point3D_id);
-    }
-    std::sort(points.begin(), points.end());
-    return points;
-  };
-  const std::vector<point3D_t> in_a = points_of(a), in_b = points_of(b);
-  std::vector<point3D_t> both;
-  std::set_intersection(in_a.begin(), in_a.end(), in_b.begin(), in_b.end(), std::back_inserter(both));
-  return static_cast<int>(both.size());
-}
 
 ceres::LossFunction* MakeLoss(const BundleAdjustmentOptions& options) {
   switch (options.loss) {
@@ -339,7 +323,9 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
       for (const image_t image_id : with_priors) centres.emplace(image_id, reconstruction->GetImage(image_id).CentreInWorld());
       drift_parameters = DriftParametersFor(options.navigation_error, centres, own_priors, along_track);
       const std::set<image_t> jumps = NavigationJumps(centres, priors, with_priors, along_track, [&](image_t a, image_t b) {
-        return SharedPoints(*reconstruction, a, b) >= kMinTiedPoints;
+        const std::map<image_t, int> shared = SharedPointsWith(*reconstruction, a);
+        const auto with_b = shared.find(b);
+        return with_b != shared.end() && with_b->second >= kMinTiedPoints;
       });
       drift.emplace(with_priors, priors, along_track, options.navigation_error.knot_spacing_m, jumps);
       report.navigation_jumps = jumps.size();

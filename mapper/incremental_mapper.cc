@@ -19,21 +19,10 @@
 #include "mapper/observation_filter.h"
 #include "mapper/track_completion.h"
 #include "mapper/unposed_images.h"
+#include "mapper/weak_areas.h"
 
 namespace uwsfm {
 namespace {
-
-// How many 3D points an image shares with each other image.
-std::map<image_t, int> SharedPointsWith(const Reconstruction& reconstruction, image_t image_id) {
-  std::map<image_t, int> shared;
-  for (const Point2D& point2D : reconstruction.GetImage(image_id).points2D) {
-    if (!point2D.HasPoint3D()) continue;
-    for (const TrackElement& element : reconstruction.GetPoint3D(point2D.point3D_id).track) {
-      if (element.image_id != image_id) ++shared[element.image_id];
-    }
-  }
-  return shared;
-}
 
 struct VerifiedPair {
   image_t image_id1 = 0, image_id2 = 0;

@@ -21,6 +21,17 @@ std::map<std::pair<image_t, image_t>, int> SharedPointsPerPair(const Reconstruct
   return shared;
 }
 
+std::map<image_t, int> SharedPointsWith(const Reconstruction& model, image_t image_id) {
+  std::map<image_t, int> shared;
+  for (const Point2D& point2D : model.GetImage(image_id).points2D) {
+    if (!point2D.HasPoint3D()) continue;
+    for (const TrackElement& element : model.GetPoint3D(point2D.point3D_id).track) {
+      if (element.image_id != image_id) ++shared[element.image_id];
+    }
+  }
+  return shared;
+}
+
 std::map<pair_t, int> SharedPointCounts(const std::vector<const Reconstruction*>& sub_models) {
   std::map<pair_t, int> shared;
   for (const Reconstruction* model : sub_models) {

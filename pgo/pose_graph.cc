@@ -1,6 +1,5 @@
 #include "pgo/pose_graph.h"
 
-#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -9,6 +8,7 @@
 
 #include "core/angles.h"
 #include "core/thread_pool.h"
+#include "core/types.h"
 #include "pgo/pose_graph_costs.h"
 
 namespace uwsfm {
@@ -38,11 +38,10 @@ std::optional<GraphDrift> GraphDriftFor(const NavigationErrorModel& model, const
   if (static_cast<int>(measured.size()) < model.min_images) return std::nullopt;
   const std::map<image_t, double> along_track = AlongTrackDistances(priors);
   const DriftParameters parameters = DriftParametersFor(model, centres, priors, along_track);
-  std::set<std::pair<image_t, image_t>> edges;
-  for (const RelativePoseEdge& edge : solved.edges) edges.insert(std::minmax(edge.image_id1, edge.image_id2));
-  const std::set<image_t> jumps = NavigationJumps(centres, priors, measured, along_track, [&](image_t a, image_t b) {
-    return edges.count(std::minmax(a, b)) > 0;
-  });
+  std::set<pair_t> edges;
+  for (const RelativePoseEdge& edge : solved.edges) edges.insert(PairId(edge.image_id1, edge.image_id2));
+  const std::set<image_t> jumps = NavigationJumps(centres, priors, measured, along_track,
+                                                  [&](image_t a, image_t b) { return edges.count(PairId(a, b)) > 0; });
   return GraphDrift{parameters, DriftKnots(images, priors, along_track, model.knot_spacing_m, jumps),
                     WhiteHorizontalStd(parameters, model.knot_spacing_m), jumps.size()};
 }
