@@ -249,8 +249,10 @@ Reconstruction RunGlobalMapper(const Database& database, const std::map<image_t,
   });
   if (options.final_ba) {
     timed("final_ba", [&] {
+      BundleAdjustmentOptions final_ba = ba;
+      final_ba.function_tolerance = options.final_ba_function_tolerance;
       spdlog::info("map: global: final bundle adjustment: {}",
-                   AdjustGlobally(ba, options.ba_tracks, priors, &model, rig).message);
+                   AdjustGlobally(final_ba, options.ba_tracks, priors, &model, rig).message);
     });
     timed("filter", filter);
   }

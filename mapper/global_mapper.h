@@ -56,6 +56,9 @@ struct GlobalMapperOptions {
   // The last adjustment of every point and pose. A cluster's may be left out, where the merged
   // model's global BA adjusts them all again (HierarchicalMapperOptions::cluster_final_ba).
   bool final_ba = true;
+  // It stops at this relative cost change (HierarchicalMapperOptions::global_ba_function_tolerance
+  // says why).
+  double final_ba_function_tolerance = 1e-5;
   // An image left with fewer observations after the first adjustment is posed again on its
   // matches to the points (its rotation or centre was wrong); one still below
   // min_image_observations at the end is deregistered (the incremental mapper's min_inliers_with_prior).

@@ -288,6 +288,7 @@ void AdjustMergedModel(const std::map<image_t, PosePrior>& priors, const Hierarc
                        Reconstruction* merged, RigExtrinsic* rig, HierarchicalMapperReport* report) {
   BundleAdjustmentOptions ba = options.global_ba;
   ba.threads = options.threads;
+  ba.function_tolerance = options.global_ba_function_tolerance;
   Timed(report->seconds, "global_ba", [&] {
     const GlobalAdjustmentReport adjusted = AdjustGlobally(ba, options.global_ba_tracks, priors, merged, rig);
     spdlog::info("map: global bundle adjustment: {}", adjusted.message);

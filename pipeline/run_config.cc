@@ -152,7 +152,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GlobalMapperOptions, min_pair_in
                                                 positioning_tracks_per_image, initial_max_error_px, triangulation,
                                                 two_view_tracks_below_shared,
                                                 track_completion, ba_tracks, first_ba_on_selected_tracks, final_ba,
-                                                late_registration,
+                                                final_ba_function_tolerance, late_registration,
                                                 min_image_observations,
                                                 check)
 // The hierarchical mapper's local and global BA options are the incremental mapper's (MapOptions).
@@ -161,7 +161,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(HierarchicalMapperOptions, clust
                                                 min_shared_points, few_constraints, cluster_function_tolerance,
                                                 cluster_global_ba_growth, cluster_final_ba, merge, track_completion,
                                                 late_registration,
-                                                global_ba_tracks,
+                                                global_ba_function_tolerance, global_ba_tracks,
                                                 ablation, ablation_max_error_px)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MapOptions, mode, incremental, hierarchical, global, use_priors)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SourceViewOptions, max_sources, min_shared_points,
