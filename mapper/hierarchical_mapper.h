@@ -48,11 +48,11 @@ struct HierarchicalMapperOptions {
   TrackCompletionOptions track_completion;  // of the merged model, before the global BA
   LateRegistrationOptions late_registration;  // of its images left with too few observations
   BundleAdjustmentOptions global_ba;
-  // The global BA stops where an iteration lowers its cost by less than this fraction (its
-  // options' own 1e-6 otherwise). Under the Cauchy loss it converges linearly from about there
+  // The global BA stops where an iteration lowers its cost by less than this fraction (a bundle
+  // adjustment's default is 1e-6). Under the Cauchy loss it converges linearly from about there
   // (outliers' weights settle slowly): on the five 290-image presets 1e-5 took 12-21 iterations
   // where 1e-6 took 16-36, for the same N_c, shape, rotations and scale to the digits eval
-  // prints, and maps 10-35% faster (RESULTS.md, 2026-12-24, fourth session).
+  // prints, and maps 9-35% faster (RESULTS.md, 2026-12-24, fourth session).
   double global_ba_function_tolerance = 1e-5;
   TrackSelectionOptions global_ba_tracks;  // a large survey's global BA on a subset of its tracks
   // The paper's ablation before the global BA: direct triangulation of all verified matches at
