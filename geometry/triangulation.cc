@@ -7,21 +7,33 @@
 
 namespace uwsfm {
 
-std::optional<Eigen::Vector3d> TriangulatePoint(const std::vector<BearingObservation>& observations) {
-  if (observations.size() < 2) return std::nullopt;
-  // Each observation: [b]x [R t-o] X_h = 0, two independent rows of three.
-  Eigen::MatrixXd A(3 * observations.size(), 4);
+namespace {
+
+// The null vector of the stacked [b]x [R t-o] rows: A's right singular vector of the smallest
+// singular value. Four columns known at compile time (and six rows for a pair of observations,
+// the robust triangulation's every hypothesis) let Eigen unroll the SVD.
+template <typename Matrix>
+std::optional<Eigen::Vector3d> NullPoint(const std::vector<BearingObservation>& observations, Matrix A) {
   for (std::size_t i = 0; i < observations.size(); ++i) {
     Eigen::Matrix<double, 3, 4> projection = observations[i].cam_from_world.ToMatrix();
     projection.col(3) -= observations[i].origin;
-    A.block<3, 4>(3 * i, 0) = CrossProductMatrix(observations[i].bearing) * projection;
+    A.template block<3, 4>(3 * i, 0) = CrossProductMatrix(observations[i].bearing) * projection;
   }
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
+  const Eigen::JacobiSVD<Matrix> svd(A, Eigen::ComputeFullV);
   const Eigen::Vector4d homogeneous = svd.matrixV().col(3);
   if (std::abs(homogeneous[3]) < 1e-12 * homogeneous.head<3>().norm()) return std::nullopt;  // at infinity
   const Eigen::Vector3d point = homogeneous.head<3>() / homogeneous[3];
   if (!point.allFinite()) return std::nullopt;
   return point;
+}
+
+}  // namespace
+
+std::optional<Eigen::Vector3d> TriangulatePoint(const std::vector<BearingObservation>& observations) {
+  if (observations.size() < 2) return std::nullopt;
+  // Each observation: [b]x [R t-o] X_h = 0, two independent rows of three.
+  if (observations.size() == 2) return NullPoint(observations, Eigen::Matrix<double, 6, 4>());
+  return NullPoint(observations, Eigen::Matrix<double, Eigen::Dynamic, 4>(3 * observations.size(), 4));
 }
 
 double MaxTriangulationAngle(const std::vector<Eigen::Vector3d>& centres, const Eigen::Vector3d& point) {

@@ -21,5 +21,5 @@ add_library(uwsfm_io
   priors_stage.cc
   workspace_images.cc)
 target_link_libraries(uwsfm_io PUBLIC uwsfm_core
-  PRIVATE SQLite::SQLite3 GeographicLib::GeographicLib GDAL::GDAL exiv2lib yaml-cpp nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_imgproc spdlog::spdlog)
+  PRIVATE SQLite::SQLite3 GeographicLib::GeographicLib GDAL::GDAL exiv2lib yaml-cpp nlohmann_json::nlohmann_json fmt::fmt opencv_core opencv_imgcodecs opencv_imgproc spdlog::spdlog)
 uwsfm_use_library_headers(uwsfm_io)

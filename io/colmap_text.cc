@@ -1,9 +1,12 @@
 // COLMAP 3.8's text model format: cameras.txt, images.txt, points3D.txt.
 
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <fmt/format.h>
 
 #include "core/error.h"
 #include "io/atomic_file.h"
@@ -14,68 +17,85 @@
 namespace uwsfm {
 namespace {
 
-// Full double precision, as COLMAP writes it.
-constexpr int kPrecision = 17;
+// The model's lines are formatted by fmt into a buffer that goes to the file a megabyte at a time:
+// iostream's double formatting (printf underneath) took half a second for a 300-image model, as
+// did fmt's at COLMAP's 17 digits. A double is written as the shortest text that reads back to
+// the same value (fmt's default), which is what those 17 digits are for: COLMAP reads the
+// same model from it.
+class TextWriter {
+ public:
+  explicit TextWriter(std::ostream& file) : file_(file) {}
+  ~TextWriter() { Flush(); }
+
+  template <typename... Args>
+  void operator()(fmt::format_string<Args...> format, Args&&... args) {
+    fmt::format_to(std::back_inserter(buffer_), format, std::forward<Args>(args)...);
+    if (buffer_.size() > (1 << 20)) Flush();
+  }
+
+ private:
+  void Flush() {
+    file_.write(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
+    buffer_.clear();
+  }
+
+  std::ostream& file_;
+  fmt::memory_buffer buffer_;
+};
 
 void WriteCamerasText(const std::filesystem::path& path, const Reconstruction& reconstruction) {
   WriteFileAtomically(path, [&](std::ostream& file) {
-    file.precision(kPrecision);
-    file << "# Camera list with one line of data per camera:\n"
-         << "#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n"
-         << "# Number of cameras: " << reconstruction.Cameras().size() << "\n";
+    TextWriter write(file);
+    write("# Camera list with one line of data per camera:\n"
+          "#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n"
+          "# Number of cameras: {}\n",
+          reconstruction.Cameras().size());
     for (const auto& [id, camera] : reconstruction.Cameras()) {
-      file << id << " " << camera.ModelName() << " " << camera.width << " " << camera.height;
-      for (const double param : camera.params) file << " " << param;
-      file << "\n";
+      write("{} {} {} {}", id, camera.ModelName(), camera.width, camera.height);
+      for (const double param : camera.params) write(" {}", param);
+      write("\n");
     }
   });
 }
 
 void WriteImagesText(const std::filesystem::path& path, const Reconstruction& reconstruction) {
   WriteFileAtomically(path, [&](std::ostream& file) {
-    file.precision(kPrecision);
-    file << "# Image list with two lines of data per image:\n"
-         << "#   IMAGE_ID, QW, QX, QY, QZ, TX, TY, TZ, CAMERA_ID, NAME\n"
-         << "#   POINTS2D[] as (X, Y, POINT3D_ID)\n"
-         << "# Number of images: " << reconstruction.NumRegisteredImages()
-         << ", mean observations per image: " << reconstruction.MeanObservationsPerRegisteredImage() << "\n";
+    TextWriter write(file);
+    write("# Image list with two lines of data per image:\n"
+          "#   IMAGE_ID, QW, QX, QY, QZ, TX, TY, TZ, CAMERA_ID, NAME\n"
+          "#   POINTS2D[] as (X, Y, POINT3D_ID)\n"
+          "# Number of images: {}, mean observations per image: {}\n",
+          reconstruction.NumRegisteredImages(), reconstruction.MeanObservationsPerRegisteredImage());
     for (const auto& [id, image] : reconstruction.Images()) {
       if (!image.registered) continue;
       const Eigen::Quaterniond& q = image.cam_from_world.rotation;
       const Eigen::Vector3d& t = image.cam_from_world.translation;
-      file << id << " " << q.w() << " " << q.x() << " " << q.y() << " " << q.z() << " " << t.x() << " "
-           << t.y() << " " << t.z() << " " << image.camera_id << " " << image.name << "\n";
+      write("{} {} {} {} {} {} {} {} {} {}\n", id, q.w(), q.x(), q.y(), q.z(),
+            t.x(), t.y(), t.z(), image.camera_id, image.name);
       bool first = true;
       for (const Point2D& point : image.points2D) {
-        file << (first ? "" : " ") << point.xy.x() << " " << point.xy.y() << " ";
-        if (point.HasPoint3D()) {
-          file << point.point3D_id;
-        } else {
-          file << -1;
-        }
+        const long long point3D_id = point.HasPoint3D() ? static_cast<long long>(point.point3D_id) : -1;
+        write("{}{} {} {}", first ? "" : " ", point.xy.x(), point.xy.y(), point3D_id);
         first = false;
       }
-      file << "\n";
+      write("\n");
     }
   });
 }
 
 void WritePoints3DText(const std::filesystem::path& path, const Reconstruction& reconstruction) {
   WriteFileAtomically(path, [&](std::ostream& file) {
-    file.precision(kPrecision);
-    file << "# 3D point list with one line of data per point:\n"
-         << "#   POINT3D_ID, X, Y, Z, R, G, B, ERROR, TRACK[] as (IMAGE_ID, POINT2D_IDX)\n"
-         << "# Number of points: " << reconstruction.Points3D().size()
-         << ", mean track length: " << reconstruction.MeanTrackLength() << "\n";
+    TextWriter write(file);
+    write("# 3D point list with one line of data per point:\n"
+          "#   POINT3D_ID, X, Y, Z, R, G, B, ERROR, TRACK[] as (IMAGE_ID, POINT2D_IDX)\n"
+          "# Number of points: {}, mean track length: {}\n",
+          reconstruction.Points3D().size(), reconstruction.MeanTrackLength());
     for (const point3D_t id : SortedPoint3DIds(reconstruction)) {
       const Point3D& point = reconstruction.GetPoint3D(id);
-      file << id << " " << point.xyz.x() << " " << point.xyz.y() << " " << point.xyz.z() << " "
-           << int(point.color[0]) << " " << int(point.color[1]) << " " << int(point.color[2]) << " "
-           << point.error;
-      for (const TrackElement& element : point.track) {
-        file << " " << element.image_id << " " << element.point2D_idx;
-      }
-      file << "\n";
+      write("{} {} {} {} {} {} {} {}", id, point.xyz.x(), point.xyz.y(), point.xyz.z(),
+            int(point.color[0]), int(point.color[1]), int(point.color[2]), point.error);
+      for (const TrackElement& element : point.track) write(" {} {}", element.image_id, element.point2D_idx);
+      write("\n");
     }
   });
 }

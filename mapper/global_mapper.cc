@@ -210,7 +210,9 @@ Reconstruction RunGlobalMapper(const Database& database, const std::map<image_t,
 
   // 4. Tracks triangulated at those poses, adjusted with the priors, filtered, re-triangulated and
   // completed at the adjusted poses, adjusted again.
-  MergeOptions wide = options.triangulation;
+  MergeOptions triangulation = options.triangulation;
+  triangulation.threads = options.threads;
+  MergeOptions wide = triangulation;
   wide.max_reprojection_error_px = options.initial_max_error_px;
   timed("triangulate", [&] {
     TriangulateTracks(problem.tracks, wide, &model);
@@ -241,7 +243,7 @@ Reconstruction RunGlobalMapper(const Database& database, const std::map<image_t,
   });
   timed("filter", filter);
   timed("triangulate", [&] {
-    TriangulateTracks(TracksWithoutPoint(model, problem.tracks), options.triangulation, &model);
+    TriangulateTracks(TracksWithoutPoint(model, problem.tracks), triangulation, &model);
     DeleteRedundantTwoViewPoints(problem.correspondences, options.two_view_tracks_below_shared, &model);
     report->completed_observations = CompleteAndMergeTracks(problem.correspondences, options.track_completion,
                                                             PointsSeenBy(model, {}), &model).completed;

@@ -267,7 +267,9 @@ Reconstruction MergeSubModelTracks(const Database& database, const std::map<imag
                                    const std::map<image_t, Rigid3d>& poses, std::vector<SubModel>* sub_models,
                                    HierarchicalMapperReport* report) {
   const auto timed = [&](const char* phase, auto&& f) { return Timed(report->seconds, phase, f); };
-  Reconstruction merged = timed("merge", [&] { return MergeSubModels(Models(*sub_models), poses, options.merge); });
+  MergeOptions merge = options.merge;
+  merge.threads = options.threads;
+  Reconstruction merged = timed("merge", [&] { return MergeSubModels(Models(*sub_models), poses, merge); });
   for (SubModel& sub_model : *sub_models) sub_model.model.reset();
   timed("complete_tracks", [&] {
     const std::vector<image_t> registered = merged.RegisteredImageIds();
@@ -357,6 +359,7 @@ Reconstruction RunHierarchicalMapper(const Database& database, const std::map<im
       OptimizeSurveyPoseGraph(survey, priors, std::move(edges), sub_models, options, &best_observations, report);
   if (options.ablation) {
     MergeOptions loose = options.merge;
+    loose.threads = options.threads;
     loose.max_reprojection_error_px = options.ablation_max_error_px;
     report->ablation = Timed(report->seconds, "ablation", [&] {
       return Ablation(database, survey.graph, Models(sub_models), priors, pose_graph.cams_from_world, loose);

@@ -26,8 +26,13 @@ class TrackBuilder {
   std::vector<std::vector<TrackElement>> Tracks();
 
  private:
-  std::uint64_t Find(std::uint64_t key);
-  std::unordered_map<std::uint64_t, std::uint64_t> parent_;
+  // Observations are numbered as first seen; the forest is over those numbers, each root its
+  // tree's smallest observation.
+  std::uint32_t Index(std::uint64_t key);
+  std::uint32_t Find(std::uint32_t index);
+  std::unordered_map<std::uint64_t, std::uint32_t> index_;
+  std::vector<std::uint64_t> key_;
+  std::vector<std::uint32_t> parent_;
 };
 
 // The tracks of all sub-models, merged through their shared observations.
@@ -36,6 +41,7 @@ std::vector<std::vector<TrackElement>> SubModelTracks(const std::vector<const Re
 struct MergeOptions {
   double max_reprojection_error_px = 4.0;
   double min_triangulation_angle_deg = 1.5;
+  int threads = 1;  // that triangulate the tracks (0: all hardware threads); the mappers set theirs
 };
 
 // A model of the images registered in any sub-model (cameras and keypoints from there) posed at

@@ -144,7 +144,8 @@ GlobalPositions PositionGlobally(const std::map<image_t, Eigen::Quaterniond>& ca
   for (const auto& [image_id, centre] : positions.centres) report->cameras += problem.HasParameterBlock(centre.data());
 
   ceres::Solver::Options solver;
-  solver.linear_solver_type = ceres::SPARSE_SCHUR;
+  solver.linear_solver_type =
+      static_cast<int>(report->cameras) < options.dense_below_cameras ? ceres::DENSE_SCHUR : ceres::SPARSE_SCHUR;
   solver.max_num_iterations = options.max_iterations;
   solver.function_tolerance = options.function_tolerance;
   solver.num_threads = options.threads > 0 ? options.threads : 1;

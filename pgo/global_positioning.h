@@ -26,6 +26,9 @@ struct GlobalPositioningOptions {
   // poses, so the positions need only be close enough to triangulate from (on 988 images:
   // 2.5 s at 1e-3 against 9.4 s at 1e-6, the same model to 0.1 mm).
   double function_tolerance = 1e-3;
+  // The reduced camera system (3 per centre) is solved dense below this many cameras, sparse
+  // (SuiteSparse) from there: a cluster's or a weak area's is small.
+  int dense_below_cameras = 200;
   int threads = 0;
 };
 

@@ -133,6 +133,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(WeakAreaOptions, min_shared_frac
                                                 revisit_cluster_images, rounds, neighbourhood_growth)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PoseGraphOptions, rho_rel, rho_abs, rho_sm, loss_scale, outlier_threshold,
                                                 max_iterations)
+// Not threads: the mapper's.
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MergeOptions, max_reprojection_error_px, min_triangulation_angle_deg)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TrackSelectionOptions, above_observations, grid_cells,
                                                 observations_per_cell, long_track, refine_batch_observations)
@@ -141,7 +142,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(RotationAveragingOptions, relati
                                                 outlier_threshold_deg, prior_disagreement_stds,
                                                 min_prior_disagreement_deg, use_priors, max_iterations)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GlobalPositioningOptions, bearing_std, loss_scale, max_iterations,
-                                                function_tolerance)
+                                                function_tolerance, dense_below_cameras)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GlobalResultCheck, min_registered_fraction,
                                                 max_mean_reprojection_error_px, max_median_prior_offset_stds)
 // Not max_error_rad: from max_error_px.

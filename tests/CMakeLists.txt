@@ -49,7 +49,7 @@ uwsfm_add_test(dense_test
 uwsfm_add_test(io_test
   SOURCES io/atomic_file_test.cc io/calibration_test.cc io/camera_prior_test.cc io/colmap_model_test.cc
           io/csv_table_test.cc io/database_test.cc io/navigation_test.cc io/ply_test.cc io/priors_stage_test.cc
-  LIBS uwsfm_io uwsfm_core GeographicLib::GeographicLib SQLite::SQLite3 opencv_core opencv_imgcodecs)
+  LIBS uwsfm_io uwsfm_core GeographicLib::GeographicLib SQLite::SQLite3 fmt::fmt opencv_core opencv_imgcodecs)
 
 uwsfm_add_test(tools_test
   SOURCES tools/cli_test.cc tools/bad_input_test.cc tools/distributed_test.cc

@@ -1,10 +1,12 @@
 #include "io/colmap_model.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <map>
 #include <regex>
 #include <sstream>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "core/error.h"
@@ -181,16 +183,27 @@ TEST(ColmapModel, BinaryReaderRefusesTruncatedAndCorruptFiles) {
   EXPECT_NE(testing::InputErrorOf([&] { ReadModel(dir / "nothing"); }).find("no COLMAP model"), std::string::npos);
 }
 
-// Lines of a file, sorted: COLMAP writes records in hash-map order, we in id order.
-std::vector<std::string> SortedLines(const std::string& text) {
+// Lines of a file, sorted (COLMAP writes records in hash-map order, we in id order), each number
+// as the shortest text of the double it reads as (COLMAP writes 17 digits, we the shortest that
+// reads back the same).
+std::vector<std::string> SortedLinesOfValues(const std::string& text) {
   std::vector<std::string> lines;
   std::istringstream stream(text);
-  for (std::string line; std::getline(stream, line);) lines.push_back(line);
+  for (std::string line; std::getline(stream, line);) {
+    std::istringstream tokens(line);
+    std::string values;
+    for (std::string token; tokens >> token;) {
+      char* end = nullptr;
+      const double value = std::strtod(token.c_str(), &end);
+      values += (end == token.c_str() + token.size() ? fmt::format("{}", value) : token) + " ";
+    }
+    lines.push_back(values);
+  }
   std::sort(lines.begin(), lines.end());
   return lines;
 }
 
-TEST(ColmapInterop, ColmapConvertsOurBinaryToTheTextWeWrite) {
+TEST(ColmapInterop, ColmapConvertsOurBinaryToTextOfTheValuesWeWrite) {
   const std::string colmap = testing::FindColmap();
   if (colmap.empty()) UWSFM_SKIP_OR_FAIL("Debian's colmap is not installed: interoperability not checked");
   TempDir dir;
@@ -202,7 +215,9 @@ TEST(ColmapInterop, ColmapConvertsOurBinaryToTheTextWeWrite) {
                                              " --output_path " + (dir / "colmap_txt").string() + " --output_type TXT");
   ASSERT_EQ(converted.exit_code, 0) << converted.output;
   for (const char* file : {"cameras.txt", "images.txt", "points3D.txt"}) {
-    EXPECT_EQ(SortedLines(ReadText(dir / "colmap_txt" / file)), SortedLines(ReadText(dir / "ours_txt" / file))) << file;
+    EXPECT_EQ(SortedLinesOfValues(ReadText(dir / "colmap_txt" / file)),
+              SortedLinesOfValues(ReadText(dir / "ours_txt" / file)))
+        << file;
   }
   // And back: COLMAP's binary from our text reads as the same model.
   std::filesystem::create_directories(dir / "colmap_bin");
