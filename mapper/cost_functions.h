@@ -375,8 +375,9 @@ class RigPosePriorDriftCost {
 // d they would also penalize the relief itself and shrink the model by its spread v over a^2
 // (0.75% for the rough floor of the flat-port survey at 3 m, where the refraction turns a scale
 // error into a shape error). A second residual, always zero, gives it the reprojection terms'
-// two rows: Ceres' Schur eliminator is then its <2, 3, ...> specialization, not the generic one,
-// and the global adjustment's linear solver a fifth faster (4.1-4.8 s -> 3.3 s on `easy`).
+// two rows: Ceres' Schur eliminator is then its <2, 3, ...> specialization, not the generic
+// one, and the global adjustment's linear solver a fifth to a third faster (4.1-4.8 s -> 3.3 s
+// on `easy`).
 class AltitudeCost {
  public:
   AltitudeCost(double altitude_m, double relief_m, double std_m)
