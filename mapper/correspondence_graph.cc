@@ -1,6 +1,7 @@
 #include "mapper/correspondence_graph.h"
 
 #include <algorithm>
+#include <map>
 #include <tuple>
 
 #include "io/database.h"
@@ -8,28 +9,66 @@
 namespace uwsfm {
 
 void CorrespondenceGraph::AddPair(image_t image_id1, image_t image_id2, const std::vector<FeatureMatch>& matches) {
-  for (const FeatureMatch& match : matches) {
-    pending_.push_back({{image_id1, match.point2D_idx1}, {image_id2, match.point2D_idx2}});
-    pending_.push_back({{image_id2, match.point2D_idx2}, {image_id1, match.point2D_idx1}});
-  }
+  pending_pairs_.push_back({image_id1, image_id2, pending_matches_.size(), pending_matches_.size() + matches.size()});
+  pending_matches_.insert(pending_matches_.end(), matches.begin(), matches.end());
 }
 
 void CorrespondenceGraph::Finalize() {
-  std::sort(pending_.begin(), pending_.end(), [](const auto& a, const auto& b) {
-    return std::tie(a.first.image_id, a.first.point2D_idx, a.second.image_id, a.second.point2D_idx) <
-           std::tie(b.first.image_id, b.first.point2D_idx, b.second.image_id, b.second.point2D_idx);
-  });
-  pending_.erase(std::unique(pending_.begin(), pending_.end()), pending_.end());
-  ranges_.clear();
-  from_idx_.resize(pending_.size());
-  elements_.resize(pending_.size());
-  for (std::size_t k = 0; k < pending_.size(); ++k) {
-    from_idx_[k] = pending_[k].first.point2D_idx;
-    elements_[k] = pending_[k].second;
-    ranges_.try_emplace(pending_[k].first.image_id, k, k).first->second.second = k + 1;
+  // Each image's matches placed in its own range (a counting sort by image), then sorted there
+  // by keypoint and target: one survey-wide sort of every match was a tenth of a cluster's
+  // mapping time.
+  std::map<image_t, std::size_t> counts;  // ordered: the ranges follow the image ids
+  for (const PendingPair& pair : pending_pairs_) {
+    counts[pair.image_id1] += pair.end - pair.begin;
+    counts[pair.image_id2] += pair.end - pair.begin;
   }
-  pending_.clear();
-  pending_.shrink_to_fit();
+  ranges_.clear();
+  std::unordered_map<image_t, std::size_t> next;  // where an image's next match goes
+  std::size_t total = 0;
+  for (const auto& [image_id, count] : counts) {
+    ranges_[image_id] = {total, total + count};
+    next[image_id] = total;
+    total += count;
+  }
+  struct Entry {
+    point2D_t from_idx;
+    TrackElement to;
+  };
+  std::vector<Entry> entries(total);
+  for (const PendingPair& pair : pending_pairs_) {
+    std::size_t& next1 = next.at(pair.image_id1);
+    std::size_t& next2 = next.at(pair.image_id2);
+    for (std::size_t k = pair.begin; k < pair.end; ++k) {
+      const FeatureMatch& match = pending_matches_[k];
+      entries[next1++] = {match.point2D_idx1, {pair.image_id2, match.point2D_idx2}};
+      entries[next2++] = {match.point2D_idx2, {pair.image_id1, match.point2D_idx1}};
+    }
+  }
+  pending_pairs_ = {};
+  pending_matches_ = {};
+  // Sorted and without repeats within each range, moved down over the repeats removed.
+  const auto less = [](const Entry& a, const Entry& b) {
+    return std::tie(a.from_idx, a.to.image_id, a.to.point2D_idx) < std::tie(b.from_idx, b.to.image_id, b.to.point2D_idx);
+  };
+  const auto same = [](const Entry& a, const Entry& b) { return a.from_idx == b.from_idx && a.to == b.to; };
+  from_idx_.resize(total);
+  elements_.resize(total);
+  std::size_t kept = 0;
+  for (const auto& [image_id, count] : counts) {
+    auto& range = ranges_.at(image_id);
+    const auto begin = entries.begin() + range.first, end = entries.begin() + range.second;
+    std::sort(begin, end, less);
+    const auto last = std::unique(begin, end, same);
+    range = {kept, kept + (last - begin)};
+    for (auto it = begin; it != last; ++it, ++kept) {
+      from_idx_[kept] = it->from_idx;
+      elements_[kept] = it->to;
+    }
+  }
+  from_idx_.resize(kept);
+  elements_.resize(kept);
+  from_idx_.shrink_to_fit();
+  elements_.shrink_to_fit();
 }
 
 std::span<const TrackElement> CorrespondenceGraph::Matches(image_t image_id, point2D_t idx) const {

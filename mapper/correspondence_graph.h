@@ -32,7 +32,13 @@ class CorrespondenceGraph {
   std::size_t NumMatches() const { return elements_.size() / 2; }
 
  private:
-  std::vector<std::pair<TrackElement, TrackElement>> pending_;  // (from, to) until Finalize
+  // Until Finalize: each pair's images and its range of pending_matches_.
+  struct PendingPair {
+    image_t image_id1 = 0, image_id2 = 0;
+    std::size_t begin = 0, end = 0;
+  };
+  std::vector<PendingPair> pending_pairs_;
+  std::vector<FeatureMatch> pending_matches_;
   // Sorted by (from image, from keypoint, to): each image's range, its keypoints, their matches.
   std::unordered_map<image_t, std::pair<std::size_t, std::size_t>> ranges_;
   std::vector<point2D_t> from_idx_;

@@ -170,10 +170,12 @@ ClusterJobContext PrepareClusterJobs(const MapOptions& options, Database::Access
   if (!std::filesystem::exists(workspace.Database())) {
     throw InputError(workspace.Database().string() + ": no database (run extract and match first)");
   }
-  // The sparse Cholesky factorizations of bundle adjustment run on BLAS: as many BLAS threads
-  // as the stage has, set here, so that the result depends on the thread count only (not on
-  // what ran before in the process: `match` leaves BLAS on one thread).
-  openblas_set_num_threads(EffectiveNumThreads(options.threads));
+  // The sparse Cholesky factorizations of the adjustments and the pose graph run on BLAS, on
+  // one thread: the stage's threads are Ceres' and the cluster pool's, and BLAS threads beside
+  // them spin for work (sched_yield) on the cores those need. On 2 cores, one BLAS thread made
+  // a 988-image map 10% faster, its global BA included (benchmarks/RESULTS.md). Set here so that
+  // the result does not depend on what ran before in the process.
+  openblas_set_num_threads(1);
   ClusterJobContext context;
   context.database = std::make_unique<Database>(workspace.Database().string(), access);
   const Database& database = *context.database;

@@ -193,7 +193,7 @@ PoseGraphReport SolveGraph(const PoseGraphOptions& options, const std::set<image
     // sub-model poses, near the optimum, where undamped steps converge: 7 iterations at 10,000
     // vertices where the damped ones took 14 to the tolerances below.
     solver.initial_trust_region_radius = 1e14;
-    solver.function_tolerance = 1e-12;
+    solver.function_tolerance = options.function_tolerance;
     solver.parameter_tolerance = 1e-12;
     solver.gradient_tolerance = 1e-16;
   }
@@ -210,9 +210,14 @@ PoseGraphReport SolveGraph(const PoseGraphOptions& options, const std::set<image
         ++report.rejected_edges;
       }
     }
-    // Again from the start: the weak priors alone would take many iterations to undo the bend.
+    // Solved again without them. Under the drift model from the robust optimum: its undamped
+    // steps undo the wrong edges' pull in a few iterations (4, where 9 from the start, on a
+    // 988-image survey, to the same model to eval's digits). Damped steps with the weak priors
+    // alone would take many to undo the bend: the independent priors' solve starts again.
     if (report.rejected_edges > 0) {
-      for (auto& [image_id, pose] : graph->cams_from_world) pose = initial_poses.at(image_id);
+      if (options.navigation_error.kind != NavigationErrorModel::Kind::kDrift) {
+        for (auto& [image_id, pose] : graph->cams_from_world) pose = initial_poses.at(image_id);
+      }
       ceres::Solve(solver, &problem, &summary);
     }
   }
@@ -245,6 +250,7 @@ PoseGraphReport OptimizePoseGraph(const PoseGraphOptions& options, PoseGraph* gr
     PoseGraph first = *graph;
     PoseGraphOptions first_options = options;
     first_options.outlier_threshold = 0;
+    first_options.function_tolerance = options.drift_estimate_function_tolerance;
     if (SolveGraph(first_options, vision_posed, std::nullopt, &first).relative_edges > 0) {
       const std::set<image_t> with_edges = WithEdges(*graph);
       drift = GraphDriftFor(options.navigation_error, WeighedPriors(*graph, vision_posed, with_edges), first, with_edges);

@@ -43,6 +43,12 @@ struct PoseGraphOptions {
   // a degree. 0: keep every edge.
   double outlier_threshold = 0.3;
   int max_iterations = 200;
+  // Under the drift model the solve stops at this relative change of the cost (its undamped
+  // steps converge linearly under the robust loss, a tenth per iteration: at 1e-8 the last step
+  // moves the vertices by micrometres, and the bundle adjustment that follows starts there). The
+  // first solve, which only measures the drift, stops at drift_estimate_function_tolerance.
+  double function_tolerance = 1e-8;
+  double drift_estimate_function_tolerance = 1e-6;
   int threads = 0;
   // How the navigation errs (navigation_drift.h): the hierarchical mapper passes its global
   // BA's, so that one setting rules both. The drift's terms are whitened and scaled so that a
