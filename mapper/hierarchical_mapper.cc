@@ -24,6 +24,7 @@ struct SubModel {
   std::vector<image_t> images;
   std::unique_ptr<Reconstruction> model;  // null: the cluster failed
   std::string solver, fallback;           // ClusterJobOutcome's
+  SharedPoints shared;                    // the model's, counted once for every assessment
 };
 
 std::vector<const Reconstruction*> Models(const std::vector<SubModel>& sub_models) {
@@ -32,6 +33,15 @@ std::vector<const Reconstruction*> Models(const std::vector<SubModel>& sub_model
     if (sub_model.model) models.push_back(sub_model.model.get());
   }
   return models;
+}
+
+// Each of Models(sub_models)' shared points.
+std::vector<const SharedPoints*> SharedPerModel(const std::vector<SubModel>& sub_models) {
+  std::vector<const SharedPoints*> shared;
+  for (const SubModel& sub_model : sub_models) {
+    if (sub_model.model) shared.push_back(&sub_model.shared);
+  }
+  return shared;
 }
 
 // The local SfM of every sub-model without a model yet (from `first` on) through the runner; a
@@ -52,6 +62,7 @@ void RunClusterJobs(const ClusterJobInputs& inputs, ClusterJobRunner& runner, co
     const std::size_t index = indices[k];
     report->retried_jobs += std::max(0, outcomes[k].attempts - 1);
     if (outcomes[k].model) {
+      (*sub_models)[index].shared = SharedPointsPerPair(*outcomes[k].model);
       (*sub_models)[index].model = std::move(outcomes[k].model);
       (*sub_models)[index].solver = outcomes[k].solver;
       (*sub_models)[index].fallback = outcomes[k].fallback;
@@ -161,14 +172,15 @@ std::vector<SubModel> SolveClusters(const Survey& survey, const HierarchicalMapp
       const std::filesystem::path folder = jobs / fmt::format("{:04d}", index);
       ClusterJobOutcome left = ReadClusterJobResult(folder);
       collected += left.model != nullptr;
-      sub_models.push_back({ReadClusterJobImages(folder, survey.names), std::move(left.model), left.solver, left.fallback});
+      sub_models.push_back({ReadClusterJobImages(folder, survey.names), std::move(left.model), left.solver, left.fallback, {}});
+      if (sub_models.back().model) sub_models.back().shared = SharedPointsPerPair(*sub_models.back().model);
     }
     spdlog::info("map: collected {} of {} cluster jobs from {}; running the other {} here", collected,
                  sub_models.size(), jobs.string(), sub_models.size() - collected);
   } else {
     timed("cluster", [&] {
       for (std::vector<image_t>& cluster : ClusterViewGraph(survey.graph, {}, options.clustering)) {
-        sub_models.push_back({std::move(cluster), nullptr, "", ""});
+        sub_models.push_back({std::move(cluster), nullptr, "", "", {}});
       }
     });
     spdlog::info("map: {} clusters of at most {} images (+{:.0f}% overlap), {} solver", sub_models.size(),
@@ -189,9 +201,9 @@ std::vector<RelativePoseEdge> RevisitWeakAreas(const Survey& survey, const Hiera
   // Each assessment also finds the relative edges of the sub-models so far.
   const auto assess = [&](std::size_t clusters) {
     const std::set<image_t> registered = RegisteredAnywhere(*sub_models);
-    const WeakAreas areas = FindWeakAreas(survey.graph, SharedPointCounts(Models(*sub_models)), registered,
+    const WeakAreas areas = FindWeakAreas(survey.graph, SharedPointCounts(SharedPerModel(*sub_models)), registered,
                                           survey.capture_order, options.weak_areas);
-    edges = RelativeEdges(Models(*sub_models), options.min_shared_points);
+    edges = RelativeEdges(Models(*sub_models), SharedPerModel(*sub_models), options.min_shared_points);
     report->constraints = ConstraintsPerImage(edges);
     RevisitRound round{clusters, areas.weak_pairs.size(), areas.unregistered.size(), 0, areas.areas, areas.unregistered, {}};
     for (const image_t image_id : survey.capture_order) {
@@ -210,7 +222,7 @@ std::vector<RelativePoseEdge> RevisitWeakAreas(const Survey& survey, const Hiera
   for (int round = 0; round < options.weak_areas.rounds; ++round) {
     const std::size_t first = sub_models->size();
     for (std::vector<image_t>& cluster : RevisitClusters(survey.graph, areas, options.weak_areas, round)) {
-      sub_models->push_back({std::move(cluster), nullptr, "", ""});
+      sub_models->push_back({std::move(cluster), nullptr, "", "", {}});
     }
     if (sub_models->size() == first) break;
     Timed(report->seconds, "revisit", [&] { RunClusterJobs(inputs, runner, jobs, first, sub_models, report); });
@@ -270,7 +282,10 @@ Reconstruction MergeSubModelTracks(const Database& database, const std::map<imag
   MergeOptions merge = options.merge;
   merge.threads = options.threads;
   Reconstruction merged = timed("merge", [&] { return MergeSubModels(Models(*sub_models), poses, merge); });
-  for (SubModel& sub_model : *sub_models) sub_model.model.reset();
+  for (SubModel& sub_model : *sub_models) {
+    sub_model.model.reset();
+    sub_model.shared = {};
+  }
   timed("complete_tracks", [&] {
     const std::vector<image_t> registered = merged.RegisteredImageIds();
     const CorrespondenceGraph correspondences =

@@ -18,10 +18,11 @@ std::uint64_t ObservationKey(image_t image_id, point2D_t idx) { return (std::uin
 }  // namespace
 
 std::vector<RelativePoseEdge> RelativeEdges(const std::vector<const Reconstruction*>& sub_models,
-                                            int min_shared_points) {
+                                            const std::vector<const SharedPoints*>& shared, int min_shared_points) {
   std::vector<RelativePoseEdge> edges;
-  for (const Reconstruction* model : sub_models) {
-    for (const auto& [pair, count] : SharedPointsPerPair(*model)) {
+  for (std::size_t k = 0; k < sub_models.size(); ++k) {
+    const Reconstruction* model = sub_models[k];
+    for (const auto& [pair, count] : *shared[k]) {
       if (count < min_shared_points) continue;
       const Rigid3d& cam1 = model->GetImage(pair.first).cam_from_world;
       const Rigid3d& cam2 = model->GetImage(pair.second).cam_from_world;

@@ -7,14 +7,16 @@
 #include <vector>
 
 #include "core/reconstruction.h"
+#include "mapper/weak_areas.h"
 #include "pgo/pose_graph.h"
 
 namespace uwsfm {
 
 // Every image pair that shares at least min_shared_points 3D points in a sub-model, with the
 // sub-model's relative pose: the relative edges of the pose graph (one per sub-model and pair).
+// `shared`: each sub-model's SharedPointsPerPair.
 std::vector<RelativePoseEdge> RelativeEdges(const std::vector<const Reconstruction*>& sub_models,
-                                            int min_shared_points);
+                                            const std::vector<const SharedPoints*>& shared, int min_shared_points);
 
 // Feature tracks as the connected components of linked observations (union-find on image and
 // keypoint): from sub-models' tracks, or from verified matches.

@@ -2,21 +2,32 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
 #include <set>
 
 namespace uwsfm {
 
-std::map<std::pair<image_t, image_t>, int> SharedPointsPerPair(const Reconstruction& model) {
-  std::map<std::pair<image_t, image_t>, int> shared;
+SharedPoints SharedPointsPerPair(const Reconstruction& model) {
+  // Every pair a point's track sees, as one sortable key, counted by a sort: the assessments of
+  // a survey's sub-models count millions.
+  std::vector<std::uint64_t> keys;
+  std::vector<image_t> seen;
   for (const auto& [point_id, point] : model.Points3D()) {
-    std::vector<image_t> seen;
+    seen.clear();
     for (const TrackElement& element : point.track) seen.push_back(element.image_id);
     std::sort(seen.begin(), seen.end());
     seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
     for (std::size_t a = 0; a < seen.size(); ++a) {
-      for (std::size_t b = a + 1; b < seen.size(); ++b) ++shared[{seen[a], seen[b]}];
+      for (std::size_t b = a + 1; b < seen.size(); ++b) keys.push_back(std::uint64_t{seen[a]} << 32 | seen[b]);
     }
+  }
+  std::sort(keys.begin(), keys.end());
+  SharedPoints shared;
+  for (std::size_t begin = 0, end = 0; begin < keys.size(); begin = end) {
+    while (end < keys.size() && keys[end] == keys[begin]) ++end;
+    const auto pair = std::pair{static_cast<image_t>(keys[begin] >> 32), static_cast<image_t>(keys[begin] & 0xffffffffu)};
+    shared.emplace_hint(shared.end(), pair, static_cast<int>(end - begin));
   }
   return shared;
 }
@@ -32,10 +43,10 @@ std::map<image_t, int> SharedPointsWith(const Reconstruction& model, image_t ima
   return shared;
 }
 
-std::map<pair_t, int> SharedPointCounts(const std::vector<const Reconstruction*>& sub_models) {
+std::map<pair_t, int> SharedPointCounts(const std::vector<const SharedPoints*>& sub_models) {
   std::map<pair_t, int> shared;
-  for (const Reconstruction* model : sub_models) {
-    for (const auto& [pair, count] : SharedPointsPerPair(*model)) {
+  for (const SharedPoints* model : sub_models) {
+    for (const auto& [pair, count] : *model) {
       int& most = shared[PairId(pair.first, pair.second)];
       most = std::max(most, count);
     }

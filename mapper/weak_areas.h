@@ -20,14 +20,15 @@ struct WeakAreaOptions {
 };
 
 // The 3D points each pair of images (smaller id first) shares in one model.
-std::map<std::pair<image_t, image_t>, int> SharedPointsPerPair(const Reconstruction& model);
+using SharedPoints = std::map<std::pair<image_t, image_t>, int>;
+SharedPoints SharedPointsPerPair(const Reconstruction& model);
 
 // How many 3D points an image shares with each other image of the model.
 std::map<image_t, int> SharedPointsWith(const Reconstruction& model, image_t image_id);
 
 // The upgraded view graph: for every image pair, N_p = the 3D points it shares in any sub-model
-// (the largest count over the sub-models, which overlap).
-std::map<pair_t, int> SharedPointCounts(const std::vector<const Reconstruction*>& sub_models);
+// (the largest count over the sub-models, which overlap), from each sub-model's SharedPointsPerPair.
+std::map<pair_t, int> SharedPointCounts(const std::vector<const SharedPoints*>& sub_models);
 
 struct WeakAreas {
   std::vector<ImagePair> weak_pairs;
