@@ -37,15 +37,25 @@ std::optional<Eigen::Vector3d> TriangulatePoint(const std::vector<BearingObserva
 }
 
 double MaxTriangulationAngle(const std::vector<Eigen::Vector3d>& centres, const Eigen::Vector3d& point) {
-  double max_angle = 0;
-  for (std::size_t i = 0; i < centres.size(); ++i) {
-    const Eigen::Vector3d ray_i = (point - centres[i]).normalized();
-    for (std::size_t j = i + 1; j < centres.size(); ++j) {
-      const Eigen::Vector3d ray_j = (point - centres[j]).normalized();
-      max_angle = std::max(max_angle, std::atan2(ray_i.cross(ray_j).norm(), ray_i.dot(ray_j)));
+  // The widest pair is the one whose unit rays have the least dot product; its angle is taken by
+  // atan2 once (accurate at small angles too), not for each of the n(n-1)/2 pairs.
+  std::vector<Eigen::Vector3d> rays;
+  rays.reserve(centres.size());
+  for (const Eigen::Vector3d& centre : centres) rays.push_back((point - centre).normalized());
+  double least_dot = 2;
+  std::size_t widest_i = 0, widest_j = 0;
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    for (std::size_t j = i + 1; j < rays.size(); ++j) {
+      const double dot = rays[i].dot(rays[j]);
+      if (dot < least_dot) {
+        least_dot = dot;
+        widest_i = i;
+        widest_j = j;
+      }
     }
   }
-  return max_angle;
+  if (least_dot > 1.5) return 0;  // fewer than two rays
+  return std::atan2(rays[widest_i].cross(rays[widest_j]).norm(), least_dot);
 }
 
 double AngularError(const BearingObservation& observation, const Eigen::Vector3d& point) {
