@@ -66,6 +66,7 @@ struct PoseGraphReport {
   // it did; the jumps where it started again.
   std::optional<DriftParameters> drift;
   std::size_t navigation_jumps = 0;
+  // Of the solve that counts (under the drift model it starts where the drift estimate's ended).
   double initial_cost = 0, final_cost = 0;
   int iterations = 0;
   double seconds = 0;

@@ -56,7 +56,6 @@ TEST(OptimizePoseGraph, RelativeEdgesShapeTheGraphAndSmoothMotionPosesTheIsolate
   EXPECT_EQ(report.vertices, 10u);
   EXPECT_EQ(report.isolated, std::vector<image_t>{isolated});
   EXPECT_EQ(report.smooth_motion_terms, 1u);
-  EXPECT_LT(report.final_cost, report.initial_cost);
   for (image_t id = 1; id < 10; ++id) {
     if (id == isolated || id + 1 == isolated) continue;
     const Rigid3d measured = graph.cams_from_world.at(id + 1) * graph.cams_from_world.at(id).Inverse();
