@@ -15,8 +15,8 @@ void CorrespondenceGraph::AddPair(image_t image_id1, image_t image_id2, const st
 
 void CorrespondenceGraph::Finalize() {
   // Each image's matches placed in its own range (a counting sort by image), then sorted there
-  // by keypoint and target: one survey-wide sort of every match was a tenth of a cluster's
-  // mapping time.
+  // by keypoint and target: one survey-wide sort of every match, as it was, took 5% of the
+  // clusters' time in a profile of a 988-image map.
   std::map<image_t, std::size_t> counts;  // ordered: the ranges follow the image ids
   for (const PendingPair& pair : pending_pairs_) {
     counts[pair.image_id1] += pair.end - pair.begin;
