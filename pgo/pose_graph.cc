@@ -189,9 +189,9 @@ PoseGraphReport SolveGraph(const PoseGraphOptions& options, const std::set<image
     // held by the launch and the fixes alone, at rho_abs times their weight: a direction of tiny
     // curvature beside the edges'. Levenberg-Marquardt's damping
     // at its usual start (a trust region of 1e4) crawls along it and stopped with the model
-    // 0.2-0.7 m from its optimum at the default tolerances. The vertices start at their
-    // sub-model poses, near the optimum, where undamped steps converge: 7 iterations at 10,000
-    // vertices where the damped ones took 14 to the tolerances below.
+    // 0.2-0.7 m from its optimum at the default tolerances. The vertices start near the optimum
+    // (at their sub-model poses, or where the drift estimate's solve ended), where undamped steps
+    // converge: 7 iterations at 10,000 vertices where the damped ones took 14 (at a 1e-12 stop).
     solver.initial_trust_region_radius = 1e14;
     solver.function_tolerance = options.function_tolerance;
     solver.parameter_tolerance = 1e-12;
