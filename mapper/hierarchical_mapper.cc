@@ -44,6 +44,14 @@ std::vector<const SharedPoints*> SharedPerModel(const std::vector<SubModel>& sub
   return shared;
 }
 
+// A job's model (and its solver, and the shared points every assessment reads) into its sub-model.
+void TakeOutcome(ClusterJobOutcome&& outcome, SubModel* sub_model) {
+  sub_model->shared = SharedPointsPerPair(*outcome.model);
+  sub_model->model = std::move(outcome.model);
+  sub_model->solver = std::move(outcome.solver);
+  sub_model->fallback = std::move(outcome.fallback);
+}
+
 // The local SfM of every sub-model without a model yet (from `first` on) through the runner; a
 // failed cluster is logged and left empty, its images for the weak-area step.
 void RunClusterJobs(const ClusterJobInputs& inputs, ClusterJobRunner& runner, const std::filesystem::path& jobs,
@@ -62,10 +70,7 @@ void RunClusterJobs(const ClusterJobInputs& inputs, ClusterJobRunner& runner, co
     const std::size_t index = indices[k];
     report->retried_jobs += std::max(0, outcomes[k].attempts - 1);
     if (outcomes[k].model) {
-      (*sub_models)[index].shared = SharedPointsPerPair(*outcomes[k].model);
-      (*sub_models)[index].model = std::move(outcomes[k].model);
-      (*sub_models)[index].solver = outcomes[k].solver;
-      (*sub_models)[index].fallback = outcomes[k].fallback;
+      TakeOutcome(std::move(outcomes[k]), &(*sub_models)[index]);
       continue;
     }
     spdlog::warn("map: cluster {:04d} ({} images) failed{}: {}; its images go to the weak-area step", index,
@@ -172,8 +177,8 @@ std::vector<SubModel> SolveClusters(const Survey& survey, const HierarchicalMapp
       const std::filesystem::path folder = jobs / fmt::format("{:04d}", index);
       ClusterJobOutcome left = ReadClusterJobResult(folder);
       collected += left.model != nullptr;
-      sub_models.push_back({ReadClusterJobImages(folder, survey.names), std::move(left.model), left.solver, left.fallback, {}});
-      if (sub_models.back().model) sub_models.back().shared = SharedPointsPerPair(*sub_models.back().model);
+      sub_models.push_back({ReadClusterJobImages(folder, survey.names), nullptr, "", "", {}});
+      if (left.model) TakeOutcome(std::move(left), &sub_models.back());
     }
     spdlog::info("map: collected {} of {} cluster jobs from {}; running the other {} here", collected,
                  sub_models.size(), jobs.string(), sub_models.size() - collected);
