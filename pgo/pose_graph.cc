@@ -10,6 +10,7 @@
 #include "core/thread_pool.h"
 #include "core/types.h"
 #include "pgo/pose_graph_costs.h"
+#include "spdlog/spdlog.h"
 
 namespace uwsfm {
 
@@ -199,7 +200,16 @@ PoseGraphReport SolveGraph(const PoseGraphOptions& options, const std::set<image
   }
   const std::map<image_t, Rigid3d> initial_poses = graph->cams_from_world;
   ceres::Solver::Summary summary;
-  ceres::Solve(solver, &problem, &summary);
+  // Where a solve's time goes (bundle adjustment's debug line says the same of its own).
+  const auto solve = [&] {
+    ceres::Solve(solver, &problem, &summary);
+    spdlog::debug("pose graph solve: {} residual blocks, {} iterations, {:.3f} s (preprocess {:.3f}, evaluate {:.3f}, "
+                  "jacobians {:.3f}, linear solver {:.3f})",
+                  problem.NumResidualBlocks(), summary.iterations.size(), summary.total_time_in_seconds,
+                  summary.preprocessor_time_in_seconds, summary.residual_evaluation_time_in_seconds,
+                  summary.jacobian_evaluation_time_in_seconds, summary.linear_solver_time_in_seconds);
+  };
+  solve();
   report.initial_cost = summary.initial_cost;
   if (options.outlier_threshold > 0 && options.rho_rel > 0) {
     for (const ceres::ResidualBlockId block : relative_blocks) {
@@ -218,7 +228,7 @@ PoseGraphReport SolveGraph(const PoseGraphOptions& options, const std::set<image
       if (options.navigation_error.kind != NavigationErrorModel::Kind::kDrift) {
         for (auto& [image_id, pose] : graph->cams_from_world) pose = initial_poses.at(image_id);
       }
-      ceres::Solve(solver, &problem, &summary);
+      solve();
     }
   }
   for (auto& [image_id, pose] : graph->cams_from_world) pose.rotation.normalize();
@@ -253,7 +263,10 @@ PoseGraphReport OptimizePoseGraph(const PoseGraphOptions& options, PoseGraph* gr
     first_options.function_tolerance = options.drift_estimate_function_tolerance;
     if (SolveGraph(first_options, vision_posed, std::nullopt, &first).relative_edges > 0) {
       const std::set<image_t> with_edges = WithEdges(*graph);
+      const auto drift_start = std::chrono::steady_clock::now();
       drift = GraphDriftFor(options.navigation_error, WeighedPriors(*graph, vision_posed, with_edges), first, with_edges);
+      spdlog::debug("pose graph: the drift model in {:.3f} s",
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - drift_start).count());
       // The solve that counts starts where this one ended: the edges agree there, and only the
       // priors' drift is left to move (4 iterations where 9 from the sub-models' poses, on a
       // 988-image survey, to the same model to eval's digits).
