@@ -50,14 +50,27 @@ std::string ReceiveText(int source, int tag, MPI_Status* status) {
   return text;
 }
 
+// A job's message to a worker: its kind on the first line (the worker holds both kinds'
+// options), then its folder.
+std::string JobMessage(ClusterJobKind kind, const std::filesystem::path& folder) {
+  return fmt::format("{}\n{}", kind == ClusterJobKind::kRevisit ? "revisit" : "cluster", folder.string());
+}
+
+std::pair<ClusterJobKind, std::filesystem::path> ParseJobMessage(const std::string& message) {
+  const std::size_t end = message.find('\n');
+  if (end == std::string::npos) throw std::logic_error("a cluster job's message without its kind: " + message);
+  const bool revisit = message.compare(0, end, "revisit") == 0;
+  return {revisit ? ClusterJobKind::kRevisit : ClusterJobKind::kCluster, message.substr(end + 1)};
+}
+
 // One job in a child process: "" on success, else why it failed.
-std::string RunJobInChild(const ClusterJobInputs& inputs, const std::filesystem::path& folder) {
+std::string RunJobInChild(const ClusterJobInputs& inputs, ClusterJobKind kind, const std::filesystem::path& folder) {
   const pid_t pid = fork();
   if (pid == 0) {
     int code = 0;
     try {
       WriteFileAtomically(folder / "worker.pid", std::to_string(getpid()) + "\n");
-      RunClusterJob(inputs, ReadClusterJobImages(folder, inputs.names), folder);
+      RunClusterJob(inputs, kind, ReadClusterJobImages(folder, inputs.names), folder);
     } catch (const std::exception& error) {
       std::ofstream(folder / "error.txt") << error.what() << "\n";
       code = 1;
@@ -88,7 +101,7 @@ MpiSession::~MpiSession() { MPI_Finalize(); }
 MpiClusterJobRunner::MpiClusterJobRunner(const MpiSession& session, const MpiJobOptions& options)
     : session_(session), options_(options) {}
 
-std::vector<ClusterJobOutcome> MpiClusterJobRunner::Run(const ClusterJobInputs& inputs,
+std::vector<ClusterJobOutcome> MpiClusterJobRunner::Run(const ClusterJobInputs& inputs, ClusterJobKind kind,
                                                         const std::vector<std::vector<image_t>>& images,
                                                         const std::vector<std::filesystem::path>& folders) {
   std::vector<ClusterJobOutcome> outcomes(images.size());
@@ -112,7 +125,7 @@ std::vector<ClusterJobOutcome> MpiClusterJobRunner::Run(const ClusterJobInputs& 
       }
       if (rank == free_ranks.end()) rank = free_ranks.begin();
       ++outcomes[*job].attempts;
-      SendText(folders[*job].string(), *rank, kJob);
+      SendText(JobMessage(kind, folders[*job]), *rank, kJob);
       running[*rank] = *job;
       free_ranks.erase(rank);
       job = queue.erase(job);
@@ -154,9 +167,9 @@ void ServeClusterJobs(const MpiSession& session, const ClusterJobInputs& inputs)
       ReceiveText(0, kStop, &status);
       return;
     }
-    const std::filesystem::path folder = ReceiveText(0, kJob, &status);
+    const auto [kind, folder] = ParseJobMessage(ReceiveText(0, kJob, &status));
     spdlog::debug("map: rank {} runs cluster job {}", session.rank(), folder.string());
-    SendText(RunJobInChild(inputs, folder), 0, kResult);
+    SendText(RunJobInChild(inputs, kind, folder), 0, kResult);
   }
 }
 

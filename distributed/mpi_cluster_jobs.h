@@ -37,7 +37,8 @@ struct MpiJobOptions {
 class MpiClusterJobRunner : public ClusterJobRunner {
  public:
   MpiClusterJobRunner(const MpiSession& session, const MpiJobOptions& options);
-  std::vector<ClusterJobOutcome> Run(const ClusterJobInputs& inputs, const std::vector<std::vector<image_t>>& images,
+  std::vector<ClusterJobOutcome> Run(const ClusterJobInputs& inputs, ClusterJobKind kind,
+                                     const std::vector<std::vector<image_t>>& images,
                                      const std::vector<std::filesystem::path>& folders) override;
   // Tells every worker to stop (once the map needs no more jobs).
   void StopWorkers();

@@ -13,15 +13,17 @@
 
 namespace uwsfm {
 
-std::unique_ptr<Reconstruction> RunClusterJob(const ClusterJobInputs& inputs, const std::vector<image_t>& images,
-                                              const std::filesystem::path& folder, LocalSolverReport* solved) {
+std::unique_ptr<Reconstruction> RunClusterJob(const ClusterJobInputs& inputs, ClusterJobKind kind,
+                                              const std::vector<image_t>& images, const std::filesystem::path& folder,
+                                              LocalSolverReport* solved) {
   if (!folder.empty()) {
     WriteClusterImageList(folder, images, inputs.names);
     std::filesystem::remove(folder / "report.json");  // what an earlier attempt left is not a result
   }
   LocalSolverReport local_report;
   LocalSolverReport& report = solved ? *solved : local_report;
-  auto model = std::make_unique<Reconstruction>(SolveLocally(inputs.database, inputs.priors, images, inputs.options, &report));
+  auto model =
+      std::make_unique<Reconstruction>(SolveLocally(inputs.database, inputs.priors, images, inputs.For(kind), &report));
   if (model->NumRegisteredImages() < 2) throw std::runtime_error("no initial pair");
   if (!folder.empty()) {
     WriteModelText(folder / "sparse", *model);
@@ -72,7 +74,7 @@ ClusterJobOutcome ReadClusterJobResult(const std::filesystem::path& folder) {
   return outcome;
 }
 
-std::vector<ClusterJobOutcome> ThreadedClusterJobRunner::Run(const ClusterJobInputs& inputs,
+std::vector<ClusterJobOutcome> ThreadedClusterJobRunner::Run(const ClusterJobInputs& inputs, ClusterJobKind kind,
                                                              const std::vector<std::vector<image_t>>& images,
                                                              const std::vector<std::filesystem::path>& folders) {
   std::vector<ClusterJobOutcome> outcomes(images.size());
@@ -80,7 +82,7 @@ std::vector<ClusterJobOutcome> ThreadedClusterJobRunner::Run(const ClusterJobInp
     outcomes[k].attempts = 1;
     try {
       LocalSolverReport report;
-      outcomes[k].model = RunClusterJob(inputs, images[k], folders[k], &report);
+      outcomes[k].model = RunClusterJob(inputs, kind, images[k], folders[k], &report);
       outcomes[k].solver = report.solver;
       outcomes[k].fallback = report.fallback;
     } catch (const std::exception& error) {

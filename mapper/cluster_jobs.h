@@ -19,18 +19,28 @@ namespace uwsfm {
 
 class Database;
 
+// A job of the normalized cut's clusters, or of a weak-area revisit: their global results are
+// checked differently (WeakAreaOptions::min_registered_fraction).
+enum class ClusterJobKind { kCluster, kRevisit };
+
 // What every job of a run reads: the same for all, on every machine.
 struct ClusterJobInputs {
   const Database& database;
   const std::map<image_t, PosePrior>& priors;
   const std::map<image_t, std::string>& names;  // image names by id
-  LocalSolverOptions options;                    // ClusterJobOptions of the hierarchical options
+  LocalSolverOptions options;                    // a cluster's: ClusterJobOptions of the hierarchical options
+  LocalSolverOptions revisit_options;            // a revisit's: RevisitJobOptions
+
+  const LocalSolverOptions& For(ClusterJobKind kind) const {
+    return kind == ClusterJobKind::kRevisit ? revisit_options : options;
+  }
 };
 
 // The local solver on the images, the sub-model also written to `folder` where given (with the
 // solver that made it in report.json). Throws where no model of two images forms.
-std::unique_ptr<Reconstruction> RunClusterJob(const ClusterJobInputs& inputs, const std::vector<image_t>& images,
-                                              const std::filesystem::path& folder, LocalSolverReport* report = nullptr);
+std::unique_ptr<Reconstruction> RunClusterJob(const ClusterJobInputs& inputs, ClusterJobKind kind,
+                                              const std::vector<image_t>& images, const std::filesystem::path& folder,
+                                              LocalSolverReport* report = nullptr);
 
 // The job's images from its images.txt (by name, through `names`).
 std::vector<image_t> ReadClusterJobImages(const std::filesystem::path& folder, const std::map<image_t, std::string>& names);
@@ -50,7 +60,7 @@ ClusterJobOutcome ReadClusterJobResult(const std::filesystem::path& folder);
 class ClusterJobRunner {
  public:
   virtual ~ClusterJobRunner() = default;
-  virtual std::vector<ClusterJobOutcome> Run(const ClusterJobInputs& inputs,
+  virtual std::vector<ClusterJobOutcome> Run(const ClusterJobInputs& inputs, ClusterJobKind kind,
                                              const std::vector<std::vector<image_t>>& images,
                                              const std::vector<std::filesystem::path>& folders) = 0;
 };
@@ -59,7 +69,8 @@ class ClusterJobRunner {
 class ThreadedClusterJobRunner : public ClusterJobRunner {
  public:
   explicit ThreadedClusterJobRunner(int threads) : threads_(threads) {}
-  std::vector<ClusterJobOutcome> Run(const ClusterJobInputs& inputs, const std::vector<std::vector<image_t>>& images,
+  std::vector<ClusterJobOutcome> Run(const ClusterJobInputs& inputs, ClusterJobKind kind,
+                                     const std::vector<std::vector<image_t>>& images,
                                      const std::vector<std::filesystem::path>& folders) override;
 
  private:

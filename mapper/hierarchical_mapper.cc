@@ -54,8 +54,9 @@ void TakeOutcome(ClusterJobOutcome&& outcome, SubModel* sub_model) {
 
 // The local SfM of every sub-model without a model yet (from `first` on) through the runner; a
 // failed cluster is logged and left empty, its images for the weak-area step.
-void RunClusterJobs(const ClusterJobInputs& inputs, ClusterJobRunner& runner, const std::filesystem::path& jobs,
-                    std::size_t first, std::vector<SubModel>* sub_models, HierarchicalMapperReport* report) {
+void RunClusterJobs(const ClusterJobInputs& inputs, ClusterJobKind kind, ClusterJobRunner& runner,
+                    const std::filesystem::path& jobs, std::size_t first, std::vector<SubModel>* sub_models,
+                    HierarchicalMapperReport* report) {
   std::vector<std::size_t> indices;
   std::vector<std::vector<image_t>> images;
   std::vector<std::filesystem::path> folders;
@@ -65,7 +66,7 @@ void RunClusterJobs(const ClusterJobInputs& inputs, ClusterJobRunner& runner, co
     images.push_back((*sub_models)[index].images);
     folders.push_back(jobs.empty() ? jobs : jobs / fmt::format("{:04d}", index));
   }
-  std::vector<ClusterJobOutcome> outcomes = runner.Run(inputs, images, folders);
+  std::vector<ClusterJobOutcome> outcomes = runner.Run(inputs, kind, images, folders);
   for (std::size_t k = 0; k < outcomes.size(); ++k) {
     const std::size_t index = indices[k];
     report->retried_jobs += std::max(0, outcomes[k].attempts - 1);
@@ -192,7 +193,7 @@ std::vector<SubModel> SolveClusters(const Survey& survey, const HierarchicalMapp
                  options.clustering.max_cluster_images, 100 * options.clustering.overlap,
                  LocalSolverName(options.local_solver));
   }
-  timed("local_sfm", [&] { RunClusterJobs(inputs, runner, jobs, 0, &sub_models, report); });
+  timed("local_sfm", [&] { RunClusterJobs(inputs, ClusterJobKind::kCluster, runner, jobs, 0, &sub_models, report); });
   return sub_models;
 }
 
@@ -230,7 +231,8 @@ std::vector<RelativePoseEdge> RevisitWeakAreas(const Survey& survey, const Hiera
       sub_models->push_back({std::move(cluster), nullptr, "", "", {}});
     }
     if (sub_models->size() == first) break;
-    Timed(report->seconds, "revisit", [&] { RunClusterJobs(inputs, runner, jobs, first, sub_models, report); });
+    Timed(report->seconds, "revisit",
+          [&] { RunClusterJobs(inputs, ClusterJobKind::kRevisit, runner, jobs, first, sub_models, report); });
     areas = assess(sub_models->size() - first);
   }
   for (const SubModel& sub_model : *sub_models) {
@@ -362,12 +364,18 @@ LocalSolverOptions ClusterJobOptions(const HierarchicalMapperOptions& options) {
   return job;
 }
 
+LocalSolverOptions RevisitJobOptions(const HierarchicalMapperOptions& options) {
+  LocalSolverOptions job = ClusterJobOptions(options);
+  job.global.check.min_registered_fraction = options.weak_areas.min_registered_fraction;
+  return job;
+}
+
 Reconstruction RunHierarchicalMapper(const Database& database, const std::map<image_t, PosePrior>& priors,
                                      const HierarchicalMapperOptions& options, const std::filesystem::path& jobs,
                                      HierarchicalMapperReport* report, RigExtrinsic* rig, const ClusterJobSource& source) {
   const Survey survey = ReadSurvey(database);
   report->num_images = survey.capture_order.size();
-  const ClusterJobInputs inputs{database, priors, survey.names, ClusterJobOptions(options)};
+  const ClusterJobInputs inputs{database, priors, survey.names, ClusterJobOptions(options), RevisitJobOptions(options)};
   ThreadedClusterJobRunner threads(options.threads);
   ClusterJobRunner& runner = source.runner ? *source.runner : threads;
 

@@ -222,7 +222,7 @@ LocalSfmSummary RunLocalSfm(const MapOptions& options, const std::filesystem::pa
   // A batch job, maybe on another host than the database's disk: read-only, no WAL.
   const ClusterJobContext context = PrepareClusterJobs(options, Database::Access::kReadOnly);
   const std::vector<image_t> images = ReadClusterJobImages(job, context.names);
-  const std::unique_ptr<Reconstruction> model = RunClusterJob(context.Inputs(), images, job);
+  const std::unique_ptr<Reconstruction> model = RunClusterJob(context.Inputs(), ClusterJobKind::kCluster, images, job);
   return {images.size(), model->NumRegisteredImages(), model->Points3D().size()};
 }
 

@@ -55,7 +55,9 @@ struct ClusterJobContext {
   std::vector<camera_t> uncalibrated;
   HierarchicalMapperOptions hierarchical;   // its local and global_ba from `incremental`
   GlobalMapperOptions global;               // its bundle adjustment from `incremental`
-  ClusterJobInputs Inputs() const { return {*database, priors, names, ClusterJobOptions(hierarchical)}; }
+  ClusterJobInputs Inputs() const {
+    return {*database, priors, names, ClusterJobOptions(hierarchical), RevisitJobOptions(hierarchical)};
+  }
 };
 ClusterJobContext PrepareClusterJobs(const MapOptions& options,
                                      Database::Access access = Database::Access::kReadWrite);

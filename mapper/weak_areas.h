@@ -17,6 +17,12 @@ struct WeakAreaOptions {
   // a neighbourhood this many times the last round's (more context for what failed with less).
   int rounds = 2;
   double neighbourhood_growth = 2.0;
+  // A revisit's global result is kept where it registers this fraction of the job's connected
+  // images (a cluster's check asks GlobalResultCheck's 0.9): a revisit is there for the points
+  // its images share, and they are mostly registered in the clusters already. On 1,982 images
+  // the five revisit jobs whose global results registered 83-88% fell back to the incremental
+  // solver, which took half the revisit's time for a shape 0.5% finer (RESULTS.md, seventh session).
+  double min_registered_fraction = 0.8;
 };
 
 // The 3D points each pair of images (smaller id first) shares in one model.

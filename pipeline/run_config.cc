@@ -130,7 +130,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(IncrementalMapperOptions, min_in
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ClusteringOptions, max_cluster_images, overlap, min_edge_inliers,
                                                 min_side_fraction)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(WeakAreaOptions, min_shared_fraction, min_matches,
-                                                revisit_cluster_images, rounds, neighbourhood_growth)
+                                                revisit_cluster_images, rounds, neighbourhood_growth,
+                                                min_registered_fraction)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PoseGraphOptions, rho_rel, rho_abs, rho_sm, loss_scale, outlier_threshold,
                                                 max_iterations, function_tolerance,
                                                 drift_estimate_function_tolerance)
