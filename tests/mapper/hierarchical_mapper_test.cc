@@ -113,6 +113,30 @@ TEST_F(HierarchicalMapperOnSurvey, SameResultRunToRun) {
   }
 }
 
+// A revisit's global result is checked at the revisit's registered fraction, a cluster's at its
+// own: with a fraction no result can reach, every revisit job falls back to the incremental
+// solver and every cluster keeps its global result.
+TEST_F(HierarchicalMapperOnSurvey, ARevisitIsCheckedAtItsOwnRegisteredFraction) {
+  const Database database((Survey() / "database.db").string());
+  const auto priors = database.ReadAllPosePriors();
+  HierarchicalMapperOptions options;
+  options.clustering.max_cluster_images = 50;
+  options.weak_areas.rounds = 1;
+  options.weak_areas.min_registered_fraction = 1.01;
+  HierarchicalMapperReport report;
+  RunHierarchicalMapper(database, priors, options, {}, &report);
+  ASSERT_EQ(report.cluster_rounds.size(), report.cluster_solvers.size());
+  std::size_t revisits = 0;
+  for (std::size_t k = 0; k < report.cluster_solvers.size(); ++k) {
+    if (report.cluster_solvers[k].empty()) continue;  // a job without a model
+    const bool revisit = report.cluster_rounds[k] > 0;
+    revisits += revisit;
+    EXPECT_EQ(report.cluster_solvers[k], revisit ? "incremental" : "global") << "job " << k;
+    EXPECT_EQ(report.cluster_fallbacks[k].empty(), !revisit) << "job " << k << ": " << report.cluster_fallbacks[k];
+  }
+  EXPECT_GE(revisits, 1u);
+}
+
 // The paper's incremental local SfM, one option away: every cluster and revisit job by it, and
 // the same survey as with the default (global) local solver.
 TEST_F(HierarchicalMapperOnSurvey, IncrementalLocalSolverMapsTheSameSurvey) {
