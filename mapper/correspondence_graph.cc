@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <map>
 #include <tuple>
+#include <utility>
 
 #include "io/database.h"
 
@@ -17,17 +18,18 @@ void CorrespondenceGraph::Finalize() {
   // Each image's matches placed in its own range (a counting sort by image), then sorted there
   // by keypoint and target: one survey-wide sort of every match, as it was, took 5% of the
   // clusters' time in a profile of a 988-image map.
-  std::map<image_t, std::size_t> counts;  // ordered: the ranges follow the image ids
+  // Each image's count of matches, then where its next match goes. Ordered: the ranges follow
+  // the image ids.
+  std::map<image_t, std::size_t> next;
   for (const PendingPair& pair : pending_pairs_) {
-    counts[pair.image_id1] += pair.end - pair.begin;
-    counts[pair.image_id2] += pair.end - pair.begin;
+    next[pair.image_id1] += pair.end - pair.begin;
+    next[pair.image_id2] += pair.end - pair.begin;
   }
   ranges_.clear();
-  std::unordered_map<image_t, std::size_t> next;  // where an image's next match goes
   std::size_t total = 0;
-  for (const auto& [image_id, count] : counts) {
+  for (auto& [image_id, position] : next) {
+    const std::size_t count = std::exchange(position, total);
     ranges_[image_id] = {total, total + count};
-    next[image_id] = total;
     total += count;
   }
   struct Entry {
@@ -54,8 +56,8 @@ void CorrespondenceGraph::Finalize() {
   from_idx_.resize(total);
   elements_.resize(total);
   std::size_t kept = 0;
-  for (const auto& [image_id, count] : counts) {
-    auto& range = ranges_.at(image_id);
+  for (const auto& image : next) {
+    auto& range = ranges_.at(image.first);
     const auto begin = entries.begin() + range.first, end = entries.begin() + range.second;
     std::sort(begin, end, less);
     const auto last = std::unique(begin, end, same);
