@@ -13,7 +13,11 @@
 namespace uwsfm {
 namespace {
 
+// An observation as one sortable key (image id, then keypoint), and back.
 std::uint64_t ObservationKey(image_t image_id, point2D_t idx) { return (std::uint64_t{image_id} << 32) | idx; }
+TrackElement ObservationOf(std::uint64_t key) {
+  return {static_cast<image_t>(key >> 32), static_cast<point2D_t>(key & 0xffffffffu)};
+}
 
 }  // namespace
 
@@ -67,18 +71,15 @@ std::vector<std::vector<TrackElement>> TrackBuilder::Tracks() {
   members.reserve(key_.size());
   for (std::uint32_t index = 0; index < key_.size(); ++index) members.emplace_back(key_[Find(index)], key_[index]);
   std::sort(members.begin(), members.end());
-  const auto element = [](std::uint64_t key) {
-    return TrackElement{static_cast<image_t>(key >> 32), static_cast<point2D_t>(key & 0xffffffffu)};
-  };
   std::vector<std::vector<TrackElement>> tracks;
   for (std::size_t begin = 0, end = 0; begin < members.size(); begin = end) {
     while (end < members.size() && members[end].first == members[begin].first) ++end;
     std::vector<TrackElement> unique;
     for (std::size_t k = begin; k < end; ++k) {
-      const image_t image_id = element(members[k].second).image_id;
-      const bool repeated = (k > begin && element(members[k - 1].second).image_id == image_id) ||
-                            (k + 1 < end && element(members[k + 1].second).image_id == image_id);
-      if (!repeated) unique.push_back(element(members[k].second));
+      const image_t image_id = ObservationOf(members[k].second).image_id;
+      const bool repeated = (k > begin && ObservationOf(members[k - 1].second).image_id == image_id) ||
+                            (k + 1 < end && ObservationOf(members[k + 1].second).image_id == image_id);
+      if (!repeated) unique.push_back(ObservationOf(members[k].second));
     }
     if (unique.size() >= 2) tracks.push_back(std::move(unique));
   }
