@@ -21,7 +21,8 @@ struct WeakAreaOptions {
   // images (a cluster's check asks GlobalResultCheck's 0.9): a revisit is there for the points
   // its images share, and they are mostly registered in the clusters already. On 1,982 images
   // the five revisit jobs whose global results registered 83-88% fell back to the incremental
-  // solver, which took half the revisit's time for a shape 0.5% finer (RESULTS.md, seventh session).
+  // solver, which took half the revisit's time for a shape 0.5% finer (1% at 3,973 images;
+  // RESULTS.md, seventh session).
   double min_registered_fraction = 0.8;
 };
 
