@@ -29,10 +29,13 @@ struct ClusterJobInputs {
   const std::map<image_t, PosePrior>& priors;
   const std::map<image_t, std::string>& names;  // image names by id
   LocalSolverOptions options;                    // a cluster's: ClusterJobOptions of the hierarchical options
-  LocalSolverOptions revisit_options;            // a revisit's: RevisitJobOptions
+  double revisit_min_registered_fraction;        // WeakAreaOptions::min_registered_fraction
 
-  const LocalSolverOptions& For(ClusterJobKind kind) const {
-    return kind == ClusterJobKind::kRevisit ? revisit_options : options;
+  // A job's options: a revisit's are a cluster's but for its global result's check.
+  LocalSolverOptions For(ClusterJobKind kind) const {
+    LocalSolverOptions job = options;
+    if (kind == ClusterJobKind::kRevisit) job.global.check.min_registered_fraction = revisit_min_registered_fraction;
+    return job;
   }
 };
 

@@ -364,18 +364,13 @@ LocalSolverOptions ClusterJobOptions(const HierarchicalMapperOptions& options) {
   return job;
 }
 
-LocalSolverOptions RevisitJobOptions(const HierarchicalMapperOptions& options) {
-  LocalSolverOptions job = ClusterJobOptions(options);
-  job.global.check.min_registered_fraction = options.weak_areas.min_registered_fraction;
-  return job;
-}
-
 Reconstruction RunHierarchicalMapper(const Database& database, const std::map<image_t, PosePrior>& priors,
                                      const HierarchicalMapperOptions& options, const std::filesystem::path& jobs,
                                      HierarchicalMapperReport* report, RigExtrinsic* rig, const ClusterJobSource& source) {
   const Survey survey = ReadSurvey(database);
   report->num_images = survey.capture_order.size();
-  const ClusterJobInputs inputs{database, priors, survey.names, ClusterJobOptions(options), RevisitJobOptions(options)};
+  const ClusterJobInputs inputs{database, priors, survey.names, ClusterJobOptions(options),
+                                options.weak_areas.min_registered_fraction};
   ThreadedClusterJobRunner threads(options.threads);
   ClusterJobRunner& runner = source.runner ? *source.runner : threads;
 

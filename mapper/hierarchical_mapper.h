@@ -99,8 +99,6 @@ struct ClusterJobSource {
 // The options of every cluster job: the local solver on one thread, with the cluster's
 // tolerance (and the incremental one's global-adjustment growth).
 LocalSolverOptions ClusterJobOptions(const HierarchicalMapperOptions& options);
-// A revisit job's: a cluster's, its global result kept at the revisit's registered fraction.
-LocalSolverOptions RevisitJobOptions(const HierarchicalMapperOptions& options);
 
 struct HierarchicalMapperReport {
   std::size_t num_images = 0, registered = 0, points = 0;

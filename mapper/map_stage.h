@@ -56,7 +56,7 @@ struct ClusterJobContext {
   HierarchicalMapperOptions hierarchical;   // its local and global_ba from `incremental`
   GlobalMapperOptions global;               // its bundle adjustment from `incremental`
   ClusterJobInputs Inputs() const {
-    return {*database, priors, names, ClusterJobOptions(hierarchical), RevisitJobOptions(hierarchical)};
+    return {*database, priors, names, ClusterJobOptions(hierarchical), hierarchical.weak_areas.min_registered_fraction};
   }
 };
 ClusterJobContext PrepareClusterJobs(const MapOptions& options,

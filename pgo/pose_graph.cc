@@ -7,10 +7,10 @@
 #include <set>
 
 #include "core/angles.h"
+#include "core/logging.h"
 #include "core/thread_pool.h"
 #include "core/types.h"
 #include "pgo/pose_graph_costs.h"
-#include "spdlog/spdlog.h"
 
 namespace uwsfm {
 
