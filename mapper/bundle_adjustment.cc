@@ -1,6 +1,7 @@
 #include "mapper/bundle_adjustment.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <chrono>
 #include <memory>
@@ -13,6 +14,7 @@
 #include "core/thread_pool.h"
 #include "mapper/cost_functions.h"
 #include "mapper/packed_parameters.h"
+#include "mapper/pose_block_cost.h"
 #include "mapper/prior_alignment.h"
 #include "mapper/weak_areas.h"
 
@@ -154,22 +156,24 @@ std::optional<double> ReprojectionStd(const Reconstruction& reconstruction, cons
   return std::sqrt(Median(squared) / (2.0 * std::log(2.0)));
 }
 
-// The camera (its parameters and housing) must outlive the costs: the adjusted model's.
+// The camera (its parameters and housing) must outlive the costs: the adjusted model's. The
+// reprojection terms take a pose as one block (PackedParameters::Pose).
 ceres::CostFunction* MakeReprojectionCost(const Camera& camera, const Eigen::Vector2d& observed) {
   return VisitCameraModel(camera.model_id, [&](auto camera_model) -> ceres::CostFunction* {
-    return ReprojectionCost<decltype(camera_model)>::Create(observed, &camera.housing);
+    return ReprojectionCost<decltype(camera_model)>::CreateOnPose(observed, &camera.housing);
   });
 }
 
 ceres::CostFunction* MakeFixedCameraReprojectionCost(const Camera& camera, const Eigen::Vector2d& observed) {
   return VisitCameraModel(camera.model_id, [&](auto camera_model) -> ceres::CostFunction* {
-    return FixedCameraReprojectionCost<decltype(camera_model)>::Create(observed, camera.params.data(), &camera.housing);
+    return new FixedCameraReprojectionCost<decltype(camera_model), /*kOnPose=*/true>(observed, camera.params.data(),
+                                                                                   &camera.housing);
   });
 }
 
 ceres::CostFunction* MakePortReprojectionCost(const Camera& camera, const Eigen::Vector2d& observed) {
   return VisitCameraModel(camera.model_id, [&](auto camera_model) -> ceres::CostFunction* {
-    return PortReprojectionCost<decltype(camera_model)>::Create(observed, camera.housing);
+    return PortReprojectionCost<decltype(camera_model)>::CreateOnPose(observed, camera.housing);
   });
 }
 
@@ -236,9 +240,25 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
-  const auto add_residual = [&](ceres::CostFunction* cost, ceres::LossFunction* loss_function, auto*... blocks) {
+  // A term's blocks: a PoseBlock enters as one block of 7 (PoseBlockCost), the others as they are.
+  const auto add_residual = [&](ceres::CostFunction* cost, ceres::LossFunction* loss_function, auto... blocks) {
+    std::array<double*, sizeof...(blocks)> outer{};
+    std::uint32_t joined = 0;
+    int count = 0, inner = 0;
+    const auto place = [&](auto block) {
+      if constexpr (std::is_same_v<decltype(block), PoseBlock>) {
+        joined |= 1u << inner;
+        outer[count++] = block.values;
+        inner += 2;
+      } else {
+        outer[count++] = block;
+        ++inner;
+      }
+    };
+    (place(blocks), ...);
+    if (joined) cost = new PoseBlockCost(std::unique_ptr<ceres::CostFunction>(cost), joined);
     costs.emplace_back(cost);
-    problem.AddResidualBlock(cost, loss_function, blocks...);
+    problem.AddResidualBlock(cost, loss_function, outer.data(), count);
   };
 
   std::vector<image_t> registered = reconstruction->RegisteredImageIds();
@@ -371,8 +391,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   for (const image_t image_id : registered) {
     Image& image = reconstruction->GetImage(image_id);
     const Camera& camera = reconstruction->GetCamera(image.camera_id);
-    double* rotation = packed.Rotation(image_id);
-    double* translation = packed.Translation(image_id);
+    const PoseBlock pose{packed.Pose(image_id)};
     bool has_observation = false;
     double* port = port_block(camera);
     const bool fixed_camera = ConstantIntrinsics(camera, options).size() == camera.params.size() && !port;
@@ -384,14 +403,14 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
       if (!adjusted_point(point2D)) continue;
       double* point = packed.Point(point2D.point3D_id);
       if (port) {
-        add_residual(MakePortReprojectionCost(camera, point2D.xy), loss.get(), rotation, translation, point,
+        add_residual(MakePortReprojectionCost(camera, point2D.xy), loss.get(), pose.values, point,
                      packed.Params(image.camera_id), port);
       } else if (fixed_image) {
         add_residual(MakeFixedPoseReprojectionCost(camera, packed_pose, point2D.xy), loss.get(), point);
       } else if (fixed_camera) {
-        add_residual(MakeFixedCameraReprojectionCost(camera, point2D.xy), loss.get(), rotation, translation, point);
+        add_residual(MakeFixedCameraReprojectionCost(camera, point2D.xy), loss.get(), pose.values, point);
       } else {
-        add_residual(MakeReprojectionCost(camera, point2D.xy), loss.get(), rotation, translation, point,
+        add_residual(MakeReprojectionCost(camera, point2D.xy), loss.get(), pose.values, point,
                      packed.Params(image.camera_id));
       }
       ++report.residuals;
@@ -399,7 +418,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
     }
     if (!has_observation || fixed_image) continue;
     if (!fixed_camera) used_cameras.insert(image.camera_id);
-    problem.SetManifold(rotation, new ceres::EigenQuaternionManifold);
+    problem.SetManifold(pose.values, PoseManifold());
     const auto prior = priors.find(image_id);
     if (options.use_pose_priors && prior != priors.end()) {
       if (drift && !held.count(image_id)) {
@@ -409,21 +428,21 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
         double* knot_b = knot(place.knot + 1);
         if (rig && prior->second.HasRotation()) {
           const Rigid3d body_from_world = rig->nominal * packed.InPackedFrame(prior->second.cam_from_world);
-          add_residual(RigPosePriorDriftCost::Create(body_from_world, white, place), &drift_loss, rotation, translation,
-                       packed.RigRotation(), packed.RigTranslation(), knot_a, knot_b, dead_reckoning);
+          add_residual(RigPosePriorDriftCost::Create(body_from_world, white, place), &drift_loss, pose,
+                       PoseBlock{packed.RigPose()}, knot_a, knot_b, dead_reckoning);
         } else {
           add_residual(PosePriorDriftCost::Create(packed.InPackedFrame(prior->second.cam_from_world), white, place),
-                       &drift_loss, rotation, translation, knot_a, knot_b, dead_reckoning);
+                       &drift_loss, pose, knot_a, knot_b, dead_reckoning);
         }
       } else if (rig && prior->second.HasRotation()) {
         // T' = inverse(nominal) * body_from_world: the navigation's own pose, then the mounting.
         const Rigid3d body_from_world = rig->nominal * packed.InPackedFrame(prior->second.cam_from_world);
-        add_residual(RigPosePriorCost::Create(body_from_world, prior->second.covariance), &prior_loss, rotation,
-                     translation, packed.RigRotation(), packed.RigTranslation());
+        add_residual(RigPosePriorCost::Create(body_from_world, prior->second.covariance), &prior_loss, pose,
+                     PoseBlock{packed.RigPose()});
       } else {
         PosePrior packed_prior = prior->second;
         packed_prior.cam_from_world = packed.InPackedFrame(prior->second.cam_from_world);
-        add_residual(PosePriorCost::Create(packed_prior), &prior_loss, rotation, translation);
+        add_residual(PosePriorCost::Create(packed_prior), &prior_loss, pose);
       }
       any_prior = true;
       if (options.use_altitude_priors && prior->second.altitude_m && !held.count(image_id)) {
@@ -435,15 +454,14 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
               altimeter_std.value_or(prior->second.altitude_std_m) * std::sqrt(static_cast<double>(nadir.points.size()));
           for (std::size_t j = 0; j < nadir.points.size(); ++j) {
             add_residual(AltitudeCost::Create(altitude, nadir.heights[j] - nadir.mean_height, std_per_point),
-                         &prior_loss, rotation, translation, packed.Point(nadir.points[j]));
+                         &prior_loss, pose, packed.Point(nadir.points[j]));
           }
           ++altimeter_readings;
         }
       }
     }
     if (held.count(image_id)) {
-      problem.SetParameterBlockConstant(rotation);
-      problem.SetParameterBlockConstant(translation);
+      problem.SetParameterBlockConstant(pose.values);
     }
   }
   if (report.residuals == 0) {
@@ -461,11 +479,10 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
     report.drift = drift_parameters;
     report.altimeter_std_m = altimeter_std;
   }
-  if (rig && problem.HasParameterBlock(packed.RigRotation())) {
-    problem.SetManifold(packed.RigRotation(), new ceres::EigenQuaternionManifold);
+  if (rig && problem.HasParameterBlock(packed.RigPose())) {
+    problem.SetManifold(packed.RigPose(), PoseManifold());
     if (!options.refine_body_from_camera || variable_images) {
-      problem.SetParameterBlockConstant(packed.RigRotation());
-      problem.SetParameterBlockConstant(packed.RigTranslation());
+      problem.SetParameterBlockConstant(packed.RigPose());
     } else {
       // The drawing's value as a prior: a lawnmower at constant attitude cannot see the
       // lever arm along every axis.
@@ -474,7 +491,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
       drawing.covariance.setZero();
       drawing.covariance.diagonal().head<3>().setConstant(std::pow(options.rig_rotation_std_deg * kDegToRad, 2));
       drawing.covariance.diagonal().tail<3>().setConstant(std::pow(options.rig_translation_std_m, 2));
-      add_residual(PosePriorCost::Create(drawing), &prior_loss, packed.RigRotation(), packed.RigTranslation());
+      add_residual(PosePriorCost::Create(drawing), &prior_loss, PoseBlock{packed.RigPose()});
     }
   }
   for (const camera_t camera_id : used_cameras) {
@@ -500,17 +517,16 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   // The images in the problem (one whose points were all filtered away is not), in id order.
   std::vector<image_t> adjusted;
   for (const image_t image_id : registered) {
-    if (problem.HasParameterBlock(packed.Translation(image_id))) {
+    if (problem.HasParameterBlock(packed.Pose(image_id))) {
       adjusted.push_back(image_id);
     }
   }
   if (!any_prior && held.empty() && adjusted.size() >= 2) {
     // COLMAP's gauge: the first image fixed, and the scale by one coordinate of the second.
-    problem.SetParameterBlockConstant(packed.Rotation(adjusted[0]));
-    problem.SetParameterBlockConstant(packed.Translation(adjusted[0]));
+    problem.SetParameterBlockConstant(packed.Pose(adjusted[0]));
     int largest = 0;
     Eigen::Map<const Eigen::Vector3d>(packed.Translation(adjusted[1])).cwiseAbs().maxCoeff(&largest);
-    problem.SetManifold(packed.Translation(adjusted[1]), new ceres::SubsetManifold(3, {largest}));
+    problem.SetManifold(packed.Pose(adjusted[1]), PoseManifoldHoldingTranslation(largest));
     report.gauge_fixed = true;
   }
 

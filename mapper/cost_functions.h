@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <array>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -20,6 +21,7 @@
 #include "core/pose_error.h"
 #include "core/pose_prior.h"
 #include "pgo/drift_costs.h"
+#include "mapper/pose_block_cost.h"
 #include "pgo/navigation_drift.h"
 
 namespace uwsfm {
@@ -55,6 +57,12 @@ class ReprojectionCost {
     return new ceres::AutoDiffCostFunction<ReprojectionCost, 2, 4, 3, 3, Model::kNumParams>(
         new ReprojectionCost(observed_px, housing));
   }
+  // The same on one pose block, rotation then translation (pose_block_cost.h): the bundle
+  // adjustment's form.
+  static ceres::CostFunction* CreateOnPose(const Eigen::Vector2d& observed_px, const PortHousing* housing = nullptr) {
+    return new ceres::AutoDiffCostFunction<OnPoseBlock<ReprojectionCost>, 2, 7, 3, Model::kNumParams>(
+        new OnPoseBlock<ReprojectionCost>{ReprojectionCost(observed_px, housing)});
+  }
 
   template <typename T>
   bool operator()(const T* rotation, const T* translation, const T* point, const T* params, T* residuals) const {
@@ -86,6 +94,11 @@ class PortReprojectionCost {
   static ceres::CostFunction* Create(const Eigen::Vector2d& observed_px, const PortHousing& housing) {
     return new ceres::AutoDiffCostFunction<PortReprojectionCost, 2, 4, 3, 3, Model::kNumParams, kPortNumParams>(
         new PortReprojectionCost(observed_px, housing.type, housing.indices));
+  }
+  // The same on one pose block (ReprojectionCost::CreateOnPose).
+  static ceres::CostFunction* CreateOnPose(const Eigen::Vector2d& observed_px, const PortHousing& housing) {
+    return new ceres::AutoDiffCostFunction<OnPoseBlock<PortReprojectionCost>, 2, 7, 3, Model::kNumParams, kPortNumParams>(
+        new OnPoseBlock<PortReprojectionCost>{PortReprojectionCost(observed_px, housing.type, housing.indices)});
   }
 
   template <typename T>
@@ -172,8 +185,11 @@ inline Eigen::Matrix<double, 3, 4> RotatePointByRotation(const double* rotation,
 // and the distortion (residuals and Jacobians were 62% of a local adjustment's time). It holds
 // only its observation and a pointer to the intrinsics, which must outlive it (they are the
 // adjusted reconstruction's camera): one object per observation of a global adjustment.
-template <typename Model>
-class FixedCameraReprojectionCost : public ceres::SizedCostFunction<2, 4, 3, 3> {
+// With kOnPose the rotation and translation are one block (pose_block_cost.h): the bundle
+// adjustment's form.
+template <typename Model, bool kOnPose = false>
+class FixedCameraReprojectionCost
+    : public std::conditional_t<kOnPose, ceres::SizedCostFunction<2, 7, 3>, ceres::SizedCostFunction<2, 4, 3, 3>> {
  public:
   FixedCameraReprojectionCost(const Eigen::Vector2d& observed_px, const double* params,
                               const PortHousing* housing = nullptr)
@@ -185,8 +201,11 @@ class FixedCameraReprojectionCost : public ceres::SizedCostFunction<2, 4, 3, 3> 
   }
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
-    const Eigen::Map<const Eigen::Vector3d> point(parameters[2]);
-    const Eigen::Vector3d point_in_cam = RotatePoint(parameters[0], point) + Eigen::Map<const Eigen::Vector3d>(parameters[1]);
+    const double* rotation = parameters[0];
+    const double* translation = kOnPose ? parameters[0] + 4 : parameters[1];
+    constexpr int kPoint = kOnPose ? 1 : 2;
+    const Eigen::Map<const Eigen::Vector3d> point(parameters[kPoint]);
+    const Eigen::Vector3d point_in_cam = RotatePoint(rotation, point) + Eigen::Map<const Eigen::Vector3d>(translation);
     Eigen::Vector2d pixel;
     Eigen::Matrix<double, 2, 3, Eigen::RowMajor> by_point_in_cam;
     if (!ImgFromCamWithJacobian<Model>(params_, housing_, point_in_cam, &pixel, jacobians ? &by_point_in_cam : nullptr)) {
@@ -194,11 +213,18 @@ class FixedCameraReprojectionCost : public ceres::SizedCostFunction<2, 4, 3, 3> 
     }
     Eigen::Map<Eigen::Vector2d>{residuals} = pixel - observed_px_;
     if (jacobians) {
+      using Jacobian7 = Eigen::Matrix<double, 2, 7, Eigen::RowMajor>;
       using Jacobian4 = Eigen::Matrix<double, 2, 4, Eigen::RowMajor>;
       using Jacobian3 = Eigen::Matrix<double, 2, 3, Eigen::RowMajor>;
-      if (jacobians[0]) Eigen::Map<Jacobian4>{jacobians[0]} = by_point_in_cam * RotatePointByRotation(parameters[0], point);
-      if (jacobians[1]) Eigen::Map<Jacobian3>{jacobians[1]} = by_point_in_cam;
-      if (jacobians[2]) Eigen::Map<Jacobian3>{jacobians[2]} = by_point_in_cam * RotatePointByPoint(parameters[0]);
+      if (kOnPose && jacobians[0]) {
+        Eigen::Map<Jacobian7> by_pose{jacobians[0]};
+        by_pose.template leftCols<4>() = by_point_in_cam * RotatePointByRotation(rotation, point);
+        by_pose.template rightCols<3>() = by_point_in_cam;
+      } else if (!kOnPose) {
+        if (jacobians[0]) Eigen::Map<Jacobian4>{jacobians[0]} = by_point_in_cam * RotatePointByRotation(rotation, point);
+        if (jacobians[1]) Eigen::Map<Jacobian3>{jacobians[1]} = by_point_in_cam;
+      }
+      if (jacobians[kPoint]) Eigen::Map<Jacobian3>{jacobians[kPoint]} = by_point_in_cam * RotatePointByPoint(rotation);
     }
     return true;
   }

@@ -33,12 +33,12 @@ class PackedParameters {
   // A world's cam_from_world (a prior, a held pose) in the packed, re-centred world.
   Rigid3d InPackedFrame(const Rigid3d& cam_from_world) const;
 
-  double* Rotation(image_t image_id) { return &others_[pose_offset_.at(image_id)]; }
+  // A pose as one block of the adjustment (pose_block_cost.h): its rotation, then its translation.
+  double* Pose(image_t image_id) { return &others_[pose_offset_.at(image_id)]; }
   double* Translation(image_t image_id) { return &others_[pose_offset_.at(image_id) + 4]; }
   double* Point(point3D_t point3D_id) { return &points_[3 * point_index_.at(point3D_id)]; }
   double* Params(camera_t camera_id) { return &others_[camera_offset_.at(camera_id)]; }
-  double* RigRotation() { return &others_[rig_offset_]; }
-  double* RigTranslation() { return &others_[rig_offset_ + 4]; }
+  double* RigPose() { return &others_[rig_offset_]; }
   double* Extra(std::size_t index) { return &others_[extra_offset_ + index]; }
   bool IsPoint(const double* block) const {
     return !points_.empty() && block >= points_.data() && block < points_.data() + points_.size();

@@ -72,7 +72,8 @@ uwsfm_add_test(pgo_test
   LIBS uwsfm_pgo uwsfm_core)
 
 uwsfm_add_test(mapper_test
-  SOURCES mapper/bundle_adjustment_test.cc mapper/clustering_test.cc mapper/cost_functions_test.cc mapper/incremental_mapper_test.cc
+  SOURCES mapper/bundle_adjustment_test.cc mapper/clustering_test.cc mapper/cost_functions_test.cc mapper/pose_block_cost_test.cc
+          mapper/incremental_mapper_test.cc
           mapper/hierarchical_mapper_test.cc mapper/global_mapper_test.cc mapper/model_merging_test.cc mapper/prior_alignment_test.cc
           mapper/evaluation_test.cc mapper/track_completion_test.cc
           mapper/navigation_priors_test.cc mapper/refractive_survey_test.cc mapper/camera_calibration_test.cc
