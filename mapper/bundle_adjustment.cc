@@ -547,6 +547,10 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
     solver.linear_solver_type = ceres::ITERATIVE_SCHUR;
     solver.preconditioner_type = ceres::SCHUR_JACOBI;
     solver.use_explicit_schur_complement = true;
+    // Its conjugate gradients to a hundredth of the residual, not Ceres' tenth: with a pose as one
+    // block the tenth's inexact steps crawled (8 images: 101 iterations, 8 mm from the dense
+    // solver's optimum; a hundredth: 34 iterations, to it).
+    solver.eta = 1e-2;
   }
   if (adjusted.empty() && used_cameras.empty()) {
     // Points alone at held poses: a block-diagonal system, nothing to eliminate them into.
