@@ -20,8 +20,8 @@
 #include "core/port_housing.h"
 #include "core/pose_error.h"
 #include "core/pose_prior.h"
-#include "pgo/drift_costs.h"
 #include "mapper/pose_block_cost.h"
+#include "pgo/drift_costs.h"
 #include "pgo/navigation_drift.h"
 
 namespace uwsfm {
