@@ -4,7 +4,9 @@
 #include <array>
 #include <cmath>
 #include <chrono>
+#include <cstdint>
 #include <memory>
+#include <type_traits>
 
 #include <fmt/format.h>
 
@@ -166,8 +168,7 @@ ceres::CostFunction* MakeReprojectionCost(const Camera& camera, const Eigen::Vec
 
 ceres::CostFunction* MakeFixedCameraReprojectionCost(const Camera& camera, const Eigen::Vector2d& observed) {
   return VisitCameraModel(camera.model_id, [&](auto camera_model) -> ceres::CostFunction* {
-    return new FixedCameraReprojectionCost<decltype(camera_model), /*kOnPose=*/true>(observed, camera.params.data(),
-                                                                                   &camera.housing);
+    return FixedCameraReprojectionCost<decltype(camera_model)>::Create(observed, camera.params.data(), &camera.housing);
   });
 }
 

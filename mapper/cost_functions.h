@@ -9,7 +9,6 @@
 
 #include <algorithm>
 #include <array>
-#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -185,11 +184,10 @@ inline Eigen::Matrix<double, 3, 4> RotatePointByRotation(const double* rotation,
 // and the distortion (residuals and Jacobians were 62% of a local adjustment's time). It holds
 // only its observation and a pointer to the intrinsics, which must outlive it (they are the
 // adjusted reconstruction's camera): one object per observation of a global adjustment.
-// With kOnPose the rotation and translation are one block (pose_block_cost.h): the bundle
-// adjustment's form.
-template <typename Model, bool kOnPose = false>
-class FixedCameraReprojectionCost
-    : public std::conditional_t<kOnPose, ceres::SizedCostFunction<2, 7, 3>, ceres::SizedCostFunction<2, 4, 3, 3>> {
+// Its pose is one block, rotation then translation (pose_block_cost.h), as the bundle adjustment
+// adds it.
+template <typename Model>
+class FixedCameraReprojectionCost : public ceres::SizedCostFunction<2, 7, 3> {
  public:
   FixedCameraReprojectionCost(const Eigen::Vector2d& observed_px, const double* params,
                               const PortHousing* housing = nullptr)
@@ -202,10 +200,8 @@ class FixedCameraReprojectionCost
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
     const double* rotation = parameters[0];
-    const double* translation = kOnPose ? parameters[0] + 4 : parameters[1];
-    constexpr int kPoint = kOnPose ? 1 : 2;
-    const Eigen::Map<const Eigen::Vector3d> point(parameters[kPoint]);
-    const Eigen::Vector3d point_in_cam = RotatePoint(rotation, point) + Eigen::Map<const Eigen::Vector3d>(translation);
+    const Eigen::Map<const Eigen::Vector3d> point(parameters[1]);
+    const Eigen::Vector3d point_in_cam = RotatePoint(rotation, point) + Eigen::Map<const Eigen::Vector3d>(rotation + 4);
     Eigen::Vector2d pixel;
     Eigen::Matrix<double, 2, 3, Eigen::RowMajor> by_point_in_cam;
     if (!ImgFromCamWithJacobian<Model>(params_, housing_, point_in_cam, &pixel, jacobians ? &by_point_in_cam : nullptr)) {
@@ -214,17 +210,13 @@ class FixedCameraReprojectionCost
     Eigen::Map<Eigen::Vector2d>{residuals} = pixel - observed_px_;
     if (jacobians) {
       using Jacobian7 = Eigen::Matrix<double, 2, 7, Eigen::RowMajor>;
-      using Jacobian4 = Eigen::Matrix<double, 2, 4, Eigen::RowMajor>;
       using Jacobian3 = Eigen::Matrix<double, 2, 3, Eigen::RowMajor>;
-      if (kOnPose && jacobians[0]) {
+      if (jacobians[0]) {
         Eigen::Map<Jacobian7> by_pose{jacobians[0]};
-        by_pose.template leftCols<4>() = by_point_in_cam * RotatePointByRotation(rotation, point);
-        by_pose.template rightCols<3>() = by_point_in_cam;
-      } else if (!kOnPose) {
-        if (jacobians[0]) Eigen::Map<Jacobian4>{jacobians[0]} = by_point_in_cam * RotatePointByRotation(rotation, point);
-        if (jacobians[1]) Eigen::Map<Jacobian3>{jacobians[1]} = by_point_in_cam;
+        by_pose.leftCols<4>() = by_point_in_cam * RotatePointByRotation(rotation, point);
+        by_pose.rightCols<3>() = by_point_in_cam;
       }
-      if (jacobians[kPoint]) Eigen::Map<Jacobian3>{jacobians[kPoint]} = by_point_in_cam * RotatePointByPoint(rotation);
+      if (jacobians[1]) Eigen::Map<Jacobian3>{jacobians[1]} = by_point_in_cam * RotatePointByPoint(rotation);
     }
     return true;
   }

@@ -1,5 +1,7 @@
 #include "mapper/cost_functions.h"
 
+#include <algorithm>
+#include <array>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -70,19 +72,23 @@ TEST_P(AnalyticReprojection, MatchesAutodiffOfTheWholeExpression) {
     translation = point_in_cam - RotatePoint(rotation.coeffs().data(), point);
 
     std::vector<double> params = camera.params;
+    // One pose block, as the bundle adjustment adds them: the rotation, then the translation.
+    std::array<double, 7> pose;
+    std::copy_n(rotation.coeffs().data(), 4, pose.begin());
+    std::copy_n(translation.data(), 3, pose.begin() + 4);
     const Evaluation autodiff = VisitCameraModel(camera.model_id, [&](auto model) {
-      std::unique_ptr<ceres::CostFunction> cost(ReprojectionCost<decltype(model)>::Create(observed, housing));
-      return Evaluate(*cost, {rotation.coeffs().data(), translation.data(), point.data(), params.data()});
+      std::unique_ptr<ceres::CostFunction> cost(ReprojectionCost<decltype(model)>::CreateOnPose(observed, housing));
+      return Evaluate(*cost, {pose.data(), point.data(), params.data()});
     });
     ASSERT_TRUE(autodiff.ok);
     const Evaluation fixed_camera = VisitCameraModel(camera.model_id, [&](auto model) {
       FixedCameraReprojectionCost<decltype(model)> cost(observed, params.data(), housing);
-      return Evaluate(cost, {rotation.coeffs().data(), translation.data(), point.data()});
+      return Evaluate(cost, {pose.data(), point.data()});
     });
     ASSERT_TRUE(fixed_camera.ok);
-    const double scale = autodiff.jacobians[2].norm();
+    const double scale = autodiff.jacobians[1].norm();
     EXPECT_LT((fixed_camera.residuals - autodiff.residuals).norm(), 1e-9);
-    for (int block = 0; block < 3; ++block) {
+    for (int block = 0; block < 2; ++block) {
       EXPECT_LT((fixed_camera.jacobians[block] - autodiff.jacobians[block]).norm(), 1e-9 * scale)
           << "block " << block << "\n" << fixed_camera.jacobians[block] << "\nautodiff\n" << autodiff.jacobians[block];
     }
@@ -93,15 +99,16 @@ TEST_P(AnalyticReprojection, MatchesAutodiffOfTheWholeExpression) {
       FixedPoseReprojectionCost<decltype(model)> cost(observed, cam_from_world, params.data(), housing);
       return Evaluate(cost, {point.data()});
     });
-    Eigen::Quaterniond unit = rotation;
-    Eigen::Vector3d unit_translation = cam_from_world.translation;
+    std::array<double, 7> unit_pose;
+    std::copy_n(rotation.coeffs().data(), 4, unit_pose.begin());
+    std::copy_n(cam_from_world.translation.data(), 3, unit_pose.begin() + 4);
     const Evaluation reference = VisitCameraModel(camera.model_id, [&](auto model) {
-      std::unique_ptr<ceres::CostFunction> cost(ReprojectionCost<decltype(model)>::Create(observed, housing));
-      return Evaluate(*cost, {unit.coeffs().data(), unit_translation.data(), point.data(), params.data()});
+      std::unique_ptr<ceres::CostFunction> cost(ReprojectionCost<decltype(model)>::CreateOnPose(observed, housing));
+      return Evaluate(*cost, {unit_pose.data(), point.data(), params.data()});
     });
     ASSERT_TRUE(fixed_pose.ok);
     EXPECT_LT((fixed_pose.residuals - reference.residuals).norm(), 1e-9);
-    EXPECT_LT((fixed_pose.jacobians[0] - reference.jacobians[2]).norm(), 1e-9 * scale);
+    EXPECT_LT((fixed_pose.jacobians[0] - reference.jacobians[1]).norm(), 1e-9 * scale);
   }
 }
 
@@ -110,11 +117,10 @@ TEST_P(AnalyticReprojection, APointBehindAPerspectiveCameraFails) {
   if (VisitCameraModel(camera.model_id, [](auto model) { return decltype(model)::kFisheye; })) {
     GTEST_SKIP() << "a fisheye model sees behind its axis";
   }
-  const Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();
-  const Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+  const std::array<double, 7> pose{0, 0, 0, 1, 0, 0, 0};  // identity rotation, zero translation
   Eigen::Vector3d point(0.1, 0.2, -3);
   double residuals[2];
-  const double* blocks[] = {rotation.coeffs().data(), translation.data(), point.data()};
+  const double* blocks[] = {pose.data(), point.data()};
   VisitCameraModel(camera.model_id, [&](auto model) {
     const FixedCameraReprojectionCost<decltype(model)> cost(Eigen::Vector2d(320, 240), camera.params.data());
     EXPECT_FALSE(cost.Evaluate(blocks, residuals, nullptr));

@@ -107,7 +107,7 @@ TEST(PoseBlockCost, AReprojectionTermOnAPoseBlockAdjustsAsOnItsHalves) {
   EXPECT_EQ(native.jacobians[0], by_pose.jacobians[0]);
   EXPECT_EQ(native.jacobians[1], by_pose.jacobians[1]);
   const TermValues fixed_camera = VisitCameraModel(camera.model_id, [&](auto model) {
-    const FixedCameraReprojectionCost<decltype(model), /*kOnPose=*/true> cost({300.5, 250.25}, params.data());
+    const FixedCameraReprojectionCost<decltype(model)> cost({300.5, 250.25}, params.data());
     return EvaluateTerm(cost, {pose.data(), point.data()}, {true, true});
   });
   EXPECT_LT((fixed_camera.residuals - by_pose.residuals).norm(), 1e-9);
