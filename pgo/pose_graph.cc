@@ -25,24 +25,29 @@ struct GraphDrift {
 };
 
 // The drift model over the weighed priors, its parameters from the vertices with relative edges
-// in `solved` (an isolated vertex carries no offset from vision), at least min_images of them.
+// (an isolated vertex carries no offset from vision) at `poses`, at least min_images of them;
+// its jumps where no edge but a `wrong` one joins two images.
 std::optional<GraphDrift> GraphDriftFor(const NavigationErrorModel& model, const std::map<image_t, PosePrior>& priors,
-                                        const PoseGraph& solved, const std::set<image_t>& with_edges) {
+                                        const std::map<image_t, Rigid3d>& poses,
+                                        const std::vector<RelativePoseEdge>& edges, const std::vector<bool>& wrong,
+                                        const std::set<image_t>& with_edges) {
   CameraCentres centres;
   std::vector<image_t> measured, images;
   for (const auto& [image_id, prior] : priors) {
     images.push_back(image_id);
     if (!with_edges.count(image_id)) continue;
-    centres.emplace(image_id, solved.cams_from_world.at(image_id).InverseTranslation());
+    centres.emplace(image_id, poses.at(image_id).InverseTranslation());
     measured.push_back(image_id);
   }
   if (static_cast<int>(measured.size()) < model.min_images) return std::nullopt;
   const std::map<image_t, double> along_track = AlongTrackDistances(priors);
   const DriftParameters parameters = DriftParametersFor(model, centres, priors, along_track);
-  std::set<pair_t> edges;
-  for (const RelativePoseEdge& edge : solved.edges) edges.insert(PairId(edge.image_id1, edge.image_id2));
+  std::set<pair_t> joined;
+  for (std::size_t k = 0; k < edges.size(); ++k) {
+    if (wrong.empty() || !wrong[k]) joined.insert(PairId(edges[k].image_id1, edges[k].image_id2));
+  }
   const std::set<image_t> jumps = NavigationJumps(centres, priors, measured, along_track,
-                                                  [&](image_t a, image_t b) { return edges.count(PairId(a, b)) > 0; });
+                                                  [&](image_t a, image_t b) { return joined.count(PairId(a, b)) > 0; });
   return GraphDrift{parameters, DriftKnots(images, priors, along_track, model.knot_spacing_m, jumps),
                     WhiteHorizontalStd(parameters, model.knot_spacing_m), jumps.size()};
 }
@@ -87,10 +92,31 @@ std::map<image_t, PosePrior> WeighedPriors(const PoseGraph& graph, const std::se
   return weighed;
 }
 
-// The graph's cost built and solved once, its priors independent or under `drift`; the
-// vertices posed by vision on entry are `vision_posed`.
+// The edges farther than `threshold` (|d|, unweighted) from `poses`: wrong sub-model poses.
+std::vector<bool> WrongEdges(const std::vector<RelativePoseEdge>& edges, const std::map<image_t, Rigid3d>& poses,
+                             double threshold, std::size_t* count) {
+  std::vector<bool> wrong(edges.size(), false);
+  *count = 0;
+  for (std::size_t k = 0; k < edges.size(); ++k) {
+    const auto pose1 = poses.find(edges[k].image_id1), pose2 = poses.find(edges[k].image_id2);
+    if (pose1 == poses.end() || pose2 == poses.end()) continue;
+    const Rigid3d& cam1 = pose1->second;
+    const Rigid3d& cam2 = pose2->second;
+    Eigen::Matrix<double, 6, 1> d;
+    RelativePoseCost(edges[k].cam2_from_cam1, 1.0)(cam1.rotation.coeffs().data(), cam1.translation.data(),
+                                                    cam2.rotation.coeffs().data(), cam2.translation.data(), d.data());
+    wrong[k] = d.norm() > threshold;
+    *count += wrong[k];
+  }
+  return wrong;
+}
+
+// The graph's cost built and solved once, its priors independent or under `drift`, without the
+// edges marked in `wrong` (none where it is empty); the vertices posed by vision on entry are
+// `vision_posed`, those some edge reached on entry `with_edges`.
 PoseGraphReport SolveGraph(const PoseGraphOptions& options, const std::set<image_t>& vision_posed,
-                           const std::optional<GraphDrift>& drift, PoseGraph* graph) {
+                           const std::set<image_t>& with_edges, const std::optional<GraphDrift>& drift,
+                           const std::vector<bool>& wrong, PoseGraph* graph) {
   PoseGraphReport report;
   const std::unique_ptr<ceres::LossFunction> loss(new ceres::CauchyLoss(options.loss_scale));
   ceres::Problem::Options problem_options;
@@ -101,15 +127,18 @@ PoseGraphReport SolveGraph(const PoseGraphOptions& options, const std::set<image
     return std::pair{pose.rotation.coeffs().data(), pose.translation.data()};
   };
 
-  const std::set<image_t> with_edges = WithEdges(*graph);
-  std::vector<ceres::ResidualBlockId> relative_blocks;
-  for (const RelativePoseEdge& edge : graph->edges) {
+  for (std::size_t k = 0; k < graph->edges.size(); ++k) {
+    const RelativePoseEdge& edge = graph->edges[k];
     if (!graph->cams_from_world.count(edge.image_id1) || !graph->cams_from_world.count(edge.image_id2)) continue;
+    ++report.relative_edges;
+    if (!wrong.empty() && wrong[k]) {
+      ++report.rejected_edges;
+      continue;
+    }
     const auto [q1, t1] = blocks(edge.image_id1);
     const auto [q2, t2] = blocks(edge.image_id2);
-    relative_blocks.push_back(problem.AddResidualBlock(
-        RelativePoseCost::Create(edge.cam2_from_cam1, std::sqrt(options.rho_rel)), loss.get(), q1, t1, q2, t2));
-    ++report.relative_edges;
+    problem.AddResidualBlock(RelativePoseCost::Create(edge.cam2_from_cam1, std::sqrt(options.rho_rel)), loss.get(), q1,
+                             t1, q2, t2);
   }
   const std::map<image_t, PosePrior> weighed_priors = WeighedPriors(*graph, vision_posed, with_edges);
   // Knots (east, north) then dead reckoning's scale error and heading bias: sized once, since
@@ -198,39 +227,15 @@ PoseGraphReport SolveGraph(const PoseGraphOptions& options, const std::set<image
     solver.parameter_tolerance = 1e-12;
     solver.gradient_tolerance = 1e-16;
   }
-  const std::map<image_t, Rigid3d> initial_poses = graph->cams_from_world;
   ceres::Solver::Summary summary;
+  ceres::Solve(solver, &problem, &summary);
   // Where a solve's time goes (bundle adjustment's debug line says the same of its own).
-  const auto solve = [&] {
-    ceres::Solve(solver, &problem, &summary);
-    spdlog::debug("pose graph solve: {} residual blocks, {} iterations, {:.3f} s (preprocess {:.3f}, evaluate {:.3f}, "
-                  "jacobians {:.3f}, linear solver {:.3f})",
-                  problem.NumResidualBlocks(), summary.iterations.size(), summary.total_time_in_seconds,
-                  summary.preprocessor_time_in_seconds, summary.residual_evaluation_time_in_seconds,
-                  summary.jacobian_evaluation_time_in_seconds, summary.linear_solver_time_in_seconds);
-  };
-  solve();
+  spdlog::debug("pose graph solve: {} residual blocks, {} iterations, {:.3f} s (preprocess {:.3f}, evaluate {:.3f}, "
+                "jacobians {:.3f}, linear solver {:.3f})",
+                problem.NumResidualBlocks(), summary.iterations.size(), summary.total_time_in_seconds,
+                summary.preprocessor_time_in_seconds, summary.residual_evaluation_time_in_seconds,
+                summary.jacobian_evaluation_time_in_seconds, summary.linear_solver_time_in_seconds);
   report.initial_cost = summary.initial_cost;
-  if (options.outlier_threshold > 0 && options.rho_rel > 0) {
-    for (const ceres::ResidualBlockId block : relative_blocks) {
-      Eigen::Matrix<double, 6, 1> residual;
-      problem.EvaluateResidualBlock(block, /*apply_loss_function=*/false, nullptr, residual.data(), nullptr);
-      if (residual.norm() > options.outlier_threshold * std::sqrt(options.rho_rel)) {
-        problem.RemoveResidualBlock(block);
-        ++report.rejected_edges;
-      }
-    }
-    // Solved again without them. Under the drift model from the robust optimum: its undamped
-    // steps undo the wrong edges' pull in a few iterations (4, where 9 from the start, on a
-    // 988-image survey, to the same model to eval's digits). Damped steps with the weak priors
-    // alone would take many to undo the bend: the independent priors' solve starts again.
-    if (report.rejected_edges > 0) {
-      if (options.navigation_error.kind != NavigationErrorModel::Kind::kDrift) {
-        for (auto& [image_id, pose] : graph->cams_from_world) pose = initial_poses.at(image_id);
-      }
-      solve();
-    }
-  }
   for (auto& [image_id, pose] : graph->cams_from_world) pose.rotation.normalize();
   report.final_cost = summary.final_cost;
   report.iterations = static_cast<int>(summary.iterations.size());
@@ -251,29 +256,44 @@ PoseGraphReport OptimizePoseGraph(const PoseGraphOptions& options, PoseGraph* gr
   std::set<image_t> vision_posed;
   for (const auto& [image_id, pose] : graph->cams_from_world) vision_posed.insert(image_id);
   StartVertices(graph);
-  // Under the drift model its parameters come from a first solve with independent priors: the
-  // sub-models, each placed by its own priors, do not show the drift between them. The robust
-  // loss alone is enough for the offsets it measures; the wrong edges are removed in the solve
-  // that counts.
-  std::optional<GraphDrift> drift;
-  if (options.navigation_error.kind == NavigationErrorModel::Kind::kDrift) {
-    PoseGraph first = *graph;
-    PoseGraphOptions first_options = options;
-    first_options.outlier_threshold = 0;
-    first_options.function_tolerance = options.drift_estimate_function_tolerance;
-    if (SolveGraph(first_options, vision_posed, std::nullopt, &first).relative_edges > 0) {
-      const std::set<image_t> with_edges = WithEdges(*graph);
-      const auto drift_start = std::chrono::steady_clock::now();
-      drift = GraphDriftFor(options.navigation_error, WeighedPriors(*graph, vision_posed, with_edges), first, with_edges);
-      spdlog::debug("pose graph: the drift model in {:.3f} s",
-                    std::chrono::duration<double>(std::chrono::steady_clock::now() - drift_start).count());
-      // The solve that counts starts where this one ended: the edges agree there, and only the
-      // priors' drift is left to move (4 iterations where 9 from the sub-models' poses, on a
-      // 988-image survey, to the same model to eval's digits).
-      graph->cams_from_world = std::move(first.cams_from_world);
-    }
+  const std::set<image_t> with_edges = WithEdges(*graph);
+  const bool under_drift = options.navigation_error.kind == NavigationErrorModel::Kind::kDrift;
+
+  // A first, robust solve with independent priors. The edges still far from its optimum are wrong
+  // sub-model poses: the Cauchy loss alone leaves a single wrong edge on a chain of images
+  // bending it by tenths of a degree. The solve that counts goes without them.
+  PoseGraph first = *graph;
+  PoseGraphOptions first_options = options;
+  if (under_drift) first_options.function_tolerance = options.drift_estimate_function_tolerance;
+  PoseGraphReport robust = SolveGraph(first_options, vision_posed, with_edges, std::nullopt, {}, &first);
+  std::size_t wrong_count = 0;
+  std::vector<bool> wrong;
+  if (options.outlier_threshold > 0 && options.rho_rel > 0) {
+    wrong = WrongEdges(graph->edges, first.cams_from_world, options.outlier_threshold, &wrong_count);
   }
-  PoseGraphReport report = SolveGraph(options, vision_posed, drift, graph);
+  std::optional<GraphDrift> drift;
+  if (under_drift && robust.relative_edges > 0) {
+    // The drift's parameters from the first solve: the sub-models, each placed by its own
+    // priors, do not show the drift between them. The robust loss alone is enough for the
+    // offsets it measures.
+    const auto drift_start = std::chrono::steady_clock::now();
+    drift = GraphDriftFor(options.navigation_error, WeighedPriors(*graph, vision_posed, with_edges),
+                          first.cams_from_world, graph->edges, wrong, with_edges);
+    spdlog::debug("pose graph: the drift model in {:.3f} s",
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - drift_start).count());
+    // The solve that counts starts where this one ended: the edges agree there, and only the
+    // priors' drift and the wrong edges' pull are left to undo, which undamped steps do in a few
+    // iterations (4, where 9 from the sub-models' poses, on a 988-image survey, to the same model
+    // to eval's digits).
+    graph->cams_from_world = std::move(first.cams_from_world);
+  } else if (!under_drift && wrong_count == 0) {
+    graph->cams_from_world = std::move(first.cams_from_world);
+    robust.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return robust;
+  }
+  // Independent priors start again from the sub-models' poses: damped steps with the weak priors
+  // alone would take many iterations to undo the wrong edges' bend.
+  PoseGraphReport report = SolveGraph(options, vision_posed, with_edges, drift, wrong, graph);
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;
 }

@@ -37,10 +37,10 @@ struct PoseGraphOptions {
   double rho_abs = 0.001; // the absolute prior of every vertex
   double rho_sm = 2.0;    // constant velocity through vertices without a pose from vision
   double loss_scale = 0.1;  // Cauchy scale on the relative edges' residuals (about 5 degrees / 0.1 m)
-  // After the robust solve, an edge still this far from the optimum (|d|, about 17 degrees or
-  // 0.3 m) is a wrong sub-model pose: it is removed and the graph solved again without it, since
-  // the Cauchy loss alone leaves a single wrong edge on a chain of images bending it by tenths of
-  // a degree. 0: keep every edge.
+  // After a first robust solve (with independent priors), an edge still this far from its
+  // optimum (|d|, about 17 degrees or 0.3 m) is a wrong sub-model pose: the solve that counts
+  // goes without it, since the Cauchy loss alone leaves a single wrong edge on a chain of images
+  // bending it by tenths of a degree. 0: keep every edge.
   double outlier_threshold = 0.3;
   int max_iterations = 200;
   // Under the drift model the solve stops at this relative change of the cost (its undamped
@@ -58,7 +58,7 @@ struct PoseGraphOptions {
 
 struct PoseGraphReport {
   std::size_t vertices = 0, relative_edges = 0, smooth_motion_terms = 0;
-  std::size_t rejected_edges = 0;  // beyond outlier_threshold after the robust solve
+  std::size_t rejected_edges = 0;  // beyond outlier_threshold after the first, robust solve
   // Vertices without a pose from vision on entry: posed by smooth motion and their prior. (A
   // vertex with a pose but no relative edge keeps its pose.)
   std::vector<image_t> isolated;
