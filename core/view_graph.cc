@@ -21,6 +21,28 @@ const ImagePair* ViewGraph::FindPair(image_t image_id1, image_t image_id2) const
   return it == pairs_.end() ? nullptr : &it->second;
 }
 
+std::vector<ImagePair> ViewGraph::PairsWithin(const std::set<image_t>& images, int min_inliers) const {
+  std::vector<ImagePair> within;
+  const auto keep = [&](const ImagePair& pair) {
+    if (pair.num_inliers >= min_inliers) within.push_back(pair);
+  };
+  if (images.empty()) {
+    for (const auto& [pair_id, pair] : pairs_) keep(pair);
+    return within;
+  }
+  for (const image_t image_id : images) {
+    const auto it = adjacency_.find(image_id);
+    if (it == adjacency_.end()) continue;
+    for (const image_t other : it->second) {
+      if (other > image_id && images.count(other)) keep(*FindPair(image_id, other));
+    }
+  }
+  std::sort(within.begin(), within.end(), [](const ImagePair& a, const ImagePair& b) {
+    return PairId(a.image_id1, a.image_id2) < PairId(b.image_id1, b.image_id2);
+  });
+  return within;
+}
+
 std::vector<image_t> ViewGraph::Neighbours(image_t image_id, int min_inliers) const {
   std::vector<image_t> neighbours;
   const auto it = adjacency_.find(image_id);

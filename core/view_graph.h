@@ -1,6 +1,7 @@
 #pragma once
 
 #include <map>
+#include <set>
 #include <vector>
 
 #include "core/types.h"
@@ -24,6 +25,10 @@ class ViewGraph {
   const std::map<pair_t, ImagePair>& Pairs() const { return pairs_; }
   std::size_t NumPairs() const { return pairs_.size(); }
 
+  // The pairs of at least min_inliers verified matches whose two images are both in `images`
+  // (every such pair where it is empty), by pair id: a cluster's pairs without a pass over the
+  // survey's.
+  std::vector<ImagePair> PairsWithin(const std::set<image_t>& images, int min_inliers) const;
   // Images linked to image_id by at least min_inliers verified matches, by ascending id.
   std::vector<image_t> Neighbours(image_t image_id, int min_inliers = 1) const;
   // Groups of images connected through edges of at least min_inliers; each group sorted,

@@ -715,6 +715,15 @@ void Database::DeleteAllMatches() {
 
 ViewGraph Database::ReadViewGraph() const {
   std::lock_guard lock(mutex_);
+  return CachedViewGraph();
+}
+
+std::vector<ImagePair> Database::ReadImagePairsWithin(const std::set<image_t>& images, int min_inliers) const {
+  std::lock_guard lock(mutex_);
+  return CachedViewGraph().PairsWithin(images, min_inliers);
+}
+
+const ViewGraph& Database::CachedViewGraph() const {
   if (view_graph_) return *view_graph_;
   std::map<pair_t, std::pair<int, int>> counts;  // matches, inliers
   {
@@ -736,8 +745,8 @@ ViewGraph Database::ReadViewGraph() const {
     const auto [image_id1, image_id2] = ImagesFromPairId(pair_id);
     view_graph.AddPair(image_id1, image_id2, count.first, count.second);
   }
-  view_graph_ = view_graph;
-  return view_graph;
+  view_graph_ = std::move(view_graph);
+  return *view_graph_;
 }
 
 Database::Transaction::Transaction(Database* database) : database_(database), lock_(database->mutex_) {

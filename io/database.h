@@ -103,6 +103,9 @@ class Database {
   // every cluster job asks for it. This object's writes of matches or geometries drop the copy;
   // another connection's writes to the same file are not seen.
   ViewGraph ReadViewGraph() const;
+  // The view graph's pairs of at least min_inliers inliers among `images` (all where empty), by
+  // pair id, without copying the survey's graph: what a cluster job reads.
+  std::vector<ImagePair> ReadImagePairsWithin(const std::set<image_t>& images, int min_inliers) const;
 
   // All-or-nothing group of writes; rolls back unless Commit is called.
   class Transaction {
@@ -127,6 +130,7 @@ class Database {
   // The port_housings row of a camera (none: central); called with the mutex held.
   void WritePortHousing(camera_t camera_id, const PortHousing& housing);
   void ReadPortHousing(Camera* camera) const;
+  const ViewGraph& CachedViewGraph() const;  // read on first use; called with the mutex held
 
   std::string path_;
   bool has_port_housings_ = false;  // a read-only database of another tool may lack the table

@@ -88,10 +88,7 @@ bool CorrespondenceGraph::IsTwoViewObservation(image_t image_id, point2D_t idx) 
 
 CorrespondenceGraph ReadCorrespondenceGraph(const Database& database, const std::set<image_t>& images, int min_inliers) {
   CorrespondenceGraph graph;
-  const ViewGraph view_graph = database.ReadViewGraph();
-  for (const auto& [pair_id, pair] : view_graph.Pairs()) {
-    if (pair.num_inliers < min_inliers) continue;
-    if (!images.empty() && (!images.count(pair.image_id1) || !images.count(pair.image_id2))) continue;
+  for (const ImagePair& pair : database.ReadImagePairsWithin(images, min_inliers)) {
     if (const auto geometry = database.ReadTwoViewGeometry(pair.image_id1, pair.image_id2)) {
       graph.AddPair(pair.image_id1, pair.image_id2, geometry->inlier_matches);
     }

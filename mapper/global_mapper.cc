@@ -35,14 +35,9 @@ GlobalProblem LoadProblem(const Database& database, const std::vector<image_t>& 
   GlobalProblem problem;
   problem.model = UnposedImages(database, subset);
   TrackBuilder tracks;
-  const ViewGraph graph = database.ReadViewGraph();
-  std::vector<ImagePair> pairs;
-  for (const auto& [pair_id, pair] : graph.Pairs()) {
-    if (pair.num_inliers >= min_pair_inliers && problem.model.HasImage(pair.image_id1) &&
-        problem.model.HasImage(pair.image_id2)) {
-      pairs.push_back(pair);
-    }
-  }
+  std::set<image_t> images;
+  for (const auto& [image_id, image] : problem.model.Images()) images.insert(image_id);
+  const std::vector<ImagePair> pairs = database.ReadImagePairsWithin(images, min_pair_inliers);
   Progress progress("map: global", pairs.size(), "pairs");
   for (const ImagePair& pair : pairs) {
     progress.Advance();

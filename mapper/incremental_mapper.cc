@@ -37,12 +37,9 @@ class MapperState {
       : options_(options) {
     reconstruction = UnposedImages(database, subset);
     for (const auto& [image_id, image] : reconstruction.Images()) ComputeBearings(image_id);
-    const ViewGraph graph = database.ReadViewGraph();
-    for (const auto& [pair_id, pair] : graph.Pairs()) {
-      if (pair.num_inliers < kMinTrackPairInliers || !reconstruction.HasImage(pair.image_id1) ||
-          !reconstruction.HasImage(pair.image_id2)) {
-        continue;
-      }
+    std::set<image_t> images;
+    for (const auto& [image_id, image] : reconstruction.Images()) images.insert(image_id);
+    for (const ImagePair& pair : database.ReadImagePairsWithin(images, kMinTrackPairInliers)) {
       VerifiedPair verified{pair.image_id1, pair.image_id2, *database.ReadTwoViewGeometry(pair.image_id1, pair.image_id2)};
       correspondences.AddPair(pair.image_id1, pair.image_id2, verified.geometry.inlier_matches);
       pairs.push_back(std::move(verified));

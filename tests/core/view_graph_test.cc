@@ -31,5 +31,26 @@ TEST(ViewGraph, NeighboursAndComponents) {
   EXPECT_EQ(graph.FindPair(1, 2)->num_matches, 10);
 }
 
+// A cluster's pairs: those with both images in it and enough inliers, in the survey graph's
+// (pair id) order, whatever order they were added in.
+TEST(ViewGraph, PairsWithinASubsetInPairIdOrder) {
+  ViewGraph graph;
+  graph.AddPair(4, 9, 60, 50);
+  graph.AddPair(1, 4, 60, 50);
+  graph.AddPair(2, 4, 60, 3);  // too few inliers
+  graph.AddPair(1, 9, 60, 20);
+  graph.AddPair(4, 5, 60, 50);  // 5 is outside
+  const auto ids = [](const std::vector<ImagePair>& pairs) {
+    std::vector<std::pair<image_t, image_t>> ids;
+    for (const ImagePair& pair : pairs) ids.emplace_back(pair.image_id1, pair.image_id2);
+    return ids;
+  };
+  using Ids = std::vector<std::pair<image_t, image_t>>;
+  EXPECT_EQ(ids(graph.PairsWithin({9, 4, 2, 1}, 15)), (Ids{{1, 4}, {1, 9}, {4, 9}}));
+  EXPECT_EQ(ids(graph.PairsWithin({9, 4, 2, 1}, 30)), (Ids{{1, 4}, {4, 9}}));
+  EXPECT_EQ(ids(graph.PairsWithin({}, 15)), (Ids{{1, 4}, {1, 9}, {4, 5}, {4, 9}}));
+  EXPECT_TRUE(graph.PairsWithin({2, 5}, 1).empty());
+}
+
 }  // namespace
 }  // namespace uwsfm
