@@ -18,6 +18,7 @@ add_library(uwsfm_mapper
   model_merging.cc
   observation_filter.cc
   packed_parameters.cc
+  point_refinement.cc
   pose_block_cost.cc
   prior_alignment.cc
   track_completion.cc

@@ -33,15 +33,6 @@ namespace {
 // HierarchicalMapperOptions::min_shared_points).
 constexpr int kMinTiedPoints = 15;
 
-ceres::LossFunction* MakeLoss(const BundleAdjustmentOptions& options) {
-  switch (options.loss) {
-    case BundleAdjustmentOptions::Loss::kTrivial: return nullptr;
-    case BundleAdjustmentOptions::Loss::kHuber: return new ceres::HuberLoss(options.loss_scale_px);
-    case BundleAdjustmentOptions::Loss::kCauchy: return new ceres::CauchyLoss(options.loss_scale_px);
-  }
-  return nullptr;
-}
-
 // The points an image sees in its altimeter's footprint (InAltimeterFootprint), where the
 // beams hit, and their depths below the camera.
 struct NadirView {
@@ -222,6 +213,15 @@ std::vector<int> FocalLengthIndices(const Camera& camera) {
 
 }  // namespace
 
+ceres::LossFunction* NewReprojectionLoss(const BundleAdjustmentOptions& options) {
+  switch (options.loss) {
+    case BundleAdjustmentOptions::Loss::kTrivial: return nullptr;
+    case BundleAdjustmentOptions::Loss::kHuber: return new ceres::HuberLoss(options.loss_scale_px);
+    case BundleAdjustmentOptions::Loss::kCauchy: return new ceres::CauchyLoss(options.loss_scale_px);
+  }
+  return nullptr;
+}
+
 BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& options,
                                            const std::map<image_t, PosePrior>& priors,
                                            Reconstruction* reconstruction,
@@ -235,7 +235,7 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   // delete it once per block). The cost functions are owned here too: a problem that owns them
   // keeps a reference count of each in a std::map, a tree node per observation (about 64 bytes
   // and a logarithmic insertion each, for millions of observations in a global adjustment).
-  const std::unique_ptr<ceres::LossFunction> loss(MakeLoss(options));
+  const std::unique_ptr<ceres::LossFunction> loss(NewReprojectionLoss(options));
   std::vector<std::unique_ptr<ceres::CostFunction>> costs;
   ceres::Problem::Options problem_options;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;

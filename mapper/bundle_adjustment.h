@@ -10,6 +10,10 @@
 #include "core/reconstruction.h"
 #include "pgo/navigation_drift.h"
 
+namespace ceres {
+class LossFunction;
+}
+
 namespace uwsfm {
 
 // The focal length an uncalibrated camera started from: read from EXIF, or guessed from the
@@ -116,5 +120,9 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
                                            const std::set<image_t>* variable_images = nullptr,
                                            RigExtrinsic* rig = nullptr,
                                            const std::vector<point3D_t>* points = nullptr);
+
+// The robust loss of the reprojection residuals under the options (null: none), the caller's to
+// delete.
+ceres::LossFunction* NewReprojectionLoss(const BundleAdjustmentOptions& options);
 
 }  // namespace uwsfm

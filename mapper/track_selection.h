@@ -21,10 +21,6 @@ struct TrackSelectionOptions {
   int grid_cells = 8;              // per side of the image
   int observations_per_cell = 2;   // selected observations an image keeps in each cell it has points in
   int long_track = 10;             // tracks this long rank as equally long; then the lower error first
-  // The other points are refined in batches of about this many observations: a batch costs
-  // about 0.5 KB an observation (Ceres copies the Jacobian for its Cholesky), and at a million
-  // it was the map's peak on 2,000 images, above the subset's own adjustment.
-  std::size_t refine_batch_observations = 200'000;
 };
 
 // The selected points' ids, sorted. Ranks by the points' stored errors (UpdatePointErrors).

@@ -509,7 +509,6 @@ TEST(GlobalAdjustment, OnSelectedTracksHoldsThePosesAndRefinesEveryOtherPoint) {
   const BundleAdjustmentReport whole_report = RunBundleAdjustment(options, whole.priors, &whole.noisy);
   TrackSelectionOptions selection;
   selection.grid_cells = 4;
-  selection.refine_batch_observations = 400;  // of 8 observations each: batches of 50 points
 
   // Up to its size the model is adjusted whole, exactly as RunBundleAdjustment does.
   selection.above_observations = scene.noisy.NumObservations();
@@ -524,7 +523,7 @@ TEST(GlobalAdjustment, OnSelectedTracksHoldsThePosesAndRefinesEveryOtherPoint) {
   EXPECT_LT(report.selected_points, 80u);
   EXPECT_EQ(report.selected_observations, 8 * report.selected_points);
   EXPECT_EQ(report.selected_points + report.refined_points, 300u);
-  EXPECT_EQ(report.refine_batches, (300 - report.selected_points + 49) / 50);
+  EXPECT_EQ(report.unrefined_points, 0u);
   EXPECT_LT(report.poses.residuals, whole_report.residuals);
   // Poses as good as from every point, and every point fitted at them.
   std::printf("mean centre error %.4f m (all tracks %.4f m)\n", MeanCentreError(scene.noisy, scene.truth),
