@@ -8,6 +8,7 @@
 
 #include "mapper/cost_functions.h"
 #include "mapper/global_adjustment.h"
+#include "mapper/point_refinement.h"
 #include "mapper/prior_alignment.h"
 #include "mapper/track_selection.h"
 #include "tests/geometry/looking_down.h"
@@ -534,6 +535,41 @@ TEST(GlobalAdjustment, OnSelectedTracksHoldsThePosesAndRefinesEveryOtherPoint) {
   whole.noisy.UpdatePointErrors();
   EXPECT_LT(scene.noisy.MeanReprojectionError(), 0.7);
   EXPECT_NEAR(scene.noisy.MeanReprojectionError(), whole.noisy.MeanReprojectionError(), 0.05);
+}
+
+// Points 5 cm off at exact poses: each refined alone lands where a bundle adjustment with every
+// pose held puts it.
+TEST(RefinePointsAlone, ReachesTheHeldPoseAdjustmentsOptimum) {
+  Scene scene = MakeScene(3, 0.5);
+  for (const image_t id : scene.truth.RegisteredImageIds()) {
+    scene.noisy.GetImage(id).cam_from_world = scene.truth.GetImage(id).cam_from_world;
+  }
+  std::vector<point3D_t> ids;
+  for (point3D_t id = 1; id <= 300; ++id) ids.push_back(id);
+
+  BundleAdjustmentOptions options;
+  options.function_tolerance = 1e-10;  // both to their optimum, for the comparison
+  Reconstruction alone = scene.noisy;
+  const PointRefinementReport report = RefinePointsAlone(options, ids, &alone);
+  EXPECT_EQ(report.refined, 300u);
+  EXPECT_EQ(report.failed, 0u);
+
+  Reconstruction held = scene.noisy;
+  const std::vector<image_t> registered = held.RegisteredImageIds();
+  RunBundleAdjustment(options, scene.priors, &held, {registered.begin(), registered.end()}, nullptr, nullptr, &ids);
+  double worst_apart = 0, error_before = 0, error_after = 0;
+  for (const point3D_t id : ids) {
+    worst_apart = std::max(worst_apart, (alone.GetPoint3D(id).xyz - held.GetPoint3D(id).xyz).norm());
+    error_before += (scene.noisy.GetPoint3D(id).xyz - scene.truth.GetPoint3D(id).xyz).norm() / ids.size();
+    error_after += (alone.GetPoint3D(id).xyz - scene.truth.GetPoint3D(id).xyz).norm() / ids.size();
+  }
+  std::printf("refined alone: %.2f iterations a point, %.3g m from the held-pose adjustment's; point error %.4f m "
+              "(before %.4f m)\n",
+              static_cast<double>(report.iterations) / report.refined, worst_apart, error_after, error_before);
+  // Achieved: 9 micrometres apart (the adjustment stops on its whole cost's change, each point
+  // here on its own), against 6 mm of error from the truth (80 mm before).
+  EXPECT_LT(worst_apart, 2e-5);
+  EXPECT_LT(error_after, 0.15 * error_before);
 }
 
 TEST(PosePriorCost, IsTheWhitenedPriorError) {
