@@ -16,7 +16,7 @@ struct GlobalAdjustmentReport {
   std::size_t selected_points = 0;  // 0: every point was in it
   std::size_t selected_observations = 0;
   std::size_t refined_points = 0;   // the others, refined alone at the adjusted poses
-  std::size_t unrefined_points = 0;  // of the others, behind a camera that sees them: left as they were
+  std::size_t unrefined_points = 0;  // of the others, where a camera that sees them cannot project them: left
   std::string message;
 };
 

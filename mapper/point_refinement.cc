@@ -58,8 +58,8 @@ bool Evaluate(const std::vector<HeldView>& views, const ceres::LossFunction* los
 }
 
 // Levenberg-Marquardt on one point, Ceres' way: the step scaled by the Hessian's diagonal, its
-// trust region grown on a good step and halved on a rejected one. Returns the iterations taken,
-// or -1 where the start cannot be evaluated.
+// trust region grown on a good step and shrunk by 2, 4, 8... on rejected ones in a row. Returns
+// the iterations taken, or -1 where the start cannot be evaluated.
 int RefinePoint(const std::vector<HeldView>& views, const ceres::LossFunction* loss, const BundleAdjustmentOptions& options,
                 Eigen::Vector3d* point) {
   double cost;
