@@ -78,8 +78,12 @@ int RefinePoint(const std::vector<HeldView>& views, const ceres::LossFunction* l
     // The model's decrease: -(g' s + s' H s / 2).
     const double predicted = -(gradient.dot(step) + 0.5 * step.dot(hessian * step));
     const Eigen::Vector3d candidate = *point + step;
+    // The candidate's derivatives with its cost, in one pass over the views: most steps are
+    // taken, and the next iteration needs them.
     double new_cost;
-    if (predicted > 0 && Evaluate(views, loss, candidate, &new_cost, nullptr, nullptr) && new_cost < cost &&
+    Eigen::Matrix3d new_hessian;
+    Eigen::Vector3d new_gradient;
+    if (predicted > 0 && Evaluate(views, loss, candidate, &new_cost, &new_hessian, &new_gradient) && new_cost < cost &&
         (cost - new_cost) / predicted > 1e-3) {
       const double ratio = (cost - new_cost) / predicted;
       radius /= std::max(1.0 / 3.0, 1.0 - std::pow(2 * ratio - 1, 3));
@@ -87,7 +91,9 @@ int RefinePoint(const std::vector<HeldView>& views, const ceres::LossFunction* l
       const bool converged = cost - new_cost <= options.function_tolerance * cost ||
                              step.norm() <= 1e-2 * options.function_tolerance * (point->norm() + 1e-2 * options.function_tolerance);
       *point = candidate;
-      Evaluate(views, loss, *point, &cost, &hessian, &gradient);
+      cost = new_cost;
+      hessian = new_hessian;
+      gradient = new_gradient;
       if (converged) break;
     } else {
       radius /= decrease;
