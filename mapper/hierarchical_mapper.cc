@@ -209,7 +209,8 @@ std::vector<RelativePoseEdge> RevisitWeakAreas(const Survey& survey, const Hiera
     const std::set<image_t> registered = RegisteredAnywhere(*sub_models);
     const WeakAreas areas = FindWeakAreas(survey.graph, SharedPointCounts(SharedPerModel(*sub_models)), registered,
                                           survey.capture_order, options.weak_areas);
-    edges = RelativeEdges(Models(*sub_models), SharedPerModel(*sub_models), options.min_shared_points);
+    edges = RelativeEdges(Models(*sub_models), SharedPerModel(*sub_models), options.min_shared_points,
+                          options.min_shared_points_alone);
     report->constraints = ConstraintsPerImage(edges);
     RevisitRound round{clusters, areas.weak_pairs.size(), areas.unregistered.size(), 0, areas.areas, areas.unregistered, {}};
     for (const image_t image_id : survey.capture_order) {

@@ -28,6 +28,8 @@ struct HierarchicalMapperOptions {
   WeakAreaOptions weak_areas;
   PoseGraphOptions pose_graph;
   int min_shared_points = 15;       // a pair sharing this many points in a sub-model is a pose-graph edge
+  // An image in no such pair keeps those sharing this many: its pose follows its neighbours'.
+  int min_shared_points_alone = 6;
   // Images with fewer relative edges are counted as weakly constrained: inside a lawnmower
   // survey an image shares points with 20 to 30 of its 30 spatial neighbours; at a cluster's cut
   // with fewer (the revisit's work), and with none where it is registered nowhere.

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <spdlog/spdlog.h>
+
 namespace uwsfm {
 
 std::vector<image_t> RegisterImagesAgain(const CorrespondenceGraph& graph, const std::map<image_t, PosePrior>& priors,
@@ -34,11 +36,20 @@ std::vector<image_t> RegisterImagesAgain(const CorrespondenceGraph& graph, const
     AbsolutePoseOptions pose_options = options.absolute_pose;
     if (prior != priors.end()) pose_options.min_inliers = std::min(pose_options.min_inliers, options.min_inliers_with_prior);
     pose_options.max_error_rad = camera.AngleOfPixels(options.max_error_px);
-    if (static_cast<int>(matches.size()) < pose_options.min_inliers) continue;
+    if (static_cast<int>(matches.size()) < pose_options.min_inliers) {
+      spdlog::debug("late registration: image {} ({} observations): {} matches to the model's points", image_id,
+                    image.NumPoints3D(), matches.size());
+      continue;
+    }
     const auto pose = EstimateAbsolutePoseFromRays(rays, points, pose_options);
-    if (!pose) continue;
+    if (!pose) {
+      spdlog::debug("late registration: image {}: no pose from {} matches", image_id, matches.size());
+      continue;
+    }
     if (static_cast<int>(pose->inliers.size()) < options.absolute_pose.min_inliers &&
         !AgreesWithPrior(pose->cam_from_world, prior->second, options.prior_agreement_stds)) {
+      spdlog::debug("late registration: image {}: {} of {} matches, away from its prior", image_id,
+                    pose->inliers.size(), matches.size());
       continue;  // too few inliers to stand alone, and the prior does not vouch for them
     }
     model->GetImage(image_id).cam_from_world = pose->cam_from_world;

@@ -22,15 +22,29 @@ TrackElement ObservationOf(std::uint64_t key) {
 }  // namespace
 
 std::vector<RelativePoseEdge> RelativeEdges(const std::vector<const Reconstruction*>& sub_models,
-                                            const std::vector<const SharedPoints*>& shared, int min_shared_points) {
+                                            const std::vector<const SharedPoints*>& shared, int min_shared_points,
+                                            int min_shared_points_alone) {
   std::vector<RelativePoseEdge> edges;
+  const auto edge = [&](std::size_t k, const std::pair<image_t, image_t>& pair, int count) {
+    const Rigid3d& cam1 = sub_models[k]->GetImage(pair.first).cam_from_world;
+    const Rigid3d& cam2 = sub_models[k]->GetImage(pair.second).cam_from_world;
+    edges.push_back({pair.first, pair.second, cam2 * cam1.Inverse(), count});
+  };
+  std::set<image_t> joined;
   for (std::size_t k = 0; k < sub_models.size(); ++k) {
-    const Reconstruction* model = sub_models[k];
     for (const auto& [pair, count] : *shared[k]) {
       if (count < min_shared_points) continue;
-      const Rigid3d& cam1 = model->GetImage(pair.first).cam_from_world;
-      const Rigid3d& cam2 = model->GetImage(pair.second).cam_from_world;
-      edges.push_back({pair.first, pair.second, cam2 * cam1.Inverse(), count});
+      edge(k, pair, count);
+      joined.insert(pair.first);
+      joined.insert(pair.second);
+    }
+  }
+  // An image no pair joins keeps its weaker pairs: without an edge its pose stays the
+  // sub-model's while its neighbours move, and its tracks no longer fit them at the merge.
+  for (std::size_t k = 0; k < sub_models.size(); ++k) {
+    for (const auto& [pair, count] : *shared[k]) {
+      if (count >= min_shared_points || count < min_shared_points_alone) continue;
+      if (!joined.count(pair.first) || !joined.count(pair.second)) edge(k, pair, count);
     }
   }
   return edges;

@@ -14,9 +14,11 @@ namespace uwsfm {
 
 // Every image pair that shares at least min_shared_points 3D points in a sub-model, with the
 // sub-model's relative pose: the relative edges of the pose graph (one per sub-model and pair).
-// `shared`: each sub-model's SharedPointsPerPair.
+// An image in no such pair keeps its pairs down to min_shared_points_alone. `shared`: each
+// sub-model's SharedPointsPerPair.
 std::vector<RelativePoseEdge> RelativeEdges(const std::vector<const Reconstruction*>& sub_models,
-                                            const std::vector<const SharedPoints*>& shared, int min_shared_points);
+                                            const std::vector<const SharedPoints*>& shared, int min_shared_points,
+                                            int min_shared_points_alone);
 
 // Feature tracks as the connected components of linked observations (union-find on image and
 // keypoint): from sub-models' tracks, or from verified matches.

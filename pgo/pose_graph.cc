@@ -44,7 +44,7 @@ std::optional<GraphDrift> GraphDriftFor(const NavigationErrorModel& model, const
   const DriftParameters parameters = DriftParametersFor(model, centres, priors, along_track);
   std::set<pair_t> joined;
   for (std::size_t k = 0; k < edges.size(); ++k) {
-    if (wrong.empty() || !wrong[k]) joined.insert(PairId(edges[k].image_id1, edges[k].image_id2));
+    if (!wrong[k]) joined.insert(PairId(edges[k].image_id1, edges[k].image_id2));
   }
   const std::set<image_t> jumps = NavigationJumps(centres, priors, measured, along_track,
                                                   [&](image_t a, image_t b) { return joined.count(PairId(a, b)) > 0; });
@@ -112,7 +112,7 @@ std::vector<bool> WrongEdges(const std::vector<RelativePoseEdge>& edges, const s
 }
 
 // The graph's cost built and solved once, its priors independent or under `drift`, without the
-// edges marked in `wrong` (none where it is empty); the vertices posed by vision on entry are
+// edges marked in `wrong` (one flag an edge); the vertices posed by vision on entry are
 // `vision_posed`, those some edge reached on entry `with_edges`.
 PoseGraphReport SolveGraph(const PoseGraphOptions& options, const std::set<image_t>& vision_posed,
                            const std::set<image_t>& with_edges, const std::optional<GraphDrift>& drift,
@@ -131,7 +131,7 @@ PoseGraphReport SolveGraph(const PoseGraphOptions& options, const std::set<image
     const RelativePoseEdge& edge = graph->edges[k];
     if (!graph->cams_from_world.count(edge.image_id1) || !graph->cams_from_world.count(edge.image_id2)) continue;
     ++report.relative_edges;
-    if (!wrong.empty() && wrong[k]) {
+    if (wrong[k]) {
       ++report.rejected_edges;
       continue;
     }
@@ -261,15 +261,17 @@ PoseGraphReport OptimizePoseGraph(const PoseGraphOptions& options, PoseGraph* gr
 
   // A first, robust solve with independent priors. The edges still far from its optimum are wrong
   // sub-model poses: the Cauchy loss alone leaves a single wrong edge on a chain of images
-  // bending it by tenths of a degree. The solve that counts goes without them.
-  PoseGraph first = *graph;
+  // bending it by tenths of a degree. The solve that counts goes without them. The first solves
+  // the graph in place: independent priors need the starting poses again.
+  std::map<image_t, Rigid3d> start_poses;
+  if (!under_drift) start_poses = graph->cams_from_world;
   PoseGraphOptions first_options = options;
   if (under_drift) first_options.function_tolerance = options.drift_estimate_function_tolerance;
-  PoseGraphReport robust = SolveGraph(first_options, vision_posed, with_edges, std::nullopt, {}, &first);
   std::size_t wrong_count = 0;
-  std::vector<bool> wrong;
+  std::vector<bool> wrong(graph->edges.size(), false);
+  PoseGraphReport robust = SolveGraph(first_options, vision_posed, with_edges, std::nullopt, wrong, graph);
   if (options.outlier_threshold > 0 && options.rho_rel > 0) {
-    wrong = WrongEdges(graph->edges, first.cams_from_world, options.outlier_threshold, &wrong_count);
+    wrong = WrongEdges(graph->edges, graph->cams_from_world, options.outlier_threshold, &wrong_count);
   }
   std::optional<GraphDrift> drift;
   if (under_drift && robust.relative_edges > 0) {
@@ -278,21 +280,22 @@ PoseGraphReport OptimizePoseGraph(const PoseGraphOptions& options, PoseGraph* gr
     // offsets it measures.
     const auto drift_start = std::chrono::steady_clock::now();
     drift = GraphDriftFor(options.navigation_error, WeighedPriors(*graph, vision_posed, with_edges),
-                          first.cams_from_world, graph->edges, wrong, with_edges);
+                          graph->cams_from_world, graph->edges, wrong, with_edges);
     spdlog::debug("pose graph: the drift model in {:.3f} s",
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - drift_start).count());
     // The solve that counts starts where this one ended: the edges agree there, and only the
     // priors' drift and the wrong edges' pull are left to undo, which undamped steps do in a few
     // iterations (4, where 9 from the sub-models' poses, on a 988-image survey, to the same model
     // to eval's digits).
-    graph->cams_from_world = std::move(first.cams_from_world);
-  } else if (!under_drift && wrong_count == 0) {
-    graph->cams_from_world = std::move(first.cams_from_world);
-    robust.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    return robust;
+  } else if (!under_drift) {
+    if (wrong_count == 0) {
+      robust.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      return robust;
+    }
+    // Independent priors start again from the sub-models' poses: damped steps with the weak
+    // priors alone would take many iterations to undo the wrong edges' bend.
+    graph->cams_from_world = std::move(start_poses);
   }
-  // Independent priors start again from the sub-models' poses: damped steps with the weak priors
-  // alone would take many iterations to undo the wrong edges' bend.
   PoseGraphReport report = SolveGraph(options, vision_posed, with_edges, drift, wrong, graph);
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;

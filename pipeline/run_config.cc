@@ -160,10 +160,9 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GlobalMapperOptions, min_pair_in
                                                 check)
 // The hierarchical mapper's local and global BA options are the incremental mapper's (MapOptions).
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(HierarchicalMapperOptions, clustering, local_solver, global, weak_areas,
-                                                pose_graph,
-                                                min_shared_points, few_constraints, cluster_function_tolerance,
-                                                cluster_global_ba_growth, cluster_final_ba, merge, track_completion,
-                                                late_registration,
+                                                pose_graph, min_shared_points, min_shared_points_alone,
+                                                few_constraints, cluster_function_tolerance, cluster_global_ba_growth,
+                                                cluster_final_ba, merge, track_completion, late_registration,
                                                 global_ba_function_tolerance, global_ba_tracks,
                                                 ablation, ablation_max_error_px)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MapOptions, mode, incremental, hierarchical, global, use_priors)

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <set>
+
 namespace uwsfm {
 namespace {
 
@@ -80,6 +83,38 @@ TEST(TriangulateTracks, AnObservationWithoutABearingIsDroppedNotTheTrack) {
   const Point3D& triangulated = model.Points3D().begin()->second;
   EXPECT_EQ(triangulated.track, (std::vector<TrackElement>{{1, 0}, {2, 0}, {3, 0}}));
   EXPECT_LT((triangulated.xyz - point).norm(), 1e-6);
+}
+
+// Images 1-3 share many points; image 4 shares 8 with image 3 and 4 with image 2. Image 4
+// keeps its edge to image 3 (else its pose would stay the sub-model's while the others move);
+// a weak pair of two joined images adds nothing.
+TEST(RelativeEdges, AnImageNoStrongPairJoinsKeepsItsWeakerPairs) {
+  Reconstruction model;
+  Camera camera = MakeDefaultCamera(CameraModelId::kPinhole, 640, 480, 400);
+  camera.camera_id = 1;
+  model.AddCamera(camera);
+  for (image_t id = 1; id <= 4; ++id) {
+    Image image;
+    image.image_id = id;
+    image.name = "img" + std::to_string(id);
+    image.camera_id = 1;
+    image.cam_from_world = Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(0.1 * id, Eigen::Vector3d::UnitZ())),
+                                   Eigen::Vector3d(0.5 * id, 0, 0));
+    model.AddImage(image);
+    model.RegisterImage(id);
+  }
+  const SharedPoints shared{{{1, 2}, 20}, {{1, 3}, 20}, {{2, 3}, 20}, {{3, 4}, 8}, {{2, 4}, 4}};
+  const SharedPoints weak_again{{{1, 2}, 8}};
+  const std::vector<RelativePoseEdge> edges = RelativeEdges({&model, &model}, {&shared, &weak_again}, 15, 6);
+  std::set<std::pair<image_t, image_t>> pairs;
+  for (const RelativePoseEdge& edge : edges) pairs.insert({edge.image_id1, edge.image_id2});
+  EXPECT_EQ(pairs, (std::set<std::pair<image_t, image_t>>{{1, 2}, {1, 3}, {2, 3}, {3, 4}}));
+  EXPECT_EQ(edges.size(), 4u);
+  const auto alone = std::find_if(edges.begin(), edges.end(), [](const RelativePoseEdge& e) { return e.image_id2 == 4; });
+  ASSERT_NE(alone, edges.end());
+  const Rigid3d expected = model.GetImage(4).cam_from_world * model.GetImage(3).cam_from_world.Inverse();
+  EXPECT_LT((alone->cam2_from_cam1.translation - expected.translation).norm(), 1e-12);
+  EXPECT_LT(alone->cam2_from_cam1.rotation.angularDistance(expected.rotation), 1e-12);
 }
 
 }  // namespace
