@@ -211,6 +211,19 @@ std::vector<int> FocalLengthIndices(const Camera& camera) {
   });
 }
 
+// Each iteration at trace level: how a slow adjustment converges (its cost's relative change,
+// the step, and whether Levenberg-Marquardt's trust region is still growing).
+class IterationTrace : public ceres::IterationCallback {
+ public:
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    spdlog::trace("bundle adjustment iteration {}: cost {:.6e} (relative change {:.1e}), step {:.2e}, trust region "
+                  "{:.1e}, {}, {:.3f} s",
+                  s.iteration, s.cost, s.cost > 0 ? s.cost_change / s.cost : 0.0, s.step_norm,
+                  s.trust_region_radius, s.step_is_successful ? "taken" : "rejected", s.iteration_time_in_seconds);
+    return ceres::SOLVER_CONTINUE;
+  }
+};
+
 }  // namespace
 
 ceres::LossFunction* NewReprojectionLoss(const BundleAdjustmentOptions& options) {
@@ -561,11 +574,14 @@ BundleAdjustmentReport RunBundleAdjustment(const BundleAdjustmentOptions& option
   solver.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
   solver.max_num_iterations = options.max_iterations;
   solver.function_tolerance = options.function_tolerance;
+  solver.initial_trust_region_radius = options.initial_trust_region_radius;
   solver.gradient_tolerance = 1e-2 * options.function_tolerance;
   solver.parameter_tolerance = 1e-2 * options.function_tolerance;
   solver.num_threads = EffectiveNumThreads(options.threads);
   solver.minimizer_progress_to_stdout = false;
   solver.logging_type = ceres::SILENT;
+  IterationTrace trace;
+  if (spdlog::should_log(spdlog::level::trace)) solver.callbacks.push_back(&trace);
   ceres::Solver::Summary summary;
   ceres::Solve(solver, &problem, &summary);
 

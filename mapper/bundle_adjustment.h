@@ -64,6 +64,10 @@ struct BundleAdjustmentOptions {
   double reprojection_std_px = 0;
   int max_iterations = 100;
   double function_tolerance = 1e-6;
+  // Levenberg-Marquardt's first trust region: its damping starts at this inverse times the
+  // normal equations' diagonal (Ceres' default). Larger where the adjustment starts near its
+  // optimum, so that its steps are near Gauss-Newton's sooner.
+  double initial_trust_region_radius = 1e4;
   // The reduced camera system's solver, by the number of variable poses: dense Schur below
   // dense_below_images, sparse Schur (SuiteSparse's Cholesky) up to iterative_from_images, and
   // from there ITERATIVE_SCHUR (conjugate gradients, SCHUR_JACOBI preconditioner; 0: never).

@@ -314,6 +314,7 @@ void AdjustMergedModel(const std::map<image_t, PosePrior>& priors, const Hierarc
   BundleAdjustmentOptions ba = options.global_ba;
   ba.threads = options.threads;
   ba.function_tolerance = options.global_ba_function_tolerance;
+  ba.initial_trust_region_radius = options.global_ba_initial_trust_region_radius;
   Timed(report->seconds, "global_ba", [&] {
     const GlobalAdjustmentReport adjusted = AdjustGlobally(ba, options.global_ba_tracks, priors, merged, rig);
     spdlog::info("map: global bundle adjustment: {}", adjusted.message);

@@ -56,6 +56,12 @@ struct HierarchicalMapperOptions {
   // where 1e-6 took 16-36, for the same N_c, shape, rotations and scale to the digits eval
   // prints, and maps 9-35% faster (RESULTS.md, 2026-12-24, fourth session).
   double global_ba_function_tolerance = 1e-5;
+  // Its first trust region (a bundle adjustment's default is 1e4). It starts at the pose graph's
+  // poses, near its optimum, where the default's damping crawls along the drift's soft
+  // directions: at 7,961 images 27 iterations, where 1e6 takes 18 to a lower cost, the same
+  // model to eval's digits (1e8: 11 iterations, the shape 0.4% coarser there and the presets'
+  // adjustments 5-25% slower; RESULTS.md, 2026-12-25, tenth session).
+  double global_ba_initial_trust_region_radius = 1e6;
   TrackSelectionOptions global_ba_tracks;  // a large survey's global BA on a subset of its tracks
   // The paper's ablation before the global BA: direct triangulation of all verified matches at
   // the prior poses (DT), at the pose-graph poses (PGO), and of the sub-models' inlier tracks

@@ -110,8 +110,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(BundleAdjustmentOptions, loss, l
                                                 exif_focal_length_std, guessed_focal_length_std,
                                                 refine_body_from_camera, rig_rotation_std_deg, rig_translation_std_m, refine_housing,
                                                 reprojection_std_px,
-                                                max_iterations, function_tolerance, dense_below_images,
-                                                iterative_from_images)
+                                                max_iterations, function_tolerance, initial_trust_region_radius,
+                                                dense_below_images, iterative_from_images)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PriorAlignmentOptions, min_images, min_extent_stds, max_line_ratio)
 // Not max_error_rad: the mapper sets it from map.incremental.registration_max_error_px.
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PlanePoseOptions, plane_max_distance_ratio, min_plane_inlier_ratio,
@@ -163,7 +163,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(HierarchicalMapperOptions, clust
                                                 pose_graph, min_shared_points, min_shared_points_alone,
                                                 few_constraints, cluster_function_tolerance, cluster_global_ba_growth,
                                                 cluster_final_ba, merge, track_completion, late_registration,
-                                                global_ba_function_tolerance, global_ba_tracks,
+                                                global_ba_function_tolerance, global_ba_initial_trust_region_radius,
+                                                global_ba_tracks,
                                                 ablation, ablation_max_error_px)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MapOptions, mode, incremental, hierarchical, global, use_priors)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SourceViewOptions, max_sources, min_shared_points,
